@@ -45,21 +45,6 @@ std::uint32_t PackSnorm16(int qx, int qy) {
 
 }  // namespace
 
-Vec3f DecodeOctahedral(std::uint32_t code) {
-  const auto qx = static_cast<std::int16_t>(code & 0xFFFFu);
-  const auto qy = static_cast<std::int16_t>(code >> 16);
-  float x = std::clamp(static_cast<float>(qx) / 32767.0f, -1.0f, 1.0f);
-  float y = std::clamp(static_cast<float>(qy) / 32767.0f, -1.0f, 1.0f);
-  const float z = 1.0f - std::abs(x) - std::abs(y);
-  if (z < 0.0f) {
-    const float fx = (1.0f - std::abs(y)) * SignNotZero(x);
-    const float fy = (1.0f - std::abs(x)) * SignNotZero(y);
-    x = fx;
-    y = fy;
-  }
-  return Normalize({x, y, z});
-}
-
 std::uint32_t EncodeOctahedral(Vec3f n) {
   const float l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   if (!(l1 > 0.0f) || !std::isfinite(l1)) return PackSnorm16(0, 0);  // +z
@@ -116,10 +101,6 @@ std::uint16_t EncodePlaneLower(float d, float r) {
 std::uint16_t EncodePlaneUpper(float d, float r) {
   if (!(r > 0.0f) || std::isnan(d)) return 65535;
   return static_cast<std::uint16_t>(std::ceil(PlaneScale(d, r)));
-}
-
-float DecodePlane(std::uint16_t code, float r) {
-  return static_cast<float>(r * (2.0 * code / 65535.0 - 1.0));
 }
 
 }  // namespace svolod::format

@@ -314,8 +314,58 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // starts beyond it (tests/test_traversal.cpp has the rays that need this).
   bool found = false;
   RayHit best;
+  // The node's slab: its box interval [t0, t1] clipped by d_near <= n . (x - c) <= d_far along
+  // the ray. The record is decoded only here, for nodes that can still beat the best hit.
+  // Returns whether it became the best hit.
+  auto TestSlab = [&](std::uint64_t node, const std::uint32_t cell[3], std::uint32_t level,
+                      float t0, float t1) {
+    const std::byte* g = m.GeometryRecord(node);
+    if (!g) return false;
+    const format::Vec3f n = format::DecodeOctahedral(Load<std::uint32_t>(g + 4));
+    const float r = m.half_diagonal[level];
+    const float d_near = format::DecodePlane(Load<std::uint16_t>(g + 0), r);
+    const float d_far = format::DecodePlane(Load<std::uint16_t>(g + 2), r);
+    const float nv[3] = {n.x, n.y, n.z};
+    const double size = m.size[level];
+    double s0 = 0, sd = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = root[a] + (cell[a] + 0.5) * size;
+      s0 += nv[a] * (ray.origin[a] - c);
+      sd += nv[a] * ray.direction[a];
+    }
+    if (std::abs(sd) < 1e-12) {
+      if (s0 < d_near || s0 > d_far) return false;
+    } else {
+      float ta = static_cast<float>((d_near - s0) / sd);
+      float tb = static_cast<float>((d_far - s0) / sd);
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    if (!(t0 <= t1)) return false;
+    if (found && t0 >= best.t) return false;
+    best.t = t0;
+    best.node = node;
+    best.level = level;
+    best.node_size = static_cast<float>(size);
+    best.exit_offset = static_cast<float>(d_far - (s0 + sd * t0));
+    best.n_geom = {n.x, n.y, n.z};
+    found = true;
+    return true;
+  };
   while (top > 0) {
-    const Entry e = stack[--top];
+    // Field by field: the pushes below store the fields one by one, and one wide load of the
+    // whole entry would wait for all of them (a failed store-to-load forward, about a tenth of
+    // the traversal's time when it copied the struct).
+    --top;
+    Entry e;
+    e.node = stack[top].node;
+    e.level = stack[top].level;
+    e.t0 = stack[top].t0;
+    e.t1 = stack[top].t1;
+    e.cell[0] = stack[top].cell[0];
+    e.cell[1] = stack[top].cell[1];
+    e.cell[2] = stack[top].cell[2];
     if (found && e.t0 > best.t) continue;
     const double size = m.size[e.level];
     // Footprint LOD: a node at least as wide as the ray's footprint where the ray enters it is
@@ -323,41 +373,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     const bool footprint_leaf =
         lod && e.level < m.depth && size <= ray.width + std::max(e.t0, 0.0f) * ray.spread;
     if (e.level == m.depth || footprint_leaf) {
-      const std::byte* g = m.GeometryRecord(e.node);
-      if (!g) continue;
-      // Clip the box interval by the slab d_near <= n . (x - c) <= d_far along the ray. The
-      // record is decoded only here, for nodes that can still beat the best hit.
-      const format::Vec3f n = format::DecodeOctahedral(Load<std::uint32_t>(g + 4));
-      const float r = m.half_diagonal[e.level];
-      const float d_near = format::DecodePlane(Load<std::uint16_t>(g + 0), r);
-      const float d_far = format::DecodePlane(Load<std::uint16_t>(g + 2), r);
-      const float nv[3] = {n.x, n.y, n.z};
-      double s0 = 0, sd = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double c = root[a] + (e.cell[a] + 0.5) * size;
-        s0 += nv[a] * (ray.origin[a] - c);
-        sd += nv[a] * ray.direction[a];
-      }
-      float t0 = e.t0, t1 = e.t1;
-      if (std::abs(sd) < 1e-12) {
-        if (s0 < d_near || s0 > d_far) continue;
-      } else {
-        float ta = static_cast<float>((d_near - s0) / sd);
-        float tb = static_cast<float>((d_far - s0) / sd);
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-      }
-      if (!(t0 <= t1)) continue;
-      if (found && t0 >= best.t) continue;
-      best.t = t0;
-      best.node = e.node;
-      best.level = e.level;
-      best.node_size = static_cast<float>(size);
-      best.exit_offset = static_cast<float>(d_far - (s0 + sd * t0));
-      best.n_geom = {n.x, n.y, n.z};
-      found = true;
-      if (any_hit) return best;  // shadow rays: any hit in [tmin, tmax] occludes
+      if (TestSlab(e.node, e.cell, e.level, e.t0, e.t1) && any_hit) return best;
       continue;
     }
     const auto children = m.Children(e.node, e.level);
@@ -395,36 +411,60 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     unsigned visit = kMirrored[mirror][children->mask & ~excluded];
     float c0[8], c1[8];
     visit &= ChildSpans(e.t0, e.t1, enter, leave, c0, c1);
-    // Children from the last entered (i = 7) to the first (i = 0), so the stack pops them
-    // front to back; along the ray i only gains bits, so this is already the order of entry
-    // except for children entered at the same t.
-    const int first_pushed = top;
+    // The visit order: by entry t, ties by descending octant (the order ties have always had,
+    // so that rays along shared faces report the same voxel); shadow rays need none, and take
+    // them by i, which along the ray only gains bits, so it is already the order of entry
+    // except for children entered at the same t. An insertion sort over at most eight indices,
+    // near-sorted already, about one comparison per child.
+    unsigned order[8];
+    int count = 0;
     while (visit) {
-      const auto i = static_cast<unsigned>(31 - std::countl_zero(visit));
-      visit &= ~(1u << i);
-      const unsigned octant = i ^ mirror;
-      const unsigned below = children->mask & ((1u << octant) - 1u);
-      stack[top++] = {children->first + kPopCount[below],
-                      {2 * e.cell[0] + (octant & 1u), 2 * e.cell[1] + (octant >> 1 & 1u),
-                       2 * e.cell[2] + (octant >> 2 & 1u)},
-                      e.level + 1,
-                      c0[i],
-                      c1[i]};
+      const auto i = static_cast<unsigned>(std::countr_zero(visit));
+      visit &= visit - 1;
+      int j = count++;
+      if (!any_hit)
+        for (; j > 0; --j) {
+          const unsigned prev = order[j - 1];
+          if (!(c0[i] < c0[prev] || (c0[i] == c0[prev] && (i ^ mirror) > (prev ^ mirror)))) break;
+          order[j] = prev;
+        }
+      order[j] = i;
     }
-    // Shadow rays need no order. Nearest hits: pop by entry t, ties by descending octant (the
-    // order ties have always had, so that rays along shared faces report the same voxel). An
-    // insertion sort, which on the near-sorted pushes above costs one comparison per child.
-    if (any_hit) continue;
-    auto octant_of = [](const Entry& x) {
-      return (x.cell[0] & 1u) | (x.cell[1] & 1u) << 1 | (x.cell[2] & 1u) << 2;
+    const std::uint32_t child_level = e.level + 1;
+    auto child_of = [&](unsigned i, std::uint32_t cell[3]) {
+      const unsigned octant = i ^ mirror;
+      cell[0] = 2 * e.cell[0] + (octant & 1u);
+      cell[1] = 2 * e.cell[1] + (octant >> 1 & 1u);
+      cell[2] = 2 * e.cell[2] + (octant >> 2 & 1u);
+      return children->first + kPopCount[children->mask & ((1u << octant) - 1u)];
     };
-    for (int i = first_pushed + 1; i < top; ++i)
-      for (int j = i; j > first_pushed; --j) {
-        const Entry& a = stack[j - 1];
-        const Entry& b = stack[j];
-        if (!(a.t0 < b.t0 || (a.t0 == b.t0 && octant_of(a) > octant_of(b)))) break;
-        std::swap(stack[j - 1], stack[j]);
+    if (child_level == m.depth) {
+      // Leaves are tested here, in that order, rather than pushed and popped at once: the same
+      // hits, without their trips through the stack.
+      std::uint64_t leaf[8];
+      std::uint32_t cell[8][3];
+      for (int k = 0; k < count; ++k) {
+        leaf[k] = child_of(order[k], cell[k]);
+        __builtin_prefetch(m.geometry + format::kGeometryRecordSize * (leaf[k] - m.inner_count));
       }
+      for (int k = 0; k < count; ++k) {
+        const unsigned i = order[k];
+        if (found && c0[i] > best.t) break;  // the rest start later still
+        if (TestSlab(leaf[k], cell[k], child_level, c0[i], c1[i]) && any_hit) return best;
+      }
+      continue;
+    }
+    // Pushed last first, so the stack pops them in order.
+    for (int k = count - 1; k >= 0; --k) {
+      const unsigned i = order[k];
+      Entry& c = stack[top++];
+      c.node = child_of(i, c.cell);
+      // The descriptor the child's pop reads first, fetched while its elder siblings run.
+      __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);
+      c.level = child_level;
+      c.t0 = c0[i];
+      c.t1 = c1[i];
+    }
   }
   if (!found) return std::nullopt;
   return best;

@@ -1,9 +1,10 @@
 // Render benchmarks (issue: runtime): rays per second through Embree triangles against the same
-// model baked at vres 256, with and without footprint LOD, for camera rays alone (1 bounce off)
-// and for full paths (diffuse secondary rays dominate); and the memory of each. Side by side in
-// one process, so ratios are comparable. "rays" isolates intersection: one thread casting the same
-// diffuse secondary rays (off the triangles' surface, with a cone for footprint LOD) into each
-// scene, nearest hit and shadow query. Run: build/bin/bench_render
+// model baked at vres 256, with and without footprint LOD, for camera rays alone (bounces 0) and
+// for full paths (diffuse secondary rays dominate); and the memory of each. Two models: the
+// bunny (69k triangles, where Embree's BVH is small and fast) and a displaced Big Guy (2.97M, the
+// production case). Side by side in one process, so ratios are comparable. "rays" isolates
+// intersection: one thread casting diffuse bounce or shadow rays, made as the path tracer makes
+// them, into each scene. Run: build/bin/bench_render [--benchmark_filter=rays/model:1]
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -15,6 +16,8 @@
 #include "svolod/baker/bake.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
+#include "svolod/baker/texture_cache.h"
+#include "svolod/format/atomic_file.h"
 #include "svolod/runtime/path_tracer.h"
 
 namespace {
@@ -23,57 +26,93 @@ namespace fs = std::filesystem;
 using namespace svolod;
 
 const fs::path kData = SVOLOD_SHARED_DATA;
-const fs::path kBunny = kData / "scanned/bunny/bun_zipper.ply";
 
-// The bunny's triangles, and its bake at vres 256 (made once per process).
+// A model as triangles (Embree, with its BVH) and baked at vres 256, made once per process: the
+// Stanford bunny (69k triangles) and Big Guy's cage at level 5 displaced by a height map (2.97M
+// triangles, the issue's "model of 2 million triangles or more").
 struct Scenes {
   std::unique_ptr<runtime::RenderScene> triangles, svo;
   runtime::Camera camera;
+  std::size_t triangle_count = 0;
 };
 
-const Scenes* GetScenes() {
-  static std::unique_ptr<Scenes> scenes = [] {
-    auto s = std::make_unique<Scenes>();
-    if (!fs::exists(kBunny)) return std::unique_ptr<Scenes>();
-    const baker::TriangleMesh mesh =
-        baker::Tessellate(baker::ImportMesh(kBunny), {0, 0, 6, false}, nullptr, nullptr);
-    std::vector<runtime::Vec3> positions;
-    for (const auto& p : mesh.positions) positions.push_back({p[0], p[1], p[2]});
-    const runtime::DisneyMaterial material;
-    s->triangles = std::make_unique<runtime::RenderScene>();
-    s->triangles->AddTriangles(positions, {}, mesh.triangles, {}, {&material, 1},
-                               runtime::Transform::Identity());
-    s->triangles->Commit();
-    baker::BakeOptions bake;
-    bake.input = kBunny;
-    bake.output =
-        fs::temp_directory_path() / ("svolod-bench-render-" + std::to_string(getpid()) + ".svo");
-    bake.vres = 256;
-    baker::Bake(bake);
-    s->svo = std::make_unique<runtime::RenderScene>();
-    s->svo->AddSvo(runtime::SvoObject::Open(bake.output), runtime::Transform::Identity());
-    s->svo->Commit();
-    fs::remove(bake.output);  // the mapping keeps the data alive
-    s->camera = runtime::FrameBounds(s->triangles->bounds_min(), s->triangles->bounds_max());
-    return s;
-  }();
+struct ModelSpec {
+  fs::path cage;
+  int level;
+  fs::path displace_map;
+  float displace_scale, displace_bias;
+};
+
+std::unique_ptr<Scenes> MakeScenes(const ModelSpec& spec) {
+  if (!fs::exists(spec.cage) || (!spec.displace_map.empty() && !fs::exists(spec.displace_map)))
+    return nullptr;
+  baker::PolyMesh cage = baker::ImportMesh(spec.cage);
+  if (!spec.displace_map.empty())
+    for (baker::Material& m : cage.materials) {
+      m.textures.displacement = spec.displace_map.string();
+      m.displacement = {spec.displace_scale, spec.displace_bias};
+    }
+  baker::TextureCache textures;
+  const baker::TriangleMesh mesh =
+      baker::Tessellate(cage, {spec.level, 0, 6, false}, &textures, nullptr);
+  auto s = std::make_unique<Scenes>();
+  s->triangle_count = mesh.triangles.size();
+  std::vector<runtime::Vec3> positions;
+  for (const auto& p : mesh.positions) positions.push_back({p[0], p[1], p[2]});
+  const runtime::DisneyMaterial material;
+  s->triangles = std::make_unique<runtime::RenderScene>();
+  s->triangles->AddTriangles(positions, {}, mesh.triangles, {}, {&material, 1},
+                             runtime::Transform::Identity());
+  s->triangles->Commit();
+  baker::MeshBakeOptions bake;
+  bake.vres = 256;
+  baker::BakeSummary summary;
+  const std::vector<std::byte> bytes =
+      baker::BakeTriangleMesh(mesh, textures, bake, spec.cage.string(), summary,
+                              [](const baker::BakeSummary&) { return std::string("{}"); });
+  const fs::path file =
+      fs::temp_directory_path() / ("svolod-bench-render-" + std::to_string(getpid()) + ".svo");
+  format::WriteFileAtomically(file, bytes);
+  s->svo = std::make_unique<runtime::RenderScene>();
+  s->svo->AddSvo(runtime::SvoObject::Open(file), runtime::Transform::Identity());
+  s->svo->Commit();
+  fs::remove(file);  // the mapping keeps the data alive
+  s->camera = runtime::FrameBounds(s->triangles->bounds_min(), s->triangles->bounds_max());
+  return s;
+}
+
+// state.range(0) of every benchmark below: 0 the bunny, 1 the displaced Big Guy.
+const Scenes* GetScenes(std::int64_t model) {
+  static std::unique_ptr<Scenes> bunny, bigguy;
+  static bool made[2] = {false, false};
+  auto& scenes = model == 0 ? bunny : bigguy;
+  if (!made[model]) {
+    made[model] = true;
+    scenes = model == 0 ? MakeScenes({kData / "scanned/bunny/bun_zipper.ply", 0, {}, 1, 0})
+                        : MakeScenes({kData / "subd/bigguy/bigguy.obj", 5,
+                                      kData / "textures/polyhaven_square_floor/displacement.png",
+                                      0.3f, -0.15f});
+  }
   return scenes.get();
 }
 
-// state.range(0): 0 triangles, 1 SVO with footprint LOD, 2 SVO without; range(1): bounces.
+const char* kModelFiles = "scanned/bunny, subd/bigguy and textures/polyhaven_square_floor";
+
+// range(0): model; range(1): 0 triangles, 1 SVO with footprint LOD, 2 SVO without; range(2):
+// bounces.
 void BM_Render(benchmark::State& state) {
-  const Scenes* scenes = GetScenes();
+  const Scenes* scenes = GetScenes(state.range(0));
   if (!scenes) {
-    state.SkipWithError(("missing " + kBunny.string()).c_str());
+    state.SkipWithError((std::string("missing ") + kModelFiles).c_str());
     return;
   }
-  const runtime::RenderScene& scene = state.range(0) == 0 ? *scenes->triangles : *scenes->svo;
+  const runtime::RenderScene& scene = state.range(1) == 0 ? *scenes->triangles : *scenes->svo;
   runtime::RenderSettings settings;
   settings.width = 320;
   settings.height = 240;
   settings.spp = 4;
-  settings.max_bounces = static_cast<int>(state.range(1));
-  settings.footprint_lod = state.range(0) != 2;
+  settings.max_bounces = static_cast<int>(state.range(2));
+  settings.footprint_lod = state.range(1) != 2;
   runtime::RenderStats stats;
   for (auto _ : state)
     runtime::RenderImage(scene, scenes->camera, runtime::Environment{{0.6f, 0.6f, 0.6f}},
@@ -82,81 +121,93 @@ void BM_Render(benchmark::State& state) {
   state.counters["Mrays_per_s"] = static_cast<double>(stats.rays) / stats.render_s / 1e6;
   state.counters["memory_MiB"] =
       static_cast<double>(m.triangle_bytes + m.svo_bytes + m.material_bytes) / (1024.0 * 1024.0);
+  state.counters["triangles"] = static_cast<double>(scenes->triangle_count);
 }
 
 BENCHMARK(BM_Render)
     ->Name("render")
-    ->ArgNames({"svo", "bounces"})
-    ->ArgsProduct({{0, 1, 2}, {0, 8}})
+    ->ArgNames({"model", "svo", "bounces"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}, {0, 8}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
 
-// Diffuse secondary rays, made once: camera-like rays from a sphere around the model that hit its
-// triangles, re-emitted from the hit point into the hemisphere about the normal (cosine
-// weighted), with the cone a camera pixel would have had (0.5 mrad) grown by a diffuse bounce.
-const std::vector<runtime::SceneRay>& SecondaryRays(const Scenes& scenes) {
-  static const std::vector<runtime::SceneRay> rays = [&] {
-    std::vector<runtime::SceneRay> out;
-    const runtime::Vec3 lo = scenes.triangles->bounds_min(), hi = scenes.triangles->bounds_max();
-    const runtime::Vec3 centre = (lo + hi) * 0.5f;
-    const runtime::Vec3 ext = hi - lo;
-    const float radius = 0.5f * std::sqrt(ext.x * ext.x + ext.y * ext.y + ext.z * ext.z);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(0, 1);
-    std::normal_distribution<float> g;
-    auto unit = [&] {
-      runtime::Vec3 d;
-      float l = 0;
-      do {
-        d = {g(rng), g(rng), g(rng)};
-        l = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-      } while (l < 1e-3f);
-      return d / l;
-    };
-    auto normalize = [](runtime::Vec3 d) {
-      return d / std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    };
-    while (out.size() < 100000) {
-      runtime::SceneRay primary;
-      primary.origin = centre + unit() * (2 * radius);
-      const runtime::Vec3 target = {lo.x + ext.x * u(rng), lo.y + ext.y * u(rng),
-                                    lo.z + ext.z * u(rng)};
-      primary.direction = normalize(target - primary.origin);
-      const auto hit = scenes.triangles->Intersect(primary);
-      if (!hit) continue;
-      runtime::Vec3 n = hit->n_geom;
-      const float facing =
-          n.x * primary.direction.x + n.y * primary.direction.y + n.z * primary.direction.z;
-      if (facing > 0) n = -n;
-      runtime::SceneRay r;
-      r.origin = hit->p;
-      r.direction = normalize(n + unit());  // cosine-weighted about n
-      r.tmin = 1e-3f * radius;
-      r.width = 5e-4f * hit->t;
-      r.spread = 0.05f;
-      out.push_back(r);
-    }
-    return out;
-  }();
-  return rays;
+// Diffuse secondary rays as the path tracer makes them, made once per scene: camera rays through
+// the pixels of a 640x480 view of the model, tile by tile (16x16, the renderer's order and so its
+// coherence), that hit the scene measured; from each hit, offset by the renderer's rule
+// (triangles: epsilon along n_geom; SVOs: past the slab), one cosine-weighted direction about
+// n_geom. The cone is the renderer's: the pixel's footprint at the hit, widened by 0.5 rad for a
+// diffuse bounce or by 0.05 rad for a shadow ray (runtime/src/render/path_tracer.cpp). Both
+// scenes get the same camera rays and direction samples.
+enum RayKind { kBounce = 0, kShadow = 1 };
+std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
+                                             const runtime::RenderScene& scene, RayKind kind) {
+  constexpr int kWidth = 640, kHeight = 480, kTile = 16;
+  const runtime::Camera& camera = scenes.camera;
+  const runtime::Vec3 forward = runtime::Normalize(camera.target - camera.eye);
+  const runtime::Vec3 right = runtime::Normalize(runtime::Cross(forward, camera.up));
+  const runtime::Vec3 up = runtime::Cross(right, forward);
+  const float tan_half = std::tan(0.5f * camera.vertical_fov_degrees * 3.14159265f / 180);
+  const float pixel_spread = 2 * tan_half / kHeight;
+  const float epsilon =
+      1e-5f * runtime::Length(scenes.triangles->bounds_max() - scenes.triangles->bounds_min());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::normal_distribution<float> g;
+  auto unit = [&] {
+    runtime::Vec3 d;
+    do d = {g(rng), g(rng), g(rng)};
+    while (runtime::Length(d) < 1e-3f);
+    return runtime::Normalize(d);
+  };
+  std::vector<runtime::SceneRay> out;
+  for (int ty = 0; ty < kHeight; ty += kTile)
+    for (int tx = 0; tx < kWidth; tx += kTile)
+      for (int y = ty; y < ty + kTile; ++y)
+        for (int x = tx; x < tx + kTile; ++x) {
+          runtime::SceneRay primary;
+          primary.origin = camera.eye;
+          const float sx = (2 * (static_cast<float>(x) + u(rng)) / kWidth - 1) * tan_half *
+                           (static_cast<float>(kWidth) / kHeight);
+          const float sy = (1 - 2 * (static_cast<float>(y) + u(rng)) / kHeight) * tan_half;
+          primary.direction = runtime::Normalize(forward + right * sx + up * sy);
+          primary.spread = pixel_spread;
+          const runtime::Vec3 jitter = unit();
+          const auto hit = scene.Intersect(primary);
+          if (!hit) continue;
+          runtime::Vec3 n = hit->n_geom;
+          const bool flipped = runtime::Dot(n, primary.direction) > 0;
+          if (flipped) n = -n;
+          const float offset = hit->svo ? (flipped ? 0.0f : std::max(0.0f, hit->exit_offset)) +
+                                              0.01f * hit->node_size + epsilon
+                                        : epsilon;
+          runtime::SceneRay r;
+          r.origin = hit->p + n * offset;
+          r.direction = runtime::Normalize(n + jitter);  // cosine-weighted about n
+          r.width = hit->t * pixel_spread;
+          r.spread = kind == kBounce ? pixel_spread + 0.5f : 0.05f;
+          out.push_back(r);
+        }
+  return out;
 }
 
-// state.range(0): scene as above; range(1): 0 nearest hit, 1 shadow query (any hit).
+// range(0): model; range(1): scene as above; range(2): 0 bounce rays (nearest hit), 1 shadow rays
+// (any hit).
 void BM_Rays(benchmark::State& state) {
-  const Scenes* scenes = GetScenes();
+  const Scenes* scenes = GetScenes(state.range(0));
   if (!scenes) {
-    state.SkipWithError(("missing " + kBunny.string()).c_str());
+    state.SkipWithError((std::string("missing ") + kModelFiles).c_str());
     return;
   }
-  const runtime::RenderScene& scene = state.range(0) == 0 ? *scenes->triangles : *scenes->svo;
-  std::vector<runtime::SceneRay> rays = SecondaryRays(*scenes);
-  if (state.range(0) == 2)
+  const runtime::RenderScene& scene = state.range(1) == 0 ? *scenes->triangles : *scenes->svo;
+  const RayKind kind = state.range(2) == 1 ? kShadow : kBounce;
+  std::vector<runtime::SceneRay> rays = SecondaryRays(*scenes, scene, kind);
+  if (state.range(1) == 2)
     for (auto& r : rays) r.width = r.spread = 0;
-  const bool shadow = state.range(1) == 1;
   std::size_t hits = 0;
   for (auto _ : state)
-    for (const auto& r : rays) hits += shadow ? scene.Occluded(r) : scene.Intersect(r).has_value();
+    for (const auto& r : rays)
+      hits += kind == kShadow ? scene.Occluded(r) : scene.Intersect(r).has_value();
   benchmark::DoNotOptimize(hits);
   state.counters["Mrays_per_s"] = benchmark::Counter(
       static_cast<double>(rays.size()) * static_cast<double>(state.iterations()) / 1e6,
@@ -167,8 +218,8 @@ void BM_Rays(benchmark::State& state) {
 
 BENCHMARK(BM_Rays)
     ->Name("rays")
-    ->ArgNames({"svo", "shadow"})
-    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgNames({"model", "svo", "shadow"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 

@@ -2,6 +2,8 @@
 // tests/test_codecs.cpp measures. Plain functions over plain values, no state.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace svolod::format {
@@ -22,16 +24,38 @@ float DecodeUnorm8(std::uint8_t code);
 // of the four roundings of the projected point the one decoding closest to n is kept, so the
 // angular error stays below 0.003 degrees. n need not be normalized; a zero vector encodes +z.
 std::uint32_t EncodeOctahedral(Vec3f n);
-Vec3f DecodeOctahedral(std::uint32_t code);
+inline Vec3f DecodeOctahedral(std::uint32_t code);
 
 // Contour-plane offsets relative to a voxel (Section 5.1). d is a signed distance from the voxel
 // centre along n_geom, r the voxel's half diagonal (voxel_size * sqrt(3) / 2). Lower planes round
 // down and upper planes round up so the decoded slab contains the encoded one; error <= 2r/65535.
 std::uint16_t EncodePlaneLower(float d, float r);
 std::uint16_t EncodePlaneUpper(float d, float r);
-float DecodePlane(std::uint16_t code, float r);
+inline float DecodePlane(std::uint16_t code, float r);
 
 // Half diagonal of a cube of edge `size`: the bound r of every |dot(n, x - c)| inside it.
 float VoxelHalfDiagonal(float size);
+
+// The decoders are inline: the runtime's traversal decodes a normal and two planes for every
+// slab it tests, and a call each was a tenth of its time.
+inline Vec3f DecodeOctahedral(std::uint32_t code) {
+  const auto qx = static_cast<std::int16_t>(code & 0xFFFFu);
+  const auto qy = static_cast<std::int16_t>(code >> 16);
+  float x = std::clamp(static_cast<float>(qx) / 32767.0f, -1.0f, 1.0f);
+  float y = std::clamp(static_cast<float>(qy) / 32767.0f, -1.0f, 1.0f);
+  const float z = 1.0f - std::abs(x) - std::abs(y);
+  if (z < 0.0f) {
+    const float fx = (1.0f - std::abs(y)) * (x < 0.0f ? -1.0f : 1.0f);
+    const float fy = (1.0f - std::abs(x)) * (y < 0.0f ? -1.0f : 1.0f);
+    x = fx;
+    y = fy;
+  }
+  const float len = std::sqrt(x * x + y * y + z * z);
+  return {x / len, y / len, z / len};
+}
+
+inline float DecodePlane(std::uint16_t code, float r) {
+  return static_cast<float>(r * (2.0 * code / 65535.0 - 1.0));
+}
 
 }  // namespace svolod::format
