@@ -54,6 +54,15 @@ TEST(RenderScene, ShadowRaysThroughTheSvoUserGeometry) {
   ASSERT_TRUE(coarse.has_value());
   EXPECT_GT(coarse->node_size, hit->node_size);
   EXPECT_NEAR(coarse->t, 2.0f, 0.3f);
+  // A cone of constant width w stops at the first node no wider than its radius w / 2.
+  for (const float w : {0.1f, 0.2f, 0.5f}) {  // node sizes 2.02 / 2^k; leaves 0.0316
+    SceneRay cone = through;
+    cone.width = w;
+    const auto h = scene.Intersect(cone);
+    ASSERT_TRUE(h.has_value()) << w;
+    EXPECT_LE(h->node_size, 0.5f * w * 1.0001f) << w;
+    EXPECT_GT(2 * h->node_size, 0.5f * w) << w;
+  }
 }
 
 // A shared mesh instanced twice (one of them mirrored) hits as the same mesh copied twice to

@@ -368,10 +368,15 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     e.cell[2] = stack[top].cell[2];
     if (found && e.t0 > best.t) continue;
     const double size = m.size[e.level];
-    // Footprint LOD: a node at least as wide as the ray's footprint where the ray enters it is
-    // shaded with its filtered attributes instead of descending further.
+    // Footprint LOD: a node no wider than the cone's radius where the ray enters it (half the
+    // footprint width + t * spread) is shaded with its filtered attributes instead of
+    // descending further. Not the full width: a coarse node's slab covers its whole box, more
+    // than the surface inside it, so stopping at nodes as wide as the footprint over-occludes
+    // (on the displaced Big Guy's bounce rays 17.4% hit against 15.3% without LOD; 16.1% at
+    // the radius), and on the example city at lambda 1 the radius gave a lower RMSE against
+    // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
     const bool footprint_leaf =
-        lod && e.level < m.depth && size <= ray.width + std::max(e.t0, 0.0f) * ray.spread;
+        lod && e.level < m.depth && size <= 0.5f * (ray.width + std::max(e.t0, 0.0f) * ray.spread);
     if (e.level == m.depth || footprint_leaf) {
       if (TestSlab(e.node, e.cell, e.level, e.t0, e.t1) && any_hit) return best;
       continue;

@@ -15,6 +15,9 @@
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/reader.h"
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -125,6 +128,52 @@ BENCHMARK(BM_RaysVsRawEmbree)
     ->Name("rays_vs_raw_embree")
     ->Arg(256)
     ->Arg(1024)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+// The "1M-triangle mesh" as an input file: the bunny's Loop limit surface at level 2
+// (1,111,216 triangles), written once per process as a binary PLY through OpenMesh, then baked
+// with --subdiv auto as a farm job would (load included; auto keeps level 0 at these vres).
+struct TempFile {
+  fs::path path;
+  ~TempFile() {
+    if (!path.empty()) fs::remove(path);
+  }
+};
+
+fs::path MillionTrianglePly() {
+  static const TempFile file{[] {
+    const fs::path out =
+        fs::temp_directory_path() / ("svolod-bench-million-" + std::to_string(getpid()) + ".ply");
+    const fs::path bunny = kData / "scanned/bunny/bun_zipper.ply";
+    if (!fs::exists(bunny)) return fs::path();
+    svolod::baker::TessellateOptions tess;
+    tess.level = 2;
+    const svolod::baker::TriangleMesh mesh =
+        svolod::baker::Tessellate(svolod::baker::ImportMesh(bunny), tess, nullptr, nullptr);
+    OpenMesh::TriMesh_ArrayKernelT<> m;
+    std::vector<OpenMesh::VertexHandle> v;
+    v.reserve(mesh.positions.size());
+    for (const auto& p : mesh.positions) v.push_back(m.add_vertex({p[0], p[1], p[2]}));
+    for (const auto& t : mesh.triangles) m.add_face(v[t[0]], v[t[1]], v[t[2]]);
+    if (!OpenMesh::IO::write_mesh(m, out.string(), OpenMesh::IO::Options::Binary))
+      return fs::path();
+    return out;
+  }()};
+  return file.path;
+}
+
+void BM_MillionTriangles(benchmark::State& s) {
+  BakeOptions o;
+  o.input = MillionTrianglePly();
+  if (o.input.empty()) o.input = kData / "scanned/bunny/bun_zipper.ply (level 2 as PLY)";
+  RunBake(s, o);
+}
+BENCHMARK(BM_MillionTriangles)
+    ->Name("million_triangle_input")
+    ->Arg(64)
+    ->Arg(256)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

@@ -64,6 +64,7 @@ struct Options {
   std::vector<std::string> inputs;
   std::string output, camera, env_color, env_map, sun, stats_json, show_groups, cache;
   std::string distribution = "vmf";
+  std::string sampling = "first-hit";
   float env_intensity = 1, env_rotation = 0;
   std::optional<double> lambda, offscreen_multiplier, vmax;
   float aperture = -1, focus_distance = -1;
@@ -161,6 +162,8 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
   prepare.width = settings.width;
   prepare.height = settings.height;
   prepare.cache_dir = o.cache;
+  prepare.bake.sampling =
+      o.sampling == "all-hits" ? baker::SamplingMode::kAllHits : baker::SamplingMode::kFirstHit;
   if (!format::ParseDistribution(o.distribution, &prepare.bake.distribution))
     throw baker::InputError("--distribution must be vmf, ellipse or gauss, not '" + o.distribution +
                             "'");
@@ -240,6 +243,10 @@ Command RegisterRender(CLI::App& app) {
                   "~/.cache/svolod)");
   sub->add_option("--distribution", o->distribution,
                   "normal distribution of group bakes: vmf, ellipse or gauss (default vmf)");
+  sub->add_option("--sampling", o->sampling,
+                  "group bakes: first-hit (the paper, default) or all-hits (surfaces no axis "
+                  "sees first, such as the ground under an overhang)")
+      ->check(CLI::IsMember({"first-hit", "all-hits"}));
   sub->add_option("--show-groups", o->show_groups,
                   "also write an image with each LOD group in its own colour, triangles grey");
 

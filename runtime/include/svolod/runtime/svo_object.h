@@ -31,8 +31,9 @@ struct Ray {
   std::array<float, 3> origin{}, direction{};  // direction of unit length for footprint LOD
   float tmin = 0, tmax = 1e30f;
   // Ray cone (beyond the paper): footprint width at distance t is width + t * spread. Traversal
-  // stops at the first node at least as wide as the footprint and uses that level's filtered
-  // attributes (files with inner attributes). spread = width = 0 descends to the voxels.
+  // stops at the first node no wider than the cone's radius (half the footprint) where the ray
+  // enters it and uses that level's filtered attributes (files with inner attributes).
+  // spread = width = 0 descends to the voxels.
   float width = 0, spread = 0;
 };
 
