@@ -173,7 +173,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   summary.load_s = Since(start);
 
   // Tessellate to about half a voxel (never finer), displace. Tessellate validates the cage and
-  // applies the non-manifold policy (PolyMesh::nonmanifold_repairs included).
+  // applies the non-manifold policy.
   start = Clock::now();
   report("tessellate", 0);
   const Bounds3 cage_bounds = ComputeBounds(cage.positions);

@@ -1,7 +1,7 @@
 // OBJ, PLY, OFF and STL through OpenMesh's readers, into a polygon mesh kept as it is (the
 // subdivision cage), plus the OBJ extras of obj_extras.cpp and the MTL materials of mtl.cpp.
 #include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
@@ -16,10 +16,8 @@
 namespace svolod::baker::import {
 namespace {
 
-using OpenMeshPoly = OpenMesh::PolyMesh_ArrayKernelT<>;
-
 // UV values shared by corners must keep one index: OpenSubdiv derives face-varying seams from
-// index sharing. OpenMesh hands one value per halfedge, so equal values are merged again.
+// index sharing. OpenMesh's readers hand one value per corner, so equal values are merged again.
 class UvTable {
  public:
   std::uint32_t Index(const OpenMesh::Vec2f& uv) {
@@ -34,6 +32,126 @@ class UvTable {
  private:
   std::unordered_map<std::uint64_t, std::uint32_t> index_;
   std::vector<Vec2> uvs_;
+};
+
+// What OpenMesh's readers parse, received straight into face-vertex arrays: no halfedge
+// connectivity is built (for a 1.1M-triangle PLY that was most of the load time), and faces stay
+// as the file has them, non-manifold ones included, for Tessellate's non-manifold policy to
+// judge (OpenMesh's own importer detached them silently by duplicating their vertices). Like
+// that importer it drops faces of fewer than three vertices, with an index out of range, or with
+// a vertex twice. Everything the readers offer beyond positions, faces and UVs is ignored.
+class PlainImporter final : public OpenMesh::IO::BaseImporter {
+ public:
+  using Vec2f = OpenMesh::Vec2f;
+  using Vec3f = OpenMesh::Vec3f;
+  using VertexHandle = OpenMesh::VertexHandle;
+  using FaceHandle = OpenMesh::FaceHandle;
+  using HalfedgeHandle = OpenMesh::HalfedgeHandle;
+
+  std::vector<Vec3> positions;
+  std::vector<std::uint32_t> face_sizes, face_starts, face_vertices;
+  std::vector<Vec2f> corner_uvs;  // parallel to face_vertices once any face has texcoords
+  std::vector<Vec2f> vertex_uvs;  // parallel to positions once any vertex has one
+  bool has_corner_uvs = false, has_vertex_uvs = false;
+
+  VertexHandle add_vertex(const Vec3f& p) override {
+    positions.push_back({p[0], p[1], p[2]});
+    if (has_vertex_uvs) vertex_uvs.emplace_back(0, 0);
+    return VertexHandle(static_cast<int>(positions.size() - 1));
+  }
+  VertexHandle add_vertex() override { return add_vertex(Vec3f(0, 0, 0)); }
+  void set_point(VertexHandle vh, const Vec3f& p) override {
+    if (Valid(vh)) positions[static_cast<std::size_t>(vh.idx())] = {p[0], p[1], p[2]};
+  }
+  FaceHandle add_face(const VHandles& corners) override {
+    if (corners.size() < 3) return FaceHandle();
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      if (!Valid(corners[i])) return FaceHandle();
+      for (std::size_t j = 0; j < i; ++j)
+        if (corners[j] == corners[i]) return FaceHandle();
+    }
+    face_starts.push_back(static_cast<std::uint32_t>(face_vertices.size()));
+    face_sizes.push_back(static_cast<std::uint32_t>(corners.size()));
+    for (const VertexHandle vh : corners)
+      face_vertices.push_back(static_cast<std::uint32_t>(vh.idx()));
+    if (has_corner_uvs) corner_uvs.resize(face_vertices.size(), Vec2f(0, 0));
+    return FaceHandle(static_cast<int>(face_sizes.size() - 1));
+  }
+  // Texcoords of a face's corners from corner `first` on, as OpenMesh's importer assigns them.
+  void add_face_texcoords(FaceHandle fh, VertexHandle first,
+                          const std::vector<Vec2f>& uvs) override {
+    if (!fh.is_valid() || static_cast<std::size_t>(fh.idx()) >= face_sizes.size()) return;
+    if (!has_corner_uvs) corner_uvs.resize(face_vertices.size(), Vec2f(0, 0));
+    has_corner_uvs = true;
+    const std::uint32_t start = face_starts[static_cast<std::size_t>(fh.idx())];
+    const std::uint32_t n = face_sizes[static_cast<std::size_t>(fh.idx())];
+    std::uint32_t k = 0;
+    while (k < n && face_vertices[start + k] != static_cast<std::uint32_t>(first.idx())) ++k;
+    if (k == n) k = 0;
+    for (std::size_t i = 0; i < uvs.size() && i < n; ++i) corner_uvs[start + (k + i) % n] = uvs[i];
+  }
+  void add_face_texcoords(FaceHandle fh, VertexHandle first,
+                          const std::vector<Vec3f>& uvs) override {
+    std::vector<Vec2f> uv2;
+    for (const Vec3f& t : uvs) uv2.emplace_back(t[0], t[1]);
+    add_face_texcoords(fh, first, uv2);
+  }
+  void set_texcoord(VertexHandle vh, const Vec2f& t) override {
+    if (!Valid(vh)) return;
+    if (!has_vertex_uvs) vertex_uvs.resize(positions.size(), Vec2f(0, 0));
+    has_vertex_uvs = true;
+    vertex_uvs[static_cast<std::size_t>(vh.idx())] = t;
+  }
+  void set_texcoord(VertexHandle vh, const Vec3f& t) override {
+    set_texcoord(vh, Vec2f(t[0], t[1]));
+  }
+  void reserve(unsigned int vertices, unsigned int, unsigned int faces) override {
+    positions.reserve(vertices);
+    face_sizes.reserve(faces);
+    face_starts.reserve(faces);
+    face_vertices.reserve(3 * std::size_t{faces});
+  }
+  std::size_t n_vertices() const override { return positions.size(); }
+  std::size_t n_faces() const override { return face_sizes.size(); }
+  std::size_t n_edges() const override { return 0; }
+
+  // Ignored: connectivity the readers of these formats do not send, and attributes the bake
+  // does not use (normals come from the limit surface, colours and status not at all).
+  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
+  FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
+  void set_face_texindex(FaceHandle, int) override {}
+  void set_halfedge(VertexHandle, HalfedgeHandle) override {}
+  void set_normal(VertexHandle, const Vec3f&) override {}
+  void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(VertexHandle, const Vec3f&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(VertexHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_next(HalfedgeHandle, HalfedgeHandle) override {}
+  void set_face(HalfedgeHandle, FaceHandle) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(HalfedgeHandle, const Vec2f&) override {}
+  void set_texcoord(HalfedgeHandle, const Vec3f&) override {}
+  void set_status(HalfedgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const Vec3f&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(OpenMesh::EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_normal(FaceHandle, const Vec3f&) override {}
+  void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(FaceHandle, const Vec3f&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(FaceHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+ private:
+  bool Valid(VertexHandle vh) const {
+    return vh.idx() >= 0 && static_cast<std::size_t>(vh.idx()) < positions.size();
+  }
 };
 
 void AssignObjMaterials(const std::filesystem::path& path, const ObjExtras& extras,
@@ -111,58 +229,40 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   if (is_obj) extras = ScanObjExtras(path);
   if (ext == ".ply") CheckPlyHeader(path);
 
-  OpenMeshPoly om;
-  // Without these requests OpenMesh drops the UVs silently while the options still report them.
-  om.request_vertex_texcoords2D();
-  om.request_halfedge_texcoords2D();
+  PlainImporter importer;
   OpenMesh::IO::Options options =
       OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceTexCoord;
   // OpenMesh picks its reader by extension, case-sensitively; ours is lower-cased.
   bool read = false;
   {
     const QuietOpenMesh quiet;
-    read = OpenMesh::IO::read_mesh(om, path.string(), options);
+    read = OpenMesh::IO::IOManager().read(path.string(), importer, options);
   }
   if (!read)
     Fail(path, "OpenMesh cannot read it as " + ext.substr(1) + " (missing, damaged or empty)");
 
   PolyMesh mesh;
-  mesh.positions.reserve(om.n_vertices());
-  for (const auto vh : om.vertices()) {
-    const auto& p = om.point(vh);
-    mesh.positions.push_back({p[0], p[1], p[2]});
-  }
-  const bool face_uvs = options.face_has_texcoord() && om.has_halfedge_texcoords2D();
-  const bool vertex_uvs = !face_uvs && options.vertex_has_texcoord() && om.has_vertex_texcoords2D();
+  mesh.positions = std::move(importer.positions);
+  const bool face_uvs = importer.has_corner_uvs;
+  const bool vertex_uvs = !face_uvs && importer.has_vertex_uvs;
   UvTable uv_table;
-  mesh.face_sizes.reserve(om.n_faces());
-  mesh.face_vertices.reserve(om.n_halfedges() / 2);
-  for (const auto fh : om.faces()) {
-    std::uint32_t size = 0;
-    // A face's halfedge ends at its first vertex (PolyConnectivity::add_face), so corners come
-    // in file order.
-    for (const auto heh : om.fh_range(fh)) {
-      const auto vh = om.to_vertex_handle(heh);
-      mesh.face_vertices.push_back(static_cast<std::uint32_t>(vh.idx()));
-      if (face_uvs) mesh.face_uvs.push_back(uv_table.Index(om.texcoord2D(heh)));
-      if (vertex_uvs) mesh.face_uvs.push_back(uv_table.Index(om.texcoord2D(vh)));
-      ++size;
-    }
-    mesh.face_sizes.push_back(size);
+  if (face_uvs || vertex_uvs) {
+    mesh.face_uvs.reserve(importer.face_vertices.size());
+    for (std::size_t c = 0; c < importer.face_vertices.size(); ++c)
+      mesh.face_uvs.push_back(uv_table.Index(
+          face_uvs ? importer.corner_uvs[c] : importer.vertex_uvs[importer.face_vertices[c]]));
   }
   mesh.uvs = std::move(uv_table.uvs());
+  mesh.face_sizes = std::move(importer.face_sizes);
+  mesh.face_vertices = std::move(importer.face_vertices);
 
   if (is_obj) {
-    if (om.n_faces() != extras.face_material.size() || om.n_vertices() < extras.vertex_count)
-      Fail(path, "OpenMesh read " + std::to_string(om.n_faces()) + " faces and " +
-                     std::to_string(om.n_vertices()) + " vertices where the file has " +
+    if (mesh.face_count() != extras.face_material.size() ||
+        mesh.positions.size() != extras.vertex_count)
+      Fail(path, "OpenMesh read " + std::to_string(mesh.face_count()) + " faces and " +
+                     std::to_string(mesh.positions.size()) + " vertices where the file has " +
                      std::to_string(extras.face_material.size()) + " and " +
                      std::to_string(extras.vertex_count) + "; usemtl cannot be matched");
-    mesh.nonmanifold_repairs = om.n_vertices() - extras.vertex_count;
-    if (om.n_vertices() > extras.vertex_count)
-      Note(path, std::to_string(om.n_vertices() - extras.vertex_count) +
-                     " vertices duplicated by OpenMesh for faces on an edge that already has two "
-                     "(non-manifold); those faces are detached");
     mesh.creases = std::move(extras.creases);
     mesh.corners = std::move(extras.corners);
     AssignObjMaterials(path, extras, mesh);

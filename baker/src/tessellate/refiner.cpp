@@ -1,6 +1,7 @@
 // BuildRefiner: PolyMesh -> Far::TopologyDescriptor -> Far::TopologyRefiner (base level only).
 #include "refiner.h"
 
+#include <oneapi/tbb/parallel_sort.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <algorithm>
@@ -36,7 +37,7 @@ std::vector<std::uint64_t> UniqueEdgeKeys(const PolyMesh& cage) {
           EdgeKey(cage.face_vertices[start + i], cage.face_vertices[start + (i + 1) % n]));
     start += n;
   }
-  std::sort(keys.begin(), keys.end());
+  oneapi::tbb::parallel_sort(keys.begin(), keys.end());  // 3.3M keys for a 1.1M-triangle scan
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   return keys;
 }

@@ -69,22 +69,6 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
     throw InputError(cage.source + ": maximum subdivision level " +
                      std::to_string(options.max_level) + " is outside 0 to 15 (OpenSubdiv's)");
   TessellateReport rep;
-  Refiner r = BuildRefiner(cage);
-  if (r.dropped_creases)
-    AppendWarning(&rep.warning, std::to_string(r.dropped_creases) +
-                                    " crease(s) ignored: their vertices share no edge");
-
-  // OpenSubdiv subdivides non-manifold topology silently (shared/notes/dependencies.md). An
-  // importer that could not represent non-manifold edges split them (PolyMesh::
-  // nonmanifold_repairs): that cage is not the artist's either, and gets the same policy.
-  const NonManifoldCount nm = CountNonManifold(r.refiner->GetLevel(0));
-  const bool nonmanifold = nm.any() || cage.nonmanifold_repairs > 0;
-  std::string nm_text = std::to_string(nm.edges) + " non-manifold edge(s) and " +
-                        std::to_string(nm.vertices) + " non-manifold vertex(es)";
-  if (cage.nonmanifold_repairs > 0)
-    nm_text += " after the importer split " + std::to_string(cage.nonmanifold_repairs) +
-               " vertices off edges with more than two faces";
-
   int level = options.level;
   if (level < 0) {
     level = ChooseSubdivLevel(cage, options.target_edge_length, options.max_level);
@@ -93,6 +77,37 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
                                     std::to_string(options.max_level));
     level = options.max_level;
   }
+  auto finish = [&](TriangleMesh mesh) {
+    mesh.materials = cage.materials;
+    Displace(cage.source, mesh, textures, &rep.warning);
+    DropUnusedVertices(mesh);
+    rep.triangles = mesh.triangles.size();
+    if (report) *report = rep;
+    return mesh;
+  };
+  // An automatic level of 0 means the cage's edges are already shorter than the micro-edges the
+  // bake asks for (a dense scan, or a coarse cage at a low vres): its limit surface lies a
+  // fraction of an edge from it, below what the voxels resolve, so the cage is used as it is,
+  // with area-weighted normals and no refiner (for a 1.1M-triangle scan at vres 64 the refiner
+  // and its limit normals took 1.7 s of a 3.1 s bake). Non-manifold parts are harmless at
+  // level 0, as below.
+  if (options.level < 0 && level == 0) {
+    rep.scheme = "none";
+    return finish(TriangulateCage(cage));
+  }
+
+  Refiner r = BuildRefiner(cage);
+  if (r.dropped_creases)
+    AppendWarning(&rep.warning, std::to_string(r.dropped_creases) +
+                                    " crease(s) ignored: their vertices share no edge");
+
+  // OpenSubdiv subdivides non-manifold topology silently (shared/notes/dependencies.md); the
+  // importers keep such faces as the file has them, so the count here sees them.
+  const NonManifoldCount nm = CountNonManifold(r.refiner->GetLevel(0));
+  const bool nonmanifold = nm.any();
+  const std::string nm_text = std::to_string(nm.edges) + " non-manifold edge(s) and " +
+                              std::to_string(nm.vertices) + " non-manifold vertex(es)";
+
   TriangleMesh mesh;
   if (nonmanifold && level > 0) {
     if (!options.allow_nonmanifold)
@@ -118,12 +133,7 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
     rep.level = level;
     rep.scheme = r.loop ? "loop" : "catmull-clark";
   }
-  mesh.materials = cage.materials;
-  Displace(cage.source, mesh, textures, &rep.warning);
-  DropUnusedVertices(mesh);
-  rep.triangles = mesh.triangles.size();
-  if (report) *report = rep;
-  return mesh;
+  return finish(std::move(mesh));
 }
 
 }  // namespace svolod::baker

@@ -39,10 +39,6 @@ struct PolyMesh {
   std::vector<Corner> corners;
   // What the importer repaired or skipped, one line each ("path: what"), for the bake's log.
   std::vector<std::string> warnings;
-  // Vertices the importer duplicated to detach faces from edges that already had two: the file's
-  // cage was non-manifold (OpenMesh's halfedges cannot represent it). 0 for a manifold file.
-  std::size_t nonmanifold_repairs = 0;
-
   std::size_t face_count() const { return face_sizes.size(); }
   bool all_triangles() const;
 };

@@ -52,7 +52,7 @@ struct TessellateReport {
   std::size_t triangles = 0;   // of the output mesh
   bool untessellated = false;  // the cage was output as it is (non-manifold, allowed)
   std::string warning;         // empty, or "; "-separated notes for the log
-  const char* scheme = "";     // "catmull-clark", "loop" or "none" (untessellated)
+  const char* scheme = "";     // "catmull-clark", "loop" or "none" (the cage as it is)
 };
 
 // "Model no more than the bake needs": the level L at which the cage's median edge length,
@@ -80,6 +80,8 @@ std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level);
 //   clockwise seen from the front) and replaced by the area-weighted triangle normal where the
 //   tangents degenerate.
 // - Level 0 is the cage itself: cage positions and UVs, fan-triangulated, with limit normals.
+//   When options.level is -1 and the automatic level is 0 (the cage is already finer than the
+//   target), no refiner is built and the normals are area-weighted: report->scheme "none".
 // - Faces whose material has textures.displacement move along n_shade by
 //   scale * height(uv) + bias (Material::displacement); a vertex takes its UV, material and
 //   footprint from the first triangle (lowest index) that uses it; n_shade is then recomputed,
