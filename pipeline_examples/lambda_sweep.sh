@@ -5,14 +5,17 @@
 # cache) and render time, measured side by side in one run. Writes table.md, table.tsv and two
 # gnuplot charts (RMSE against memory, RMSE against render time) into the output directory.
 # Needs a build (tools/scripts/setup.sh) and gnuplot for the charts.
-# Options (environment): OUT=dir (default out/lambda_sweep) LAMBDAS="1 3 5" SPP=64 WIDTH=480
-#   HEIGHT=270 REPEAT=2 (renders per lambda; the fastest counts, these machines are noisy)
+# Options (environment): OUT=dir (default out/lambda_sweep) LAMBDAS="1 3 5" SPP=256 WIDTH=640
+#   HEIGHT=360 REPEAT=1 (renders per lambda; the fastest counts, these machines are noisy).
+# The defaults are the README main job's view at 256 spp, where the noise floor (about 0.020)
+# lies below the issue's RMSE target of 0.03; at 64 spp it is 0.035 and the RMSE measures noise.
+# About 12 minutes on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin="$root/build/bin"
 out="${OUT:-$root/out/lambda_sweep}"
-lambdas="${LAMBDAS:-1 3 5}" spp="${SPP:-64}" width="${WIDTH:-480}" height="${HEIGHT:-270}"
-repeat="${REPEAT:-2}"
+lambdas="${LAMBDAS:-1 3 5}" spp="${SPP:-256}" width="${WIDTH:-640}" height="${HEIGHT:-360}"
+repeat="${REPEAT:-1}"
 mkdir -p "$out"
 rm -rf "$out/cache"  # cold: bake times are part of the table
 
