@@ -382,8 +382,9 @@ TEST(Tessellate, FlatGridStaysPlanarWithAffineUvs) {
     EXPECT_NEAR(mesh.normals[v][0], 0.0f, 1e-6f);
     EXPECT_NEAR(mesh.normals[v][1], 0.0f, 1e-6f);
     EXPECT_NEAR(mesh.normals[v][2], 1.0f, 1e-6f);
-    EXPECT_GE(mesh.positions[v][0], 0.0f);
-    EXPECT_LE(mesh.positions[v][0], 1.0f);
+    // Within rounding of the boundary (Bfr evaluates patches in float).
+    EXPECT_GE(mesh.positions[v][0], -1e-6f);
+    EXPECT_LE(mesh.positions[v][0], 1.0f + 1e-6f);
   }
   ASSERT_EQ(mesh.corner_uvs.size(), 3 * mesh.triangles.size());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)

@@ -19,9 +19,10 @@ namespace svolod::baker::tessellate_detail {
 std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
                                       const std::vector<std::array<std::uint32_t, 3>>& triangles);
 
-// limit_surface.cpp: refines r uniformly to `level` and returns the fan-triangulated last level
-// with limit positions (cage positions at level 0), limit UVs and limit normals n_shade.
-// triangle_materials follow the base faces when the cage has face_materials.
+// limit_surface.cpp: the limit surface of every base face of r on a uniform grid of 2^level
+// segments per edge (Bfr), triangulated, with limit positions, UVs and normals n_shade; points
+// on base vertices and edges are shared. Level 0: the cage's positions and UVs, fan-triangulated,
+// with limit normals. triangle_materials follow the base faces when the cage has face_materials.
 TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level);
 
 // limit_surface.cpp: the cage itself, fan-triangulated, with area-weighted normals (for cages

@@ -1,14 +1,25 @@
-// RefineToLimit: uniform refinement with Far::PrimvarRefiner, positions, UVs and n_shade on the
-// limit surface, the last level fan-triangulated. TriangulateCage: the cage as it is.
+// RefineToLimit: positions, UVs and n_shade on the limit surface, per base face with Bfr (level
+// 0: the cage with Far's limit normals). TriangulateCage: the cage as it is.
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <opensubdiv/bfr/refinerSurfaceFactory.h>
+#include <opensubdiv/bfr/surface.h>
+#include <opensubdiv/bfr/tessellation.h>
 #include <opensubdiv/far/primvarRefiner.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "detail.h"
+#include "svolod/baker/error.h"
 
 namespace svolod::baker::tessellate_detail {
+
+namespace Bfr = OpenSubdiv::Bfr;
 
 namespace {
 
@@ -24,12 +35,6 @@ struct Primvar {
   }
 };
 using Point3 = Primvar<3>;
-using Point2 = Primvar<2>;
-
-Vec3 Cross(const Point3& a, const Point3& b) {
-  return {a.v[1] * b.v[2] - a.v[2] * b.v[1], a.v[2] * b.v[0] - a.v[0] * b.v[2],
-          a.v[0] * b.v[1] - a.v[1] * b.v[0]};
-}
 float Dot(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
@@ -53,52 +58,45 @@ void EmitFan(const Indices& fv, const Indices* fuv, const std::vector<Vec2>& uv_
 
 }  // namespace
 
-TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
-  Far::TopologyRefiner& refiner = *r.refiner;
-  if (level > 0) {
-    Far::TopologyRefiner::UniformOptions uniform(level);
-    uniform.fullTopologyInLastLevel = 1u;  // PrimvarRefiner::Limit needs it
-    refiner.RefineUniform(uniform);
-  }
+namespace {
+
+// n_shade = normalize(cross(du, dv)) at every vertex. Far's and Bfr's tangents agree with
+// counter-clockwise faces for interior, boundary, crease and corner vertices alike (checked on
+// the test cages), but comparing with the area-weighted normal of the triangles around the vertex
+// is cheap and guards both the sign and tangents that degenerate (then that normal is used).
+std::vector<Vec3> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3>& du,
+                               const std::vector<Vec3>& dv) {
+  const std::vector<Vec3> polygon = AreaWeightedNormals(mesh.positions, mesh.triangles);
+  std::vector<Vec3> normals(mesh.positions.size());
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, normals.size()),
+                            [&](const oneapi::tbb::blocked_range<std::size_t>& range) {
+                              for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                                const Vec3& a = du[i];
+                                const Vec3& b = dv[i];
+                                Vec3 n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                          a[0] * b[1] - a[1] * b[0]};
+                                const float len = Length(n);
+                                const float scale = Length(a) * Length(b);
+                                if (!(len > 1e-6f * scale) || !std::isfinite(len)) {
+                                  n = Length(polygon[i]) > 0 ? polygon[i] : Vec3{0, 0, 1};
+                                } else {
+                                  const float sign = Dot(n, polygon[i]) < 0 ? -1.0f : 1.0f;
+                                  for (float& c : n) c *= sign / len;
+                                }
+                                normals[i] = n;
+                              }
+                            });
+  return normals;
+}
+
+// Level 0: the cage's own vertices and faces, with limit normals from Far.
+TriangleMesh CageWithLimitNormals(const PolyMesh& cage, Refiner& r) {
+  const Far::TopologyRefiner& refiner = *r.refiner;
   const Far::PrimvarRefiner primvar(refiner);
-
-  // Positions, level by level (each level reads only the one before).
-  std::vector<Point3> points(cage.positions.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
+  const std::size_t nv = cage.positions.size();
+  std::vector<Point3> points(nv), limit(nv), du(nv), dv(nv);
+  for (std::size_t i = 0; i < nv; ++i)
     points[i] = {{cage.positions[i][0], cage.positions[i][1], cage.positions[i][2]}};
-  for (int l = 1; l <= level; ++l) {
-    std::vector<Point3> next(static_cast<std::size_t>(refiner.GetLevel(l).GetNumVertices()));
-    const Point3* src = points.data();
-    Point3* dst = next.data();
-    primvar.Interpolate(l, src, dst);
-    points.swap(next);
-  }
-  // Face-varying UVs.
-  std::vector<Point2> uvs;
-  if (r.uvs) {
-    uvs.resize(cage.uvs.size());
-    for (std::size_t i = 0; i < uvs.size(); ++i) uvs[i] = {{cage.uvs[i][0], cage.uvs[i][1]}};
-    for (int l = 1; l <= level; ++l) {
-      std::vector<Point2> next(static_cast<std::size_t>(refiner.GetLevel(l).GetNumFVarValues(0)));
-      const Point2* src = uvs.data();
-      Point2* dst = next.data();
-      primvar.InterpolateFaceVarying(l, src, dst, 0);
-      uvs.swap(next);
-    }
-  }
-  // Base face materials follow each face to its children.
-  std::vector<std::uint32_t> materials = cage.face_materials;
-  for (int l = 1; l <= level && !materials.empty(); ++l) {
-    std::vector<std::uint32_t> next(static_cast<std::size_t>(refiner.GetLevel(l).GetNumFaces()));
-    const std::uint32_t* src = materials.data();
-    std::uint32_t* dst = next.data();
-    primvar.InterpolateFaceUniform(l, src, dst);
-    materials.swap(next);
-  }
-
-  // The limit surface: positions and first derivatives at every vertex of the last level.
-  const std::size_t nv = points.size();
-  std::vector<Point3> limit(nv), du(nv), dv(nv);
   {
     const Point3* src = points.data();
     Point3* pos = limit.data();
@@ -106,60 +104,184 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
     Point3* d2 = dv.data();
     primvar.Limit(src, pos, d1, d2);
   }
-  if (r.uvs && level > 0) {
-    std::vector<Point2> limit_uvs(uvs.size());
-    const Point2* src = uvs.data();
-    Point2* dst = limit_uvs.data();
-    primvar.LimitFaceVarying(src, dst, 0);
-    uvs.swap(limit_uvs);
+  TriangleMesh out;
+  out.positions = cage.positions;
+  const Far::TopologyLevel& base = refiner.GetLevel(0);
+  for (int f = 0; f < base.GetNumFaces(); ++f) {
+    const Far::ConstIndexArray fv = base.GetFaceVertices(f);
+    Far::ConstIndexArray fuv;
+    if (r.uvs) fuv = base.GetFaceFVarValues(f, 0);
+    const std::size_t before = out.triangles.size();
+    EmitFan(fv, r.uvs ? &fuv : nullptr, cage.uvs, out);
+    if (!cage.face_materials.empty())
+      out.triangle_materials.insert(out.triangle_materials.end(), out.triangles.size() - before,
+                                    cage.face_materials[static_cast<std::size_t>(f)]);
   }
+  std::vector<Vec3> du3(nv), dv3(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    du3[i] = {du[i].v[0], du[i].v[1], du[i].v[2]};
+    dv3[i] = {dv[i].v[0], dv[i].v[1], dv[i].v[2]};
+  }
+  out.normals = LimitNormals(out, du3, dv3);
+  return out;
+}
+
+}  // namespace
+
+// Level L > 0: each base face's limit surface (Bfr), evaluated on a uniform grid of 2^L segments
+// per edge, which is the vertex set of L uniform refinements. Faces run in parallel with memory
+// that scales with the output: Far's uniform refinement kept every level's full topology
+// (4.9 GB for the bunny at level 4, 17.8M triangles) and ran on one thread.
+// Points on base vertices and edges are shared between the faces around them (as in OpenSubdiv's
+// Bfr tutorial 2.2): a base vertex keeps its index, the 2^L - 1 points of base edge e get
+// indices V + e (2^L - 1) + j counted from the edge's lower-numbered vertex, and interior points
+// follow, face by face. Each shared point is evaluated by the lowest-numbered face around it, so
+// the arrays are the same whatever the thread count.
+TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
+  if (level == 0) return CageWithLimitNormals(cage, r);
+  using Factory = Bfr::RefinerSurfaceFactory<>;
+  using Surface = Bfr::Surface<float>;
+  const Far::TopologyRefiner& refiner = *r.refiner;
+  const Far::TopologyLevel& base = refiner.GetLevel(0);
+  const int rate = 1 << level;
+  const auto edge_points = static_cast<std::uint64_t>(rate - 1);
+  const int nf = base.GetNumFaces();
+  const auto nv = static_cast<std::uint64_t>(base.GetNumVertices());
+  const auto ne = static_cast<std::uint64_t>(base.GetNumEdges());
+  Factory::Options factory_options;
+  if (r.uvs) factory_options.SetDefaultFVarID(0);
+  const Bfr::Tessellation::Options tess_options;  // triangles
+
+  // Pass 1 (serial, cheap): which faces have a limit surface, where each face's interior points
+  // and triangles go, and the face that evaluates each shared point.
+  const Factory probe(refiner, factory_options);
+  std::vector<std::uint64_t> interior_begin(static_cast<std::size_t>(nf) + 1, 0);
+  std::vector<std::uint64_t> triangle_begin(static_cast<std::size_t>(nf) + 1, 0);
+  std::vector<int> vertex_owner(nv, -1), edge_owner(ne, -1);
+  std::vector<std::array<std::uint64_t, 2>> counts_by_size;  // (interior points, triangles)
+  for (int f = 0; f < nf; ++f) {
+    const auto uf = static_cast<std::size_t>(f);
+    interior_begin[uf + 1] = interior_begin[uf];
+    triangle_begin[uf + 1] = triangle_begin[uf];
+    if (!probe.FaceHasLimitSurface(f)) continue;
+    const Far::ConstIndexArray fv = base.GetFaceVertices(f);
+    const Far::ConstIndexArray fe = base.GetFaceEdges(f);
+    const auto size = static_cast<std::size_t>(fv.size());
+    if (counts_by_size.size() <= size) counts_by_size.resize(size + 1, {0, 0});
+    if (counts_by_size[size][1] == 0) {
+      const Bfr::Tessellation t(Bfr::Parameterization(refiner.GetSchemeType(), fv.size()), rate,
+                                tess_options);
+      counts_by_size[size] = {static_cast<std::uint64_t>(t.GetNumInteriorCoords()),
+                              static_cast<std::uint64_t>(t.GetNumFacets())};
+    }
+    interior_begin[uf + 1] += counts_by_size[size][0];
+    triangle_begin[uf + 1] += counts_by_size[size][1];
+    for (int i = 0; i < fv.size(); ++i) {
+      if (vertex_owner[static_cast<std::size_t>(fv[i])] < 0)
+        vertex_owner[static_cast<std::size_t>(fv[i])] = f;
+      if (edge_owner[static_cast<std::size_t>(fe[i])] < 0)
+        edge_owner[static_cast<std::size_t>(fe[i])] = f;
+    }
+  }
+  const std::uint64_t interior_base = nv + ne * edge_points;
+  const std::uint64_t points = interior_base + interior_begin.back();
+  if (points > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(cage.source + ": subdivision level " + std::to_string(level) + " would make " +
+                     std::to_string(points) + " vertices, too many");
 
   TriangleMesh out;
-  out.positions.resize(nv);
-  // Level 0 is the cage itself; finer levels sit on the limit surface.
-  const std::vector<Point3>& where = level > 0 ? limit : points;
-  for (std::size_t i = 0; i < nv; ++i)
-    out.positions[i] = {where[i].v[0], where[i].v[1], where[i].v[2]};
+  out.positions.assign(points, Vec3{0, 0, 0});
+  std::vector<Vec3> du(points, Vec3{0, 0, 0}), dv(points, Vec3{0, 0, 0});
+  out.triangles.resize(triangle_begin.back());
+  if (r.uvs) out.corner_uvs.resize(3 * out.triangles.size());
+  if (!cage.face_materials.empty()) out.triangle_materials.resize(out.triangles.size());
 
-  std::vector<Vec2> uv_values(uvs.size());
-  for (std::size_t i = 0; i < uvs.size(); ++i) uv_values[i] = {uvs[i].v[0], uvs[i].v[1]};
-  const Far::TopologyLevel& last = refiner.GetLevel(level);
-  for (int f = 0; f < last.GetNumFaces(); ++f) {
-    const Far::ConstIndexArray fv = last.GetFaceVertices(f);
-    Far::ConstIndexArray fuv;
-    if (r.uvs) fuv = last.GetFaceFVarValues(f, 0);
-    const std::size_t before = out.triangles.size();
-    EmitFan(fv, r.uvs ? &fuv : nullptr, uv_values, out);
-    if (!materials.empty())
-      out.triangle_materials.insert(out.triangle_materials.end(), out.triangles.size() - before,
-                                    materials[static_cast<std::size_t>(f)]);
-  }
+  // Pass 2 (parallel over faces): evaluate, share, emit.
+  struct Scratch {
+    std::unique_ptr<Factory> factory;
+    Surface position, uv;
+    std::vector<float> coords, patch, uv_patch, uvs;
+    std::vector<int> facets;
+    std::vector<std::uint32_t> ids;
+  };
+  oneapi::tbb::enumerable_thread_specific<Scratch> scratch;
+  const float* mesh_points = cage.positions.empty() ? nullptr : cage.positions[0].data();
+  const float* mesh_uvs = cage.uvs.empty() ? nullptr : cage.uvs[0].data();
+  oneapi::tbb::parallel_for(
+      oneapi::tbb::blocked_range<int>(0, nf, 64),
+      [&](const oneapi::tbb::blocked_range<int>& range) {
+        Scratch& s = scratch.local();
+        if (!s.factory) s.factory = std::make_unique<Factory>(refiner, factory_options);
+        for (int f = range.begin(); f != range.end(); ++f) {
+          const auto uf = static_cast<std::size_t>(f);
+          if (triangle_begin[uf + 1] == triangle_begin[uf]) continue;  // no limit surface
+          const bool ok = r.uvs ? s.factory->InitSurfaces(f, &s.position, &s.uv)
+                                : s.factory->InitVertexSurface(f, &s.position);
+          if (!ok || !s.position.IsValid())
+            throw std::runtime_error(cage.source + ": OpenSubdiv found no limit surface for face " +
+                                     std::to_string(f));
+          const Bfr::Tessellation t(s.position.GetParameterization(), rate, tess_options);
+          const int n = t.GetNumCoords();
+          const int nb = t.GetNumBoundaryCoords();
+          s.coords.resize(2 * static_cast<std::size_t>(n));
+          t.GetCoords(s.coords.data());
+          s.patch.resize(3 * static_cast<std::size_t>(s.position.GetNumPatchPoints()));
+          s.position.PreparePatchPoints(mesh_points, 3, s.patch.data(), 3);
+          auto evaluate = [&](int c, std::uint64_t id) {
+            s.position.Evaluate(&s.coords[2 * static_cast<std::size_t>(c)], s.patch.data(), 3,
+                                out.positions[id].data(), du[id].data(), dv[id].data());
+          };
+          // The boundary comes first, corner i then the points of edge i towards corner i + 1.
+          const Far::ConstIndexArray fv = base.GetFaceVertices(f);
+          const Far::ConstIndexArray fe = base.GetFaceEdges(f);
+          s.ids.resize(static_cast<std::size_t>(nb));
+          int b = 0;
+          for (int i = 0; i < fv.size(); ++i) {
+            const auto v = static_cast<std::size_t>(fv[i]);
+            s.ids[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(v);
+            if (vertex_owner[v] == f) evaluate(b, v);
+            ++b;
+            const auto e = static_cast<std::uint64_t>(fe[i]);
+            const bool ascending = fv[i] < fv[(i + 1) % fv.size()];
+            for (std::uint64_t k = 0; k < edge_points; ++k, ++b) {
+              const std::uint64_t id = nv + e * edge_points + (ascending ? k : edge_points - 1 - k);
+              s.ids[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(id);
+              if (edge_owner[e] == f) evaluate(b, id);
+            }
+          }
+          const std::uint64_t interior = interior_base + interior_begin[uf];
+          for (int c = nb; c < n; ++c) evaluate(c, interior + static_cast<std::uint64_t>(c - nb));
 
-  // n_shade = normalize(cross(du, dv)). Far's tangent masks agree with counter-clockwise faces
-  // for interior, boundary, crease and corner vertices alike (checked on the test cages), but
-  // comparing with the area-weighted normal of the triangles around the vertex is cheap and
-  // guards both the sign and tangents that degenerate (then that normal is used instead).
-  const std::vector<Vec3> polygon = AreaWeightedNormals(out.positions, out.triangles);
-  out.normals.resize(nv);
-  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, nv),
-                            [&](const oneapi::tbb::blocked_range<std::size_t>& range) {
-                              for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                                Vec3 n = Cross(du[i], dv[i]);
-                                const float len = Length(n);
-                                const float scale =
-                                    std::sqrt(du[i].v[0] * du[i].v[0] + du[i].v[1] * du[i].v[1] +
-                                              du[i].v[2] * du[i].v[2]) *
-                                    std::sqrt(dv[i].v[0] * dv[i].v[0] + dv[i].v[1] * dv[i].v[1] +
-                                              dv[i].v[2] * dv[i].v[2]);
-                                if (!(len > 1e-6f * scale) || !std::isfinite(len)) {
-                                  n = Length(polygon[i]) > 0 ? polygon[i] : Vec3{0, 0, 1};
-                                } else {
-                                  const float sign = Dot(n, polygon[i]) < 0 ? -1.0f : 1.0f;
-                                  for (float& c : n) c *= sign / len;
-                                }
-                                out.normals[i] = n;
-                              }
-                            });
+          s.facets.resize(3 * static_cast<std::size_t>(t.GetNumFacets()));
+          t.GetFacets(s.facets.data());
+          if (r.uvs) {
+            s.uv_patch.resize(2 * static_cast<std::size_t>(s.uv.GetNumPatchPoints()));
+            s.uv.PreparePatchPoints(mesh_uvs, 2, s.uv_patch.data(), 2);
+            s.uvs.resize(2 * static_cast<std::size_t>(n));
+            for (int c = 0; c < n; ++c)
+              s.uv.Evaluate(&s.coords[2 * static_cast<std::size_t>(c)], s.uv_patch.data(), 2,
+                            &s.uvs[2 * static_cast<std::size_t>(c)]);
+          }
+          const std::uint64_t first = triangle_begin[uf];
+          for (std::size_t k = 0; 3 * k < s.facets.size(); ++k) {
+            auto& tri = out.triangles[first + k];
+            for (int corner = 0; corner < 3; ++corner) {
+              const int c = s.facets[3 * k + static_cast<std::size_t>(corner)];
+              tri[static_cast<std::size_t>(corner)] =
+                  c < nb
+                      ? s.ids[static_cast<std::size_t>(c)]
+                      : static_cast<std::uint32_t>(interior + static_cast<std::uint64_t>(c - nb));
+              if (r.uvs)
+                out.corner_uvs[3 * (first + k) + static_cast<std::size_t>(corner)] = {
+                    s.uvs[2 * static_cast<std::size_t>(c)],
+                    s.uvs[2 * static_cast<std::size_t>(c) + 1]};
+            }
+            if (!cage.face_materials.empty())
+              out.triangle_materials[first + k] = cage.face_materials[uf];
+          }
+        }
+      });
+  out.normals = LimitNormals(out, du, dv);
   return out;
 }
 

@@ -75,10 +75,12 @@ std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level);
 //   a face-varying channel with FVAR_LINEAR_NONE (smooth everywhere, boundaries like the
 //   positions), so that a chart whose UVs are an affine map of the positions stays one (UV
 //   seams are face-varying boundaries and stay continuous within each chart).
-// - Positions, UVs and n_shade = normalize(cross(du, dv)) on the limit surface
-//   (PrimvarRefiner::Limit), n_shade turned to agree with the triangles' winding (counter-
-//   clockwise seen from the front) and replaced by the area-weighted triangle normal where the
-//   tangents degenerate.
+// - Positions, UVs and n_shade = normalize(cross(du, dv)) on the limit surface, evaluated per
+//   base face (Bfr::Surface) on the grid of `level` uniform refinements (2^level segments per
+//   edge) and triangulated by Bfr::Tessellation; points on shared vertices and edges are shared,
+//   so the mesh is as connected as the cage. In parallel, with memory in proportion to the
+//   output. n_shade is turned to agree with the triangles' winding (counter-clockwise seen from
+//   the front) and replaced by the area-weighted triangle normal where the tangents degenerate.
 // - Level 0 is the cage itself: cage positions and UVs, fan-triangulated, with limit normals.
 //   When options.level is -1 and the automatic level is 0 (the cage is already finer than the
 //   target), no refiner is built and the normals are area-weighted: report->scheme "none".
