@@ -232,6 +232,7 @@ std::string BakeMetadata(const BakeOptions& o, const BakeSummary& s) {
     source["material_file"] = {{"path", o.material_file.string()},
                                {"hash", FileHash(o.material_file)}};
   json meta = {{"tool", "svolod " SVOLOD_VERSION},
+               {"bake_revision", kBakeRevision},
                {"source", source},
                {"bake", bake},
                {"result",

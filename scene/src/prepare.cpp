@@ -198,6 +198,7 @@ std::string GroupKey(const Scene& scene, const std::vector<Instance>& instances,
                      const baker::MeshBakeOptions& bake) {
   ContentHasher h;
   h.Text("svolod group bake " SVOLOD_VERSION);
+  h.Integer(baker::kBakeRevision);
   h.Integer(format::kVersionMajor), h.Integer(format::kVersionMinor);
   h.Integer(bake.vres), h.Integer(static_cast<std::uint64_t>(bake.distribution));
   h.Integer(bake.contours), h.Integer(bake.samples_per_voxel);
@@ -316,6 +317,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
           merged, textures, bake, scene.source.string() + ": group '" + r.name + "'", summary,
           [&](const baker::BakeSummary& s) {
             return nlohmann::json{{"tool", "svolod " SVOLOD_VERSION},
+                                  {"bake_revision", baker::kBakeRevision},
                                   {"source", {{"scene", scene.source.string()}, {"group", r.name}}},
                                   {"key", r.key},
                                   {"bake",
