@@ -68,6 +68,11 @@ void RequireTextures(const std::string& source, const std::vector<Material>& mat
   }
 }
 
+template <class T>
+std::uint64_t ArrayBytes(const std::vector<T>& v) {
+  return sizeof(T) * v.size();
+}
+
 }  // namespace
 
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
@@ -88,12 +93,15 @@ MeshBakeOptions MeshOptionsOf(const BakeOptions& o, std::uint32_t vres) {
 }
 
 std::vector<std::byte> BakeTriangleMesh(
-    const TriangleMesh& mesh, TextureCache& textures, const MeshBakeOptions& options,
+    TriangleMesh mesh, TextureCache& textures, const MeshBakeOptions& options,
     const std::string& what, BakeSummary& summary,
     const std::function<std::string(const BakeSummary&)>& metadata, const BakeProgress& progress) {
   auto report = [&](const char* stage, double fraction) {
     if (progress) progress(stage, fraction);
   };
+  summary.mesh_bytes = ArrayBytes(mesh.positions) + ArrayBytes(mesh.normals) +
+                       ArrayBytes(mesh.triangles) + ArrayBytes(mesh.corner_uvs) +
+                       ArrayBytes(mesh.triangle_materials);
   // The root cube: the displaced mesh's bounds, centred, padded so no sample sits on its far
   // faces.
   const Bounds3 bounds = ComputeBounds(mesh.positions);
@@ -119,7 +127,10 @@ std::vector<std::byte> BakeTriangleMesh(
   summary.rays_s = samples.ray_seconds;
   summary.rays = samples.rays;
   summary.samples = samples.samples.size();
+  summary.sample_bytes = ArrayBytes(samples.samples);
   if (samples.samples.empty()) throw InputError(what + ": no ray hit the mesh, nothing to bake");
+  const std::vector<Material> materials = std::move(mesh.materials);
+  mesh = TriangleMesh();  // the samples hold all the filter needs
 
   // Filter into the octree (Sections 5.1-5.3, 6).
   const auto start = Clock::now();
@@ -133,7 +144,7 @@ std::vector<std::byte> BakeTriangleMesh(
   build.distribution = options.distribution;
   build.contours = options.contours;
   build.sample_spacing = samples.sample_spacing;
-  const BuiltSvo svo = BuildSvo(samples.samples, mesh.materials, &textures, build);
+  const BuiltSvo svo = BuildSvo(samples.samples, materials, &textures, build);
   summary.voxels = svo.geometry.size();
   summary.inner_nodes = svo.inner_geometry.size();
   summary.brdf = svo.clustering;
@@ -187,7 +198,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   tess.target_edge_length = 0.5f * extent / static_cast<float>(summary.vres);
   tess.allow_nonmanifold = options.allow_nonmanifold;
   TessellateReport tess_report;
-  const TriangleMesh mesh = Tessellate(cage, tess, &textures, &tess_report);
+  TriangleMesh mesh = Tessellate(cage, tess, &textures, &tess_report);
   if (!tess_report.warning.empty()) summary.warnings.push_back(tess_report.warning);
   summary.subdiv_level = tess_report.level;
   summary.subdiv_scheme = tess_report.scheme;
@@ -195,8 +206,8 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   summary.tessellate_s = Since(start);
 
   const std::vector<std::byte> bytes = BakeTriangleMesh(
-      mesh, textures, MeshOptionsOf(options, summary.vres), options.input.string(), summary,
-      [&](const BakeSummary& filled) { return BakeMetadata(options, filled); }, progress);
+      std::move(mesh), textures, MeshOptionsOf(options, summary.vres), options.input.string(),
+      summary, [&](const BakeSummary& filled) { return BakeMetadata(options, filled); }, progress);
 
   // Write, atomically.
   start = Clock::now();

@@ -312,10 +312,11 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     bake.vres = group.bake_vres;
     baker::BakeSummary summary;
     std::vector<std::byte> bytes;
+    const std::size_t merged_triangles = merged.triangles.size();
     try {
       bytes = baker::BakeTriangleMesh(
-          merged, textures, bake, scene.source.string() + ": group '" + r.name + "'", summary,
-          [&](const baker::BakeSummary& s) {
+          std::move(merged), textures, bake, scene.source.string() + ": group '" + r.name + "'",
+          summary, [&](const baker::BakeSummary& s) {
             return nlohmann::json{{"tool", "svolod " SVOLOD_VERSION},
                                   {"bake_revision", baker::kBakeRevision},
                                   {"source", {{"scene", scene.source.string()}, {"group", r.name}}},
@@ -327,7 +328,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
                                     {"seed", bake.seed}}},
                                   {"result",
                                    {{"instances", group.items.size()},
-                                    {"triangles", merged.triangles.size()},
+                                    {"triangles", merged_triangles},
                                     {"samples", s.samples},
                                     {"voxels", s.voxels}}}}
                 .dump();

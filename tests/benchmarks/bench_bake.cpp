@@ -59,6 +59,11 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   state.counters["write_s"] = s.write_s;
   state.counters["samples_per_s"] = s.rays_s > 0 ? static_cast<double>(s.samples) / s.rays_s : 0;
   state.counters["peak_rss_MiB"] = PeakRssMiB();
+  // The memory target: peak under 2x (tessellated mesh + samples).
+  const double budget_mib =
+      2.0 * static_cast<double>(s.mesh_bytes + s.sample_bytes) / (1024.0 * 1024.0);
+  state.counters["budget_MiB"] = budget_mib;
+  state.counters["peak_over_budget"] = PeakRssMiB() / budget_mib;
   state.counters["B_per_voxel"] = static_cast<double>(file.header().file_size) / voxels;
   state.counters["B_geometry"] = bytes(K::kGeometry) / voxels;
   state.counters["B_normals"] = bytes(K::kNormals) / voxels;

@@ -36,6 +36,8 @@ json Summary(const baker::BakeOptions& o, const baker::BakeSummary& s, double to
       {"subdiv_scheme", s.subdiv_scheme},
       {"cage_faces", s.cage_faces},
       {"triangles", s.triangles},
+      {"mesh_bytes", s.mesh_bytes},
+      {"sample_bytes", s.sample_bytes},
       {"rays", s.rays},
       {"samples", s.samples},
       {"samples_per_second", s.rays_s > 0 ? static_cast<double>(s.samples) / s.rays_s : 0.0},

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
 
 #include "embree_scene.h"
@@ -118,7 +119,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   SampleSet result;
   if (mesh.triangles.empty()) return result;
   const auto bvh_start = std::chrono::steady_clock::now();
-  const EmbreeScene scene(mesh);
+  auto scene = std::make_unique<EmbreeScene>(mesh);
   const auto ray_start = std::chrono::steady_clock::now();
   result.bvh_seconds = std::chrono::duration<double>(ray_start - bvh_start).count();
   const auto n = static_cast<std::uint32_t>(
@@ -195,7 +196,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
           packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         }
         if (active == 0) break;
-        rtcIntersect16(valid, scene.scene(), &context, &packet);
+        rtcIntersect16(valid, scene->scene(), &context, &packet);
         rays_per_row[r] += static_cast<std::uint64_t>(active);
         for (int k = 0; k < 16; ++k) {
           if (!valid[k]) continue;
@@ -220,6 +221,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
         }
       }
     }
+    per_row[r].shrink_to_fit();  // growth slack, across thousands of rows, adds up
     const std::size_t done = ++rows_done;
     if (progress && (done % 64 == 0 || done == rows.size())) {
       std::lock_guard<std::mutex> lock(progress_mutex);
@@ -229,11 +231,15 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
 
   result.ray_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - ray_start).count();
+  // Memory: Embree's BVH goes before the samples are gathered, and each row as it is copied,
+  // so the mesh, the BVH and two copies of the samples are never held at once.
+  scene.reset();
   std::size_t total = 0;
   for (const auto& v : per_row) total += v.size();
   result.samples.reserve(total);
   for (std::size_t r = 0; r < rows.size(); ++r) {
     result.samples.insert(result.samples.end(), per_row[r].begin(), per_row[r].end());
+    std::vector<SurfaceSample>().swap(per_row[r]);
     result.rays += rays_per_row[r];
     result.hits += hits_per_row[r];
   }

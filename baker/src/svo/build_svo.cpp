@@ -5,6 +5,7 @@
 #include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -186,13 +187,85 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
   const std::uint64_t n_inner = topo.inner_node_count();
   const std::uint64_t n_total = n_inner + codes.size();
 
-  // 2. Leaf statistics, then inner ones bottom-up. Each node's samples are one contiguous run of
-  //    the sorted keys (children are contiguous and in Morton order).
-  std::vector<NodeStats> stats(n_total);
-  std::vector<std::size_t> range_begin(n_total), range_end(n_total);
-  oneapi::tbb::parallel_for(std::size_t{0}, codes.size(), [&](std::size_t v) {
-    NodeStats& s = stats[n_inner + v];
-    // Support samples sort after a voxel's own; they count only when it has none.
+  // 2-3. Statistics and attributes. Each node's samples are one contiguous run of the sorted keys
+  //    (children are contiguous and in Morton order), so a node's run spans its first child's to
+  //    its last child's. Leaf statistics are made where they are used, once per leaf, and added
+  //    to their parent: only inner nodes keep theirs (for the bunny at vres 1024, 3.57M leaves,
+  //    that saves 0.7 GB). A parent adds its children from the last to the first.
+  std::vector<std::uint64_t> first_child(n_inner);  // first_child(i) = 1 + sum_{j<i} popcount
+  {
+    std::uint64_t next = 1;
+    for (std::uint64_t i = 0; i < n_inner; ++i) {
+      first_child[i] = next;
+      next += static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
+    }
+  }
+  std::vector<NodeStats> inner_stats(n_inner);
+  std::vector<std::size_t> inner_begin(n_inner), inner_end(n_inner);
+  std::vector<format::GeometryRecord> records(n_total);
+  std::vector<format::NormalParams> distributions(n_total);
+  std::vector<format::BrdfParams> node_sets(n_total);
+  std::vector<std::uint64_t> level_begin(depth + 2, 0);
+  for (std::uint32_t level = 0; level <= depth; ++level)
+    level_begin[level + 1] = level_begin[level] + topo.level_counts[level];
+
+  // The attributes of node i at its level's cell size from its statistics and its samples'
+  // keys [begin, end).
+  auto attributes = [&](std::uint64_t i, std::uint32_t level, const NodeStats& s, std::size_t begin,
+                        std::size_t end) {
+    const double size = static_cast<double>(options.root_size) / (1u << level);
+    const auto r = format::VoxelHalfDiagonal(static_cast<float>(size));
+    // The mean geometric normal as the file will decode it: planes and frames use that one.
+    const std::uint32_t code = format::EncodeOctahedral(MeanDirection(s));
+    const format::Vec3f n = format::DecodeOctahedral(code);
+    const Normal3 mu = {n.x, n.y, n.z};
+    format::GeometryRecord& g = records[i];
+    g.normal = code;
+    if (options.contours) {
+      // Section 5.1: the tightest slab along n_geom bounding every sample, widened by each
+      // sample's own patch (half a ray spacing, tilted by its angle to n_geom).
+      std::uint32_t cell[3];
+      format::MortonDecode(topo.cells[i], &cell[0], &cell[1], &cell[2]);
+      double centre[3];
+      for (int a = 0; a < 3; ++a) centre[a] = options.root_min[a] + (cell[a] + 0.5) * size;
+      double lo = 1e300, hi = -1e300;
+      for (std::size_t k = begin; k < end; ++k) {
+        const SurfaceSample& x = samples[keys[k].second & ~kSupportFlag];
+        double d = 0, cos_theta = 0;
+        for (int a = 0; a < 3; ++a) {
+          d += mu[a] * (x.p[a] - centre[a]);
+          cos_theta += mu[a] * x.n_geom[a];
+        }
+        const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+        const double margin = 0.5 * options.sample_spacing * sin_theta;
+        lo = std::min(lo, d - margin);
+        hi = std::max(hi, d + margin);
+      }
+      g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
+      g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
+    }
+    format::NormalParams& p = distributions[i];
+    switch (options.distribution) {
+      case format::Distribution::kVmf:
+        p[0] = VmfKappaAround(s.n_shade, mu);
+        break;
+      case format::Distribution::kEllipse: {
+        const EllipseFit e = FitEllipse(s.n_shade, mu);
+        p[0] = e.alpha, p[1] = e.sigma_major, p[2] = e.sigma_minor;
+        break;
+      }
+      case format::Distribution::kGauss: {
+        const auto cov = GaussCovarianceAround(s.n_shade, mu);
+        std::copy(cov.begin(), cov.end(), p.begin());
+        break;
+      }
+    }
+    node_sets[i] = MeanParams(s.params, s.count);
+  };
+  // A voxel's statistics from its samples in key order; support samples (sorted after its own)
+  // count only when it has none.
+  auto leaf_stats = [&](std::size_t v) {
+    NodeStats s;
     const bool support_only = keys[leaf_begin[v]].second & kSupportFlag;
     for (std::size_t k = leaf_begin[v]; k < leaf_begin[v + 1]; ++k) {
       if ((keys[k].second & kSupportFlag) && !support_only) break;
@@ -203,77 +276,46 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
       const Material& m = materials[std::min<std::size_t>(x.material, materials.size() - 1)];
       AddParams(EvaluateMaterial(m, x.uv, x.uv_footprint, textures), s.params);
     }
-    range_begin[n_inner + v] = leaf_begin[v];
-    range_end[n_inner + v] = leaf_begin[v + 1];
-  });
-  const std::vector<std::uint64_t> parent = format::ParentIndices(topo.child_masks, n_total);
-  for (std::uint64_t i = 0; i < n_inner; ++i) range_begin[i] = SIZE_MAX, range_end[i] = 0;
-  for (std::uint64_t i = n_total; i-- > 1;) {
-    stats[parent[i]].Add(stats[i]);
-    range_begin[parent[i]] = std::min(range_begin[parent[i]], range_begin[i]);
-    range_end[parent[i]] = std::max(range_end[parent[i]], range_end[i]);
-  }
-
-  // 3. Attributes of every node at its own level's cell size.
-  std::vector<format::GeometryRecord> records(n_total);
-  std::vector<format::NormalParams> distributions(n_total);
-  std::vector<format::BrdfParams> node_sets(n_total);
-  std::uint64_t level_begin = 0;
-  for (std::uint32_t level = 0; level <= depth; ++level) {
-    const std::uint64_t count = topo.level_counts[level];
-    const double size = static_cast<double>(options.root_size) / (1u << level);
-    const auto r = format::VoxelHalfDiagonal(static_cast<float>(size));
-    oneapi::tbb::parallel_for(level_begin, level_begin + count, [&](std::uint64_t i) {
-      const NodeStats& s = stats[i];
-      // The mean geometric normal as the file will decode it: planes and frames use that one.
-      const std::uint32_t code = format::EncodeOctahedral(MeanDirection(s));
-      const format::Vec3f n = format::DecodeOctahedral(code);
-      const Normal3 mu = {n.x, n.y, n.z};
-      format::GeometryRecord& g = records[i];
-      g.normal = code;
-      if (options.contours) {
-        // Section 5.1: the tightest slab along n_geom bounding every sample, widened by each
-        // sample's own patch (half a ray spacing, tilted by its angle to n_geom).
-        std::uint32_t cell[3];
-        format::MortonDecode(topo.cells[i], &cell[0], &cell[1], &cell[2]);
-        double centre[3];
-        for (int a = 0; a < 3; ++a) centre[a] = options.root_min[a] + (cell[a] + 0.5) * size;
-        double lo = 1e300, hi = -1e300;
-        for (std::size_t k = range_begin[i]; k < range_end[i]; ++k) {
-          const SurfaceSample& x = samples[keys[k].second & ~kSupportFlag];
-          double d = 0, cos_theta = 0;
-          for (int a = 0; a < 3; ++a) {
-            d += mu[a] * (x.p[a] - centre[a]);
-            cos_theta += mu[a] * x.n_geom[a];
-          }
-          const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
-          const double margin = 0.5 * options.sample_spacing * sin_theta;
-          lo = std::min(lo, d - margin);
-          hi = std::max(hi, d + margin);
-        }
-        g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
-        g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
+    return s;
+  };
+  if (n_inner == 0) {  // depth 0: the root is the only voxel
+    for (std::size_t v = 0; v < codes.size(); ++v)
+      attributes(v, depth, leaf_stats(v), leaf_begin[v], leaf_begin[v + 1]);
+  } else {
+    // The voxels, through their parents on the level above.
+    oneapi::tbb::parallel_for(level_begin[depth - 1], level_begin[depth], [&](std::uint64_t i) {
+      const std::uint64_t first = first_child[i] - n_inner;  // as voxel indices
+      const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
+      NodeStats sum;
+      for (std::uint64_t c = count; c-- > 0;) {
+        const std::size_t v = first + c;
+        const NodeStats s = leaf_stats(v);
+        attributes(n_inner + v, depth, s, leaf_begin[v], leaf_begin[v + 1]);
+        sum.Add(s);
       }
-      format::NormalParams& p = distributions[i];
-      switch (options.distribution) {
-        case format::Distribution::kVmf:
-          p[0] = VmfKappaAround(s.n_shade, mu);
-          break;
-        case format::Distribution::kEllipse: {
-          const EllipseFit e = FitEllipse(s.n_shade, mu);
-          p[0] = e.alpha, p[1] = e.sigma_major, p[2] = e.sigma_minor;
-          break;
-        }
-        case format::Distribution::kGauss: {
-          const auto cov = GaussCovarianceAround(s.n_shade, mu);
-          std::copy(cov.begin(), cov.end(), p.begin());
-          break;
-        }
-      }
-      node_sets[i] = MeanParams(s.params, s.count);
+      inner_stats[i] = sum;
+      inner_begin[i] = leaf_begin[first];
+      inner_end[i] = leaf_begin[first + count];
     });
-    level_begin += count;
+    // Inner levels bottom-up, each node from its children's sums.
+    for (std::uint32_t level = depth; level-- > 0;) {
+      oneapi::tbb::parallel_for(level_begin[level], level_begin[level + 1], [&](std::uint64_t i) {
+        if (level + 1 < depth) {
+          const std::uint64_t first = first_child[i];
+          const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
+          NodeStats sum;
+          for (std::uint64_t c = count; c-- > 0;) sum.Add(inner_stats[first + c]);
+          inner_stats[i] = sum;
+          inner_begin[i] = inner_begin[first];
+          inner_end[i] = inner_end[first + count - 1];
+        }
+        attributes(i, level, inner_stats[i], inner_begin[i], inner_end[i]);
+      });
+    }
   }
+  // The keys and statistics are spent; the output arrays come next.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>>().swap(keys);
+  std::vector<NodeStats>().swap(inner_stats);
 
   // 4. The clustered BRDF table (Section 6).
   const std::vector<std::uint16_t> entry =

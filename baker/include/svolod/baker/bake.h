@@ -42,6 +42,8 @@ struct BakeSummary {
   int subdiv_level = 0;
   const char* subdiv_scheme = "";
   std::size_t triangles = 0;
+  std::uint64_t mesh_bytes = 0;    // the tessellated mesh's arrays
+  std::uint64_t sample_bytes = 0;  // the samples' array
   std::uint64_t rays = 0, samples = 0;
   std::uint64_t voxels = 0, inner_nodes = 0;
   BrdfClusterReport brdf;
@@ -73,9 +75,10 @@ MeshBakeOptions MeshOptionsOf(const BakeOptions& options, std::uint32_t vres);
 // calls it; so do scene groups (many instances merged into one mesh, scene/bake_cache.h).
 // `metadata` makes the METADATA section from the filled summary. `what` names the input in
 // errors. Fills summary's bvh/rays/filter times, rays, samples, voxels and clustering; throws
-// InputError when no ray hits the mesh.
+// InputError when no ray hits the mesh. The mesh is taken by value and its geometry released
+// once sampled, before the filter's arrays grow (about 0.6 GB for 17.8M triangles).
 std::vector<std::byte> BakeTriangleMesh(
-    const TriangleMesh& mesh, TextureCache& textures, const MeshBakeOptions& options,
+    TriangleMesh mesh, TextureCache& textures, const MeshBakeOptions& options,
     const std::string& what, BakeSummary& summary,
     const std::function<std::string(const BakeSummary&)>& metadata,
     const BakeProgress& progress = {});
