@@ -7,6 +7,7 @@ find_package(draco REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(meshoptimizer REQUIRED)
 
 add_library(svolod_baker
   src/bake.cpp
@@ -24,7 +25,8 @@ target_include_directories(svolod_baker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(svolod_baker
   PUBLIC svolod::format
   PRIVATE TinyGLTF::TinyGLTF embree OpenSubdiv::osdCPU OpenImageIO::OpenImageIO OpenMeshCore
-          draco::draco TBB::tbb nlohmann_json::nlohmann_json XXHash::xxhash)
+          draco::draco TBB::tbb nlohmann_json::nlohmann_json XXHash::xxhash
+          meshoptimizer::meshoptimizer)
 target_compile_definitions(svolod_baker PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")
 svolod_target_warnings(svolod_baker)
 # Each stage of the pipeline lists its own sources.

@@ -13,7 +13,7 @@ packages=(
   cmake g++ ninja-build ccache
   libimath-dev libxxhash-dev libcli11-dev nlohmann-json3-dev
   libembree-dev libosd-dev libopenimageio-dev libopenexr-dev libopenmesh-dev libdraco-dev
-  libtinygltf-dev libtbb-dev
+  libtinygltf-dev libtbb-dev libmeshoptimizer-dev
   libgtest-dev libbenchmark-dev gnuplot-nox
   clang libclang-rt-14-dev
 )

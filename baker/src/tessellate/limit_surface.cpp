@@ -1,5 +1,6 @@
 // RefineToLimit: positions, UVs and n_shade on the limit surface, per base face with Bfr (level
 // 0: the cage with Far's limit normals). TriangulateCage: the cage as it is.
+#include <meshoptimizer.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -282,6 +283,22 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
         }
       });
   out.normals = LimitNormals(out, du, dv);
+  // Vertices in the order triangles first use them (meshoptimizer's vertex fetch order): the
+  // shared-point numbering above puts a triangle's corners in three distant ranges, and the
+  // sampler's hit shading, which reads them, ran 20% slower for it (bench_bake rays_vs_raw).
+  std::vector<unsigned int> remap(out.positions.size());
+  const std::size_t used = meshopt_optimizeVertexFetchRemap(
+      remap.data(), out.triangles.front().data(), 3 * out.triangles.size(), out.positions.size());
+  std::vector<Vec3> reordered(used);
+  meshopt_remapVertexBuffer(reordered.data(), out.positions.data(), out.positions.size(),
+                            sizeof(Vec3), remap.data());
+  out.positions.swap(reordered);
+  reordered.assign(used, Vec3{});
+  meshopt_remapVertexBuffer(reordered.data(), out.normals.data(), out.normals.size(), sizeof(Vec3),
+                            remap.data());
+  out.normals.swap(reordered);
+  meshopt_remapIndexBuffer(out.triangles.front().data(), out.triangles.front().data(),
+                           3 * out.triangles.size(), remap.data());
   return out;
 }
 
