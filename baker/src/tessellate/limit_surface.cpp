@@ -283,6 +283,7 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
         }
       });
   out.normals = LimitNormals(out, du, dv);
+  if (out.triangles.empty()) return out;  // every face a hole
   // Vertices in the order triangles first use them (meshoptimizer's vertex fetch order): the
   // shared-point numbering above puts a triangle's corners in three distant ranges, and the
   // sampler's hit shading, which reads them, ran 20% slower for it (bench_bake rays_vs_raw).
