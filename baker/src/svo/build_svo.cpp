@@ -81,6 +81,24 @@ format::Vec3f MeanDirection(const NodeStats& s) {
           static_cast<float>(v[2] / len)};
 }
 
+// Sort keys: (Morton code of the sample's voxel, sample index | kSupportFlag), ordered by code,
+// then index. Up to depth 10 (vres 1024) both fit one 64-bit word (30 + 32 bits), half the
+// memory of a pair: at vres 1024 the bunny's 12.9M samples and their supports made the keys the
+// filter's largest array. Deeper octrees use the pair.
+struct PackedKey {
+  using Type = std::uint64_t;
+  static Type Make(std::uint64_t code, std::uint32_t index) { return code << 32 | index; }
+  static std::uint64_t Code(Type k) { return k >> 32; }
+  static std::uint32_t Index(Type k) { return static_cast<std::uint32_t>(k); }
+};
+struct PairKey {
+  using Type = std::pair<std::uint64_t, std::uint32_t>;
+  static Type Make(std::uint64_t code, std::uint32_t index) { return {code, index}; }
+  static std::uint64_t Code(const Type& k) { return k.first; }
+  static std::uint32_t Index(const Type& k) { return k.second; }
+};
+constexpr std::uint32_t kPackedKeyMaxDepth = 10;
+
 }  // namespace
 
 format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
@@ -103,8 +121,12 @@ format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
   return c;
 }
 
-BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
-                  TextureCache* textures, const SvoBuildOptions& options) {
+namespace {
+
+template <class Key>
+BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
+                      const std::vector<Material>& materials, TextureCache* textures,
+                      const SvoBuildOptions& options) {
   BuiltSvo out;
   out.options = options;
   out.samples = samples.size();
@@ -124,17 +146,18 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
       frac[a] = t - c;
     }
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(samples.size());
+  std::vector<typename Key::Type> keys(samples.size());
   oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
     std::uint32_t cell[3];
     double frac[3];
     cell_of(samples[i], cell, frac);
-    keys[i] = {format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i)};
+    keys[i] =
+        Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
   });
   oneapi::tbb::parallel_sort(keys.begin(), keys.end());
   std::vector<std::uint64_t> codes;
   for (std::size_t i = 0; i < keys.size(); ++i)
-    if (i == 0 || keys[i].first != keys[i - 1].first) codes.push_back(keys[i].first);
+    if (i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1])) codes.push_back(Key::Code(keys[i]));
 
   // Support samples: a sample within `band` of a face, edge or corner of its voxel also bounds
   // the slab of the neighbour across it. Without them each slab ends where its own samples end,
@@ -145,8 +168,7 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
   // (The light leaking of Section 5.1; tests/test_sample.cpp measures it.)
   const double band = options.contours ? options.slab_dilation * options.sample_spacing / voxel : 0;
   if (band > 0) {
-    oneapi::tbb::enumerable_thread_specific<std::vector<std::pair<std::uint64_t, std::uint32_t>>>
-        support;
+    oneapi::tbb::enumerable_thread_specific<std::vector<typename Key::Type>> support;
     oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
       std::uint32_t cell[3];
       double frac[3];
@@ -164,7 +186,8 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
             const std::uint64_t code = format::MortonEncode(nb[0], nb[1], nb[2]);
             if (std::binary_search(codes.begin(), codes.end(), code) ||
                 TangentPlaneCrossesCell(samples[i], nb, options.root_min, voxel))
-              support.local().push_back({code, static_cast<std::uint32_t>(i) | kSupportFlag});
+              support.local().push_back(
+                  Key::Make(code, static_cast<std::uint32_t>(i) | kSupportFlag));
           }
     });
     std::size_t total = keys.size();
@@ -176,8 +199,8 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
   codes.clear();
   std::vector<std::size_t> leaf_begin;
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i == 0 || keys[i].first != keys[i - 1].first) {
-      codes.push_back(keys[i].first);
+    if (i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1])) {
+      codes.push_back(Key::Code(keys[i]));
       leaf_begin.push_back(i);
     }
   }
@@ -230,7 +253,7 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
       for (int a = 0; a < 3; ++a) centre[a] = options.root_min[a] + (cell[a] + 0.5) * size;
       double lo = 1e300, hi = -1e300;
       for (std::size_t k = begin; k < end; ++k) {
-        const SurfaceSample& x = samples[keys[k].second & ~kSupportFlag];
+        const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
         double d = 0, cos_theta = 0;
         for (int a = 0; a < 3; ++a) {
           d += mu[a] * (x.p[a] - centre[a]);
@@ -266,10 +289,10 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
   // count only when it has none.
   auto leaf_stats = [&](std::size_t v) {
     NodeStats s;
-    const bool support_only = keys[leaf_begin[v]].second & kSupportFlag;
+    const bool support_only = Key::Index(keys[leaf_begin[v]]) & kSupportFlag;
     for (std::size_t k = leaf_begin[v]; k < leaf_begin[v + 1]; ++k) {
-      if ((keys[k].second & kSupportFlag) && !support_only) break;
-      const SurfaceSample& x = samples[keys[k].second & ~kSupportFlag];
+      if ((Key::Index(keys[k]) & kSupportFlag) && !support_only) break;
+      const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
       s.count += 1;
       for (int a = 0; a < 3; ++a) s.n_geom[a] += x.n_geom[a];
       s.n_shade.Add(x.n_shade);
@@ -314,7 +337,7 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
     }
   }
   // The keys and statistics are spent; the output arrays come next.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>>().swap(keys);
+  std::vector<typename Key::Type>().swap(keys);
   std::vector<NodeStats>().swap(inner_stats);
 
   // 4. The clustered BRDF table (Section 6).
@@ -326,6 +349,15 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
   out.inner_normals.assign(distributions.begin(), distributions.begin() + n_inner);
   out.normals.assign(distributions.begin() + n_inner, distributions.end());
   return out;
+}
+
+}  // namespace
+
+BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
+                  TextureCache* textures, const SvoBuildOptions& options) {
+  return options.depth <= kPackedKeyMaxDepth
+             ? BuildSvoWith<PackedKey>(samples, materials, textures, options)
+             : BuildSvoWith<PairKey>(samples, materials, textures, options);
 }
 
 }  // namespace svolod::baker
