@@ -48,17 +48,17 @@ class HitShader {
   HitShader(const TriangleMesh& mesh, TextureCache* textures, float spacing)
       : mesh_(mesh), textures_(textures), spacing_(spacing) {}
 
-  SurfaceSample Shade(std::uint32_t tri, float u, float v, const Vec3& p) const {
+  // ng: Embree's unnormalized geometric normal, (p1 - p0) x (p2 - p0), as ours: reading it from
+  // the hit saves loading the three corners (cache misses on a large mesh) unless a normal map
+  // needs the edges.
+  SurfaceSample Shade(std::uint32_t tri, float u, float v, const Vec3& p, const Vec3& ng) const {
     const auto& t = mesh_.triangles[tri];
-    const Vec3 &p0 = mesh_.positions[t[0]], &p1 = mesh_.positions[t[1]],
-               &p2 = mesh_.positions[t[2]];
     const float w = 1 - u - v;
     SurfaceSample s{};
     s.p = p;
     s.triangle = tri;
     s.material = mesh_.triangle_materials.empty() ? 0 : mesh_.triangle_materials[tri];
-    const Vec3 e1 = Sub(p1, p0), e2 = Sub(p2, p0);
-    s.n_geom = Normalize(Cross(e1, e2), {0, 0, 1});
+    s.n_geom = Normalize(ng, {0, 0, 1});
     s.n_shade = s.n_geom;
     if (!mesh_.normals.empty()) {
       const Vec3 &n0 = mesh_.normals[t[0]], &n1 = mesh_.normals[t[1]], &n2 = mesh_.normals[t[2]];
@@ -72,11 +72,14 @@ class HitShader {
       s.uv = {w * a[0] + u * b[0] + v * c[0], w * a[1] + u * b[1] + v * c[1]};
       const float du1 = b[0] - a[0], dv1 = b[1] - a[1], du2 = c[0] - a[0], dv2 = c[1] - a[1];
       const float uv_area = 0.5f * std::abs(du1 * dv2 - du2 * dv1);
-      const float area = 0.5f * std::sqrt(Dot(Cross(e1, e2), Cross(e1, e2)));
+      const float area = 0.5f * std::sqrt(Dot(ng, ng));
       s.uv_footprint = area > 0 ? std::sqrt(uv_area / area) * spacing_ : 0;
       const std::string& normal_map = mesh_.materials[s.material].textures.normal;
-      if (!normal_map.empty() && textures_ && uv_area > 0)
+      if (!normal_map.empty() && textures_ && uv_area > 0) {
+        const Vec3& p0 = mesh_.positions[t[0]];
+        const Vec3 e1 = Sub(mesh_.positions[t[1]], p0), e2 = Sub(mesh_.positions[t[2]], p0);
         s.n_shade = ApplyNormalMap(normal_map, s, e1, e2, du1, dv1, du2, dv2);
+      }
     }
     // n_shade describes the same side of the surface as n_geom.
     if (Dot(s.n_shade, s.n_geom) < 0) s.n_shade = {-s.n_shade[0], -s.n_shade[1], -s.n_shade[2]};
@@ -211,8 +214,9 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
             p[a] = start_a + static_cast<float>(row.sign) * t;
             p[b] = origin_b[k];
             p[c] = origin_c[k];
+            const Vec3 ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
             per_row[r].push_back(
-                shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p));
+                shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p, ng));
           }
           if (options.mode == SamplingMode::kFirstHit)
             valid[k] = 0;
