@@ -57,10 +57,6 @@ void EmitFan(const Indices& fv, const Indices* fuv, const std::vector<Vec2>& uv_
   }
 }
 
-}  // namespace
-
-namespace {
-
 // n_shade = normalize(cross(du, dv)) at every vertex. Far's and Bfr's tangents agree with
 // counter-clockwise faces for interior, boundary, crease and corner vertices alike (checked on
 // the test cages), but comparing with the area-weighted normal of the triangles around the vertex
@@ -105,19 +101,9 @@ TriangleMesh CageWithLimitNormals(const PolyMesh& cage, Refiner& r) {
     Point3* d2 = dv.data();
     primvar.Limit(src, pos, d1, d2);
   }
-  TriangleMesh out;
-  out.positions = cage.positions;
-  const Far::TopologyLevel& base = refiner.GetLevel(0);
-  for (int f = 0; f < base.GetNumFaces(); ++f) {
-    const Far::ConstIndexArray fv = base.GetFaceVertices(f);
-    Far::ConstIndexArray fuv;
-    if (r.uvs) fuv = base.GetFaceFVarValues(f, 0);
-    const std::size_t before = out.triangles.size();
-    EmitFan(fv, r.uvs ? &fuv : nullptr, cage.uvs, out);
-    if (!cage.face_materials.empty())
-      out.triangle_materials.insert(out.triangle_materials.end(), out.triangles.size() - before,
-                                    cage.face_materials[static_cast<std::size_t>(f)]);
-  }
+  // The cage's faces as TriangulateCage fans them (the refiner's base level is the cage), with
+  // the limit normals in place of its area-weighted ones.
+  TriangleMesh out = TriangulateCage(cage);
   std::vector<Vec3> du3(nv), dv3(nv);
   for (std::size_t i = 0; i < nv; ++i) {
     du3[i] = {du[i].v[0], du[i].v[1], du[i].v[2]};
