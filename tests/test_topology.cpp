@@ -36,7 +36,7 @@ TEST(Topology, DepthTwoKnownLayout) {
   EXPECT_EQ(LinkOffset(nodes[0]), 0u);  // root -> global 1
   EXPECT_EQ(LinkOffset(nodes[1]), 2u);  // -> global 3 (first voxel)
   EXPECT_EQ(LinkOffset(nodes[2]), 4u);  // -> global 5
-  EXPECT_EQ(ParentIndices(t.child_masks, 6), (std::vector<std::uint64_t>{0, 0, 0, 1, 1, 2}));
+  EXPECT_EQ(FirstChildIndices(t.child_masks), (std::vector<std::uint64_t>{1, 3, 5}));
 }
 
 TEST(Topology, SingleVoxelAndEmpty) {

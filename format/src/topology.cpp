@@ -54,29 +54,27 @@ Topology BuildTopology(std::span<const std::uint64_t> voxel_codes, std::uint32_t
   return t;
 }
 
+std::vector<std::uint64_t> FirstChildIndices(std::span<const std::uint8_t> child_masks) {
+  std::vector<std::uint64_t> first(child_masks.size());
+  std::uint64_t next = 1;  // the breadth-first identity of SPEC.md, Indexing
+  for (std::size_t i = 0; i < child_masks.size(); ++i) {
+    first[i] = next;
+    next += static_cast<unsigned>(std::popcount(child_masks[i]));
+  }
+  return first;
+}
+
 void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* nodes,
                  std::vector<std::uint64_t>* node_blocks) {
   const std::uint64_t n = child_masks.size();
+  const std::vector<std::uint64_t> first_child = FirstChildIndices(child_masks);
   nodes->resize(n);
   node_blocks->assign((n + kNodeBlockSize - 1) / kNodeBlockSize, 0);
-  std::uint64_t first_child = 1;  // the breadth-first identity of SPEC.md, Indexing
   for (std::uint64_t i = 0; i < n; ++i) {
-    if ((i & (kNodeBlockSize - 1)) == 0) (*node_blocks)[i >> kNodeBlockShift] = first_child;
-    const std::uint64_t offset = first_child - (*node_blocks)[i >> kNodeBlockShift];
+    if ((i & (kNodeBlockSize - 1)) == 0) (*node_blocks)[i >> kNodeBlockShift] = first_child[i];
+    const std::uint64_t offset = first_child[i] - (*node_blocks)[i >> kNodeBlockShift];
     (*nodes)[i] = MakeChildDescriptor(child_masks[i], static_cast<std::uint32_t>(offset));
-    first_child += static_cast<unsigned>(std::popcount(child_masks[i]));
   }
-}
-
-std::vector<std::uint64_t> ParentIndices(std::span<const std::uint8_t> child_masks,
-                                         std::uint64_t node_count) {
-  std::vector<std::uint64_t> parent(node_count, 0);
-  std::uint64_t child = 1;
-  for (std::uint64_t i = 0; i < child_masks.size(); ++i) {
-    for (int k = std::popcount(child_masks[i]); k > 0 && child < node_count; --k)
-      parent[child++] = i;
-  }
-  return parent;
 }
 
 }  // namespace svolod::format

@@ -215,14 +215,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   //    its last child's. Leaf statistics are made where they are used, once per leaf, and added
   //    to their parent: only inner nodes keep theirs (for the bunny at vres 1024, 3.57M leaves,
   //    that saves 0.7 GB). A parent adds its children from the last to the first.
-  std::vector<std::uint64_t> first_child(n_inner);  // first_child(i) = 1 + sum_{j<i} popcount
-  {
-    std::uint64_t next = 1;
-    for (std::uint64_t i = 0; i < n_inner; ++i) {
-      first_child[i] = next;
-      next += static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
-    }
-  }
+  const std::vector<std::uint64_t> first_child = format::FirstChildIndices(topo.child_masks);
   std::vector<NodeStats> inner_stats(n_inner);
   std::vector<std::size_t> inner_begin(n_inner), inner_end(n_inner);
   std::vector<format::GeometryRecord> records(n_total);

@@ -29,8 +29,9 @@ Topology BuildTopology(std::span<const std::uint64_t> voxel_codes, std::uint32_t
 void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* nodes,
                  std::vector<std::uint64_t>* node_blocks);
 
-// Parent of every non-root node in global order (parent[0] is unused). Filtering helpers use it.
-std::vector<std::uint64_t> ParentIndices(std::span<const std::uint8_t> child_masks,
-                                         std::uint64_t node_count);
+// The global index of every inner node's first child, first_child(i) = 1 + sum_{j<i}
+// popcount(mask_j) (SPEC.md, Indexing): its children are first_child(i) .. + popcount(mask_i) - 1.
+// EncodeLinks stores these; bottom-up filtering walks them.
+std::vector<std::uint64_t> FirstChildIndices(std::span<const std::uint8_t> child_masks);
 
 }  // namespace svolod::format
