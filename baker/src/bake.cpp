@@ -229,7 +229,7 @@ std::string BakeMetadata(const BakeOptions& o, const BakeSummary& s) {
       {"subdiv_level", s.subdiv_level},
       {"max_subdiv_level", o.max_subdiv_level},
       {"samples_per_voxel", o.samples_per_voxel},
-      {"sampling", o.sampling == SamplingMode::kFirstHit ? "first-hit" : "all-hits"},
+      {"sampling", SamplingModeName(o.sampling)},
       {"seed", o.seed},
       {"allow_nonmanifold", o.allow_nonmanifold},
   };

@@ -137,8 +137,7 @@ Command RegisterBake(CLI::App& app) {
         b.material_file = o->material;
         b.contours = !o->no_contours;
         format::ParseDistribution(o->distribution, &b.distribution);
-        b.sampling = o->sampling == "all-hits" ? baker::SamplingMode::kAllHits
-                                               : baker::SamplingMode::kFirstHit;
+        baker::ParseSamplingMode(o->sampling, &b.sampling);  // checked by CLI11 above
         if (o->subdiv != "auto") {
           try {
             std::size_t used = 0;

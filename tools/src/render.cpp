@@ -20,6 +20,7 @@
 #include "progress.h"
 #include "scene_input.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/sample.h"
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/group_view.h"
@@ -162,8 +163,7 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
   prepare.width = settings.width;
   prepare.height = settings.height;
   prepare.cache_dir = o.cache;
-  prepare.bake.sampling =
-      o.sampling == "all-hits" ? baker::SamplingMode::kAllHits : baker::SamplingMode::kFirstHit;
+  baker::ParseSamplingMode(o.sampling, &prepare.bake.sampling);  // checked by CLI11
   if (!format::ParseDistribution(o.distribution, &prepare.bake.distribution))
     throw baker::InputError("--distribution must be vmf, ellipse or gauss, not '" + o.distribution +
                             "'");

@@ -117,6 +117,19 @@ class HitShader {
 
 }  // namespace
 
+std::string_view SamplingModeName(SamplingMode mode) {
+  return mode == SamplingMode::kAllHits ? "all-hits" : "first-hit";
+}
+
+bool ParseSamplingMode(std::string_view name, SamplingMode* out) {
+  for (const SamplingMode mode : {SamplingMode::kFirstHit, SamplingMode::kAllHits})
+    if (name == SamplingModeName(mode)) {
+      *out = mode;
+      return true;
+    }
+  return false;
+}
+
 SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
                         TextureCache* textures, const ProgressCallback& progress) {
   SampleSet result;

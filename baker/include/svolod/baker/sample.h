@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string_view>
 #include <vector>
 
 #include "svolod/baker/mesh.h"
@@ -15,6 +16,11 @@ namespace svolod::baker {
 class TextureCache;
 
 enum class SamplingMode { kFirstHit, kAllHits };
+
+// "first-hit" / "all-hits", the names the command line and the bake metadata use.
+std::string_view SamplingModeName(SamplingMode mode);
+// false (and *out unchanged) for any other name.
+bool ParseSamplingMode(std::string_view name, SamplingMode* out);
 
 struct SampleOptions {
   std::uint32_t vres = 256;
