@@ -98,15 +98,24 @@ const Scenes* GetScenes(std::int64_t model) {
 
 const char* kModelFiles = "scanned/bunny, subd/bigguy and textures/polyhaven_square_floor";
 
+// The scene a benchmark measures: model range(0), triangles (range(1) == 0) or the SVO; null,
+// with the benchmark skipped, when the model's data is missing.
+const runtime::RenderScene* SceneOrSkip(benchmark::State& state, const Scenes** scenes) {
+  *scenes = GetScenes(state.range(0));
+  if (!*scenes) {
+    state.SkipWithError((std::string("missing ") + kModelFiles).c_str());
+    return nullptr;
+  }
+  return state.range(1) == 0 ? (*scenes)->triangles.get() : (*scenes)->svo.get();
+}
+
 // range(0): model; range(1): 0 triangles, 1 SVO with footprint LOD, 2 SVO without; range(2):
 // bounces.
 void BM_Render(benchmark::State& state) {
-  const Scenes* scenes = GetScenes(state.range(0));
-  if (!scenes) {
-    state.SkipWithError((std::string("missing ") + kModelFiles).c_str());
-    return;
-  }
-  const runtime::RenderScene& scene = state.range(1) == 0 ? *scenes->triangles : *scenes->svo;
+  const Scenes* scenes = nullptr;
+  const runtime::RenderScene* measured = SceneOrSkip(state, &scenes);
+  if (!measured) return;
+  const runtime::RenderScene& scene = *measured;
   runtime::RenderSettings settings;
   settings.width = 320;
   settings.height = 240;
@@ -135,10 +144,10 @@ BENCHMARK(BM_Render)
 // Diffuse secondary rays as the path tracer makes them, made once per scene: camera rays through
 // the pixels of a 640x480 view of the model, tile by tile (16x16, the renderer's order and so its
 // coherence), that hit the scene measured; from each hit, offset by the renderer's rule
-// (triangles: epsilon along n_geom; SVOs: past the slab), one cosine-weighted direction about
-// n_geom. The cone is the renderer's: the pixel's footprint at the hit, widened by 0.5 rad for a
-// diffuse bounce or by 0.05 rad for a shadow ray (runtime/src/render/path_tracer.cpp). Both
-// scenes get the same camera rays and direction samples.
+// (runtime::SpawnOffset), one cosine-weighted direction about n_geom. The cone is the
+// renderer's: the pixel's footprint at the hit, widened by kDiffuseBounceSpread for a diffuse
+// bounce or kShadowRaySpread for a shadow ray (runtime/path_tracer.h). Both scenes get the same
+// camera rays and direction samples.
 enum RayKind { kBounce = 0, kShadow = 1 };
 std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
                                              const runtime::RenderScene& scene, RayKind kind) {
@@ -178,14 +187,12 @@ std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
           runtime::Vec3 n = hit->n_geom;
           const bool flipped = runtime::Dot(n, primary.direction) > 0;
           if (flipped) n = -n;
-          const float offset = hit->svo ? (flipped ? 0.0f : std::max(0.0f, hit->exit_offset)) +
-                                              0.01f * hit->node_size + epsilon
-                                        : epsilon;
           runtime::SceneRay r;
-          r.origin = hit->p + n * offset;
+          r.origin = hit->p + n * runtime::SpawnOffset(*hit, flipped, epsilon);
           r.direction = runtime::Normalize(n + jitter);  // cosine-weighted about n
           r.width = hit->t * pixel_spread;
-          r.spread = kind == kBounce ? pixel_spread + 0.5f : 0.05f;
+          r.spread = kind == kBounce ? pixel_spread + runtime::kDiffuseBounceSpread
+                                     : runtime::kShadowRaySpread;
           out.push_back(r);
         }
   return out;
@@ -194,12 +201,10 @@ std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
 // range(0): model; range(1): scene as above; range(2): 0 bounce rays (nearest hit), 1 shadow rays
 // (any hit).
 void BM_Rays(benchmark::State& state) {
-  const Scenes* scenes = GetScenes(state.range(0));
-  if (!scenes) {
-    state.SkipWithError((std::string("missing ") + kModelFiles).c_str());
-    return;
-  }
-  const runtime::RenderScene& scene = state.range(1) == 0 ? *scenes->triangles : *scenes->svo;
+  const Scenes* scenes = nullptr;
+  const runtime::RenderScene* measured = SceneOrSkip(state, &scenes);
+  if (!measured) return;
+  const runtime::RenderScene& scene = *measured;
   const RayKind kind = state.range(2) == 1 ? kShadow : kBounce;
   std::vector<runtime::SceneRay> rays = SecondaryRays(*scenes, scene, kind);
   if (state.range(1) == 2)

@@ -149,6 +149,11 @@ float Environment::Pdf(Vec3 direction) const {
   return map->Pdf(RotateY(direction, std::cos(a), -std::sin(a)));
 }
 
+float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon) {
+  if (!hit.svo) return epsilon;
+  return (flipped ? 0.0f : std::max(0.0f, hit.exit_offset)) + 0.01f * hit.node_size + epsilon;
+}
+
 Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees) {
   const Vec3 centre = (lo + hi) * 0.5f;
   const float radius = 0.5f * Length(hi - lo);
@@ -258,13 +263,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       if (wo.z <= 0) break;  // a shading normal that faces away from the viewer: no response
       const DisneyMaterial& m = hit->material;
 
-      // Offset rules: triangles move off along n_geom by a scene-relative epsilon; SVO hits
-      // move past their own slab (exit_offset) plus a hundredth of the node, so the next ray
-      // cannot re-enter the slab it leaves.
-      const float offset = hit->svo ? (flipped ? 0.0f : std::max(0.0f, hit->exit_offset)) +
-                                          0.01f * hit->node_size + epsilon
-                                    : epsilon;
-      const Vec3 origin = hit->p + n_geom * offset;
+      const Vec3 origin = hit->p + n_geom * SpawnOffset(*hit, flipped, epsilon);
       const float footprint = ray.width + hit->t * ray.spread;
 
       auto shadow = [&](Vec3 wi, float tmax = 1e30f) {
@@ -273,7 +272,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
         s.direction = wi;
         s.tmax = tmax;
         s.width = footprint;
-        s.spread = settings.footprint_lod ? 0.05f : 0;
+        s.spread = settings.footprint_lod ? kShadowRaySpread : 0;
         ++ray_count;
         return scene.Occluded(s);
       };
@@ -336,14 +335,14 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
         throughput *= 1 / (1 - q);
       }
       // The bounce ray's cone starts at the footprint here and widens with the lobe: glossy
-      // lobes by their roughness, diffuse ones (lobe 0) widely. A heuristic in the spirit of
-      // ray differentials for BSDF sampling (Igehy 1999; Amanatides 1984).
+      // lobes by their roughness, diffuse ones (lobe 0) widely.
       ray.origin = origin;
       ray.direction = wi_world;
       ray.tmin = 0;
       ray.width = settings.footprint_lod ? footprint : 0;
       ray.spread = settings.footprint_lod
-                       ? ray.spread + (s->lobe == 0 ? 0.5f : 0.5f * m.roughness * m.roughness)
+                       ? ray.spread + kDiffuseBounceSpread *
+                                          (s->lobe == 0 ? 1.0f : m.roughness * m.roughness)
                        : 0;
     }
     return radiance;

@@ -87,6 +87,19 @@ struct Image {
   std::vector<float> rgb;  // linear, row-major from the top
 };
 
+// How far along the facing n_geom a ray leaving `hit` starts (flipped: the ray came from the
+// back of n_geom). Triangles: epsilon, a scene-relative offset. SVO hits: past their own slab
+// (exit_offset, when hit from the front) plus a hundredth of the node, so that the next ray
+// cannot re-enter the slab it leaves.
+float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon);
+
+// Ray cones (footprint LOD): what a scattering event adds to the spread, in radians. A diffuse
+// bounce widens the cone by kDiffuseBounceSpread (glossy lobes by that times roughness^2); a
+// shadow ray to a light gets kShadowRaySpread. A heuristic in the spirit of ray differentials for
+// BSDF sampling (Igehy 1999; Amanatides 1984).
+inline constexpr float kDiffuseBounceSpread = 0.5f;
+inline constexpr float kShadowRaySpread = 0.05f;
+
 // progress: fraction of tiles done, called serialized from worker threads.
 Image RenderImage(const RenderScene& scene, const Camera& camera, const Environment& environment,
                   const Sun& sun, const RenderSettings& settings, RenderStats* stats = nullptr,
