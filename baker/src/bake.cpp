@@ -112,7 +112,9 @@ std::vector<std::byte> BakeTriangleMesh(
   Vec3 root_min;
   for (int a = 0; a < 3; ++a) root_min[a] = 0.5f * (bounds.min[a] + bounds.max[a]) - 0.5f * size;
 
-  // Sample from six axes (Section 5).
+  // Sample from six axes (Section 5). Embree shares the vertex array when it may read 4 bytes
+  // past its end (sample/embree_scene.cpp); reserved now, while the mesh is all there is.
+  mesh.positions.reserve(mesh.positions.size() + 1);
   report("rays", 0);
   SampleOptions sampling;
   sampling.vres = options.vres;

@@ -106,7 +106,8 @@ void BM_RaysVsRawEmbree(benchmark::State& state) {
   for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
   svolod::baker::TessellateOptions tess;
   tess.target_edge_length = 0.5f * size / static_cast<float>(vres);
-  const svolod::baker::TriangleMesh mesh = svolod::baker::Tessellate(cage, tess, nullptr, nullptr);
+  svolod::baker::TriangleMesh mesh = svolod::baker::Tessellate(cage, tess, nullptr, nullptr);
+  mesh.positions.reserve(mesh.positions.size() + 1);  // Embree shares it, as in a bake
   svolod::baker::SampleOptions options;
   options.vres = vres;
   options.root_min = b.min;

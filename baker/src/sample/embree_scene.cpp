@@ -22,15 +22,27 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) {
       scene_, compact ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT : RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(scene_, compact ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH);
   RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-  // Embree owns copies: its buffers get the padding its vector loads need.
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                               mesh.positions.size()));
-  std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
-  auto* indices = static_cast<unsigned*>(
-      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                              3 * sizeof(unsigned), mesh.triangles.size()));
-  std::memcpy(indices, mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(unsigned));
+  // The mesh's own arrays, shared rather than copied (a copy was a fifth of the sampling stage's
+  // peak at vres 1024: 17.8M triangles and 8.9M vertices, 320 MB), and with the compact flag
+  // Embree's leaves index into them too. The mesh outlives the scene (SampleSixAxes holds both).
+  // Embree reads a vertex buffer's last element with a 16-byte load: vertices are shared only
+  // where the vector's capacity covers the 4 bytes past its end (BakeTriangleMesh reserves
+  // them), else copied into a buffer of Embree's, which pads.
+  static_assert(sizeof(Vec3) == 3 * sizeof(float) &&
+                sizeof(mesh.triangles[0]) == 3 * sizeof(unsigned));
+  if (mesh.positions.capacity() > mesh.positions.size()) {
+    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               mesh.positions.data(), 0, sizeof(Vec3), mesh.positions.size());
+  } else {
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX,
+                                                                 0, RTC_FORMAT_FLOAT3, sizeof(Vec3),
+                                                                 mesh.positions.size()));
+    if (vertices)
+      std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
+  }
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                             mesh.triangles.data(), 0, sizeof(mesh.triangles[0]),
+                             mesh.triangles.size());
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene_, geometry);
   rtcReleaseGeometry(geometry);

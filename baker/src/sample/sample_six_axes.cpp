@@ -1,3 +1,4 @@
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <span>
 
 #include "embree_scene.h"
 #include "svolod/baker/sample.h"
@@ -27,7 +29,8 @@ float Dot(const Vec3& a, const Vec3& b) {
 Vec3 Normalize(const Vec3& v, const Vec3& fallback) {
   const float len = std::sqrt(Dot(v, v));
   if (!(len > 0) || !std::isfinite(len)) return fallback;
-  return {v[0] / len, v[1] / len, v[2] / len};
+  const float inv = 1 / len;  // one division per hit and normal, not three
+  return {v[0] * inv, v[1] * inv, v[2] * inv};
 }
 
 // SplitMix64 finalizer: a stateless hash, so each ray's jitter depends only on its grid index.
@@ -48,6 +51,20 @@ class HitShader {
   HitShader(const TriangleMesh& mesh, TextureCache* textures, float spacing)
       : mesh_(mesh), textures_(textures), spacing_(spacing) {}
 
+  // Memory-level parallelism for a packet's hits on a large mesh, where each hit's triangle and
+  // vertex normals are cache misses: the index triples of all hits are fetched first, then
+  // (PrefetchAttributes, which loads those triples) the normals and UVs they name, so the
+  // misses of sixteen hits overlap instead of running one after another in Shade.
+  void PrefetchTriangle(std::uint32_t tri) const { __builtin_prefetch(&mesh_.triangles[tri]); }
+  void PrefetchAttributes(std::uint32_t tri) const {
+    if (!mesh_.normals.empty()) {
+      const auto& t = mesh_.triangles[tri];
+      for (int k = 0; k < 3; ++k) __builtin_prefetch(&mesh_.normals[t[k]]);
+    }
+    if (!mesh_.corner_uvs.empty()) __builtin_prefetch(&mesh_.corner_uvs[3 * tri]);
+    if (!mesh_.triangle_materials.empty()) __builtin_prefetch(&mesh_.triangle_materials[tri]);
+  }
+
   // ng: Embree's unnormalized geometric normal, (p1 - p0) x (p2 - p0), as ours: reading it from
   // the hit saves loading the three corners (cache misses on a large mesh) unless a normal map
   // needs the edges.
@@ -56,7 +73,6 @@ class HitShader {
     const float w = 1 - u - v;
     SurfaceSample s{};
     s.p = p;
-    s.triangle = tri;
     s.material = mesh_.triangle_materials.empty() ? 0 : mesh_.triangle_materials[tri];
     s.n_geom = Normalize(ng, {0, 0, 1});
     s.n_shade = s.n_geom;
@@ -115,6 +131,35 @@ class HitShader {
   float spacing_;
 };
 
+// A thread's sample storage: fixed-capacity chunks filled row by row. A row that does not fit
+// in the current chunk's rest starts a new one (the rest, under a row's worth, stays unused).
+struct SampleChunks {
+  static constexpr std::size_t kChunkSamples = std::size_t{1} << 18;  // 13 MiB
+
+  struct Chunk {
+    std::vector<SurfaceSample> samples;
+    std::size_t last_row = 0;  // the highest row stored in it: free once that row is gathered
+  };
+  std::vector<SurfaceSample> scratch;  // the row being cast
+  std::vector<Chunk> chunks;
+
+  std::span<const SurfaceSample> Append(std::size_t row_index,
+                                        const std::vector<SurfaceSample>& row) {
+    if (row.empty()) return {};
+    if (chunks.empty() ||
+        chunks.back().samples.capacity() - chunks.back().samples.size() < row.size()) {
+      chunks.emplace_back();
+      // An all-hits row may be longer than a chunk.
+      chunks.back().samples.reserve(std::max(kChunkSamples, row.size()));
+    }
+    Chunk& chunk = chunks.back();
+    chunk.last_row = std::max(chunk.last_row, row_index);
+    const std::size_t begin = chunk.samples.size();
+    chunk.samples.insert(chunk.samples.end(), row.begin(), row.end());  // within capacity
+    return {chunk.samples.data() + begin, row.size()};
+  }
+};
+
 }  // namespace
 
 std::string_view SamplingModeName(SamplingMode mode) {
@@ -165,15 +210,25 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     const int b = (axis + 1) % 3;
     for (std::uint32_t i = lo[b]; i <= hi[b]; ++i) rows.push_back({axis, face % 2 ? -1 : 1, i});
   }
-  std::vector<std::vector<SurfaceSample>> per_row(rows.size());
+  std::vector<std::span<const SurfaceSample>> per_row(rows.size());  // in the threads' chunks
   std::vector<std::uint64_t> rays_per_row(rows.size(), 0), hits_per_row(rows.size(), 0);
   std::atomic<std::size_t> rows_done{0};
   std::mutex progress_mutex;
   const float far = 1.02f * options.root_size;
   const float step = 1e-6f * options.root_size;  // past a hit, for the next one (all-hits)
 
+  // A row's hits gather in its thread's scratch buffer (hot in cache), then are copied once into
+  // that thread's current chunk. Chunks are large (operator new gives such blocks huge pages,
+  // tools/src/huge_page_new.cpp) and never reallocated, so a row's span stays valid. Storing
+  // the samples was most of this stage's cost beyond Embree's: with a vector per row, every
+  // sample went to freshly faulted 4 KiB pages (at vres 1024 on the bunny, 12.9M samples, a
+  // second of a 3.3 s stage; shading them is 0.4 s).
+  oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread;
   oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
     const Row row = rows[r];
+    SampleChunks& chunks = chunks_per_thread.local();
+    std::vector<SurfaceSample>& hits = chunks.scratch;
+    hits.clear();
     const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -214,6 +269,14 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
         if (active == 0) break;
         rtcIntersect16(valid, scene->scene(), &context, &packet);
         rays_per_row[r] += static_cast<std::uint64_t>(active);
+        if (options.record_hits) {
+          for (int k = 0; k < 16; ++k)
+            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+              shader.PrefetchTriangle(packet.hit.primID[k]);
+          for (int k = 0; k < 16; ++k)
+            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+              shader.PrefetchAttributes(packet.hit.primID[k]);
+        }
         for (int k = 0; k < 16; ++k) {
           if (!valid[k]) continue;
           if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
@@ -228,7 +291,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
             p[b] = origin_b[k];
             p[c] = origin_c[k];
             const Vec3 ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
-            per_row[r].push_back(
+            hits.push_back(
                 shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p, ng));
           }
           if (options.mode == SamplingMode::kFirstHit)
@@ -238,7 +301,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
         }
       }
     }
-    per_row[r].shrink_to_fit();  // growth slack, across thousands of rows, adds up
+    per_row[r] = chunks.Append(r, hits);
     const std::size_t done = ++rows_done;
     if (progress && (done % 64 == 0 || done == rows.size())) {
       std::lock_guard<std::mutex> lock(progress_mutex);
@@ -248,17 +311,25 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
 
   result.ray_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - ray_start).count();
-  // Memory: Embree's BVH goes before the samples are gathered, and each row as it is copied,
-  // so the mesh, the BVH and two copies of the samples are never held at once.
+  // Memory: Embree's BVH goes before the samples are gathered, and each chunk once its last row
+  // is copied (threads take contiguous runs of rows, so chunks go about as fast as the copy
+  // grows), so the mesh, the BVH and two copies of the samples are never held at once.
   scene.reset();
+  std::vector<SampleChunks::Chunk*> by_last_row;
+  for (SampleChunks& thread : chunks_per_thread)
+    for (SampleChunks::Chunk& chunk : thread.chunks) by_last_row.push_back(&chunk);
+  std::sort(by_last_row.begin(), by_last_row.end(),
+            [](const auto* x, const auto* y) { return x->last_row < y->last_row; });
   std::size_t total = 0;
   for (const auto& v : per_row) total += v.size();
   result.samples.reserve(total);
+  std::size_t next_free = 0;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     result.samples.insert(result.samples.end(), per_row[r].begin(), per_row[r].end());
-    std::vector<SurfaceSample>().swap(per_row[r]);
     result.rays += rays_per_row[r];
     result.hits += hits_per_row[r];
+    for (; next_free < by_last_row.size() && by_last_row[next_free]->last_row <= r; ++next_free)
+      std::vector<SurfaceSample>().swap(by_last_row[next_free]->samples);
   }
   return result;
 }

@@ -43,7 +43,6 @@ struct SurfaceSample {
   Vec2 uv;
   float uv_footprint;  // width in UV space of the surface this sample stands for
   std::uint32_t material;
-  std::uint32_t triangle;
 };
 
 struct SampleSet {
