@@ -206,6 +206,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   summary.subdiv_scheme = tess_report.scheme;
   summary.triangles = mesh.triangles.size();
   summary.tessellate_s = Since(start);
+  cage = PolyMesh();  // the tessellated mesh is all the rest needs; a 1M-face cage is 30 MB
 
   const std::vector<std::byte> bytes = BakeTriangleMesh(
       std::move(mesh), textures, MeshOptionsOf(options, summary.vres), options.input.string(),

@@ -2,12 +2,15 @@
 // voxel by component, for the Stanford bunny, the Armadillo and a displaced subdivision cage of
 // more than 2 million triangles, at vres 64, 256 and 1024. Not a test: run it by hand,
 //   build/bin/bench_bake --benchmark_filter='bunny/256'
-// one case per process when peak memory matters (it is the process's high-water mark).
+// Peak memory is each case's own: the process's high-water mark is reset before it (Linux's
+// /proc/self/clear_refs); where that is refused it is the process's, so run one case alone.
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "svolod/baker/bake.h"
@@ -26,7 +29,21 @@ using svolod::baker::BakeSummary;
 
 const fs::path kData = SVOLOD_SHARED_DATA;
 
-double PeakRssMiB() {
+// Resets VmHWM to the current resident size (proc(5), clear_refs "5"), after handing free heap
+// pages back (malloc_trim) so that earlier cases' garbage does not stand in the baseline;
+// false where refused.
+bool ResetPeakRss() {
+  malloc_trim(0);
+  std::ofstream clear("/proc/self/clear_refs");
+  return static_cast<bool>(clear << "5" << std::flush);
+}
+
+// A field of /proc/self/status in MiB (VmRSS now, VmHWM the high-water mark since the reset);
+// getrusage's peak, which never resets, where there is none.
+double StatusMiB(const std::string& field) {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024.0;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;
@@ -41,6 +58,8 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   options.output =
       fs::temp_directory_path() / ("svolod-bench-" + std::to_string(getpid()) + ".svo");
   BakeSummary s;
+  if (!ResetPeakRss()) state.SetLabel("peak: the process's, not this case's");
+  const double start_mib = StatusMiB("VmRSS");
   for (auto _ : state) s = svolod::baker::Bake(options);
   const svolod::format::SvoFile file = svolod::format::SvoFile::Open(options.output);
   auto bytes = [&](svolod::format::SectionKind k) {
@@ -58,12 +77,15 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   state.counters["filter_s"] = s.filter_s;
   state.counters["write_s"] = s.write_s;
   state.counters["samples_per_s"] = s.rays_s > 0 ? static_cast<double>(s.samples) / s.rays_s : 0;
-  state.counters["peak_rss_MiB"] = PeakRssMiB();
-  // The memory target: peak under 2x (tessellated mesh + samples).
+  // The memory target: peak under 2x (tessellated mesh + samples). The bake's peak is
+  // what it adds to the process it runs in (libraries, the benchmark's own data: start_MiB).
+  const double peak_mib = StatusMiB("VmHWM");
   const double budget_mib =
       2.0 * static_cast<double>(s.mesh_bytes + s.sample_bytes) / (1024.0 * 1024.0);
+  state.counters["start_MiB"] = start_mib;
+  state.counters["peak_rss_MiB"] = peak_mib;
   state.counters["budget_MiB"] = budget_mib;
-  state.counters["peak_over_budget"] = PeakRssMiB() / budget_mib;
+  state.counters["peak_over_budget"] = (peak_mib - start_mib) / budget_mib;
   state.counters["B_per_voxel"] = static_cast<double>(file.header().file_size) / voxels;
   state.counters["B_geometry"] = bytes(K::kGeometry) / voxels;
   state.counters["B_normals"] = bytes(K::kNormals) / voxels;

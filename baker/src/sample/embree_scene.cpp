@@ -11,16 +11,14 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) {
   if (!device_) throw std::runtime_error("cannot create an Embree device");
   scene_ = rtcNewScene(device_);
   // Robust mode: no rays slip between triangles sharing an edge, which would leave holes in the
-  // sampled surface. High quality (spatial splits) for meshes whose BVH is small next to the
-  // samples: a bake casts millions of rays at one scene. From kCompactTriangles on, the BVH
-  // would be the bake's largest allocation: compact nodes and no spatial splits. For the bunny
-  // at level 4 (17.8M triangles, vres 1024) that cut the sampling stage's peak from 2.72 to
-  // 2.13 GB, for 31% slower rays (3.7 -> 4.9 s) and a faster build (6.1 -> 5.4 s).
-  constexpr std::size_t kCompactTriangles = 4'000'000;
-  const bool compact = mesh.triangles.size() >= kCompactTriangles;
-  rtcSetSceneFlags(
-      scene_, compact ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT : RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene_, compact ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH);
+  // sampled surface. Compact leaves (indices into the shared vertices, below) and a medium
+  // quality build, whatever the size: a bake casts about one ray per triangle, or fewer, so the
+  // BVH's build and memory count more than its ray speed. Against high quality with spatial
+  // splits (bench_bake, side by side): 1M triangles at vres 64, bake 0.79 -> 0.63 s and the
+  // peak over the memory budget 3.2 -> 2.1; the displaced 3M-triangle cage at vres 256, the
+  // same 2.5 s at 1.42 -> 0.89 of the budget; rays 5-15% slower.
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
   // The mesh's own arrays, shared rather than copied (a copy was a fifth of the sampling stage's
   // peak at vres 1024: 17.8M triangles and 8.9M vertices, 320 MB), and with the compact flag

@@ -86,7 +86,8 @@ std::vector<std::byte> BakeTriangleMesh(
 // The revision of what a bake makes of the same inputs and options. Bumped whenever
 // tessellation, sampling or filtering change their output, so that content-addressed caches
 // (scene/bake_cache.h) miss instead of serving bakes of the old code. 2: Bfr tessellation.
-// 3: sample normals normalized by one reciprocal (last-bit differences).
+// 3: sample normals normalized by one reciprocal, and a compact BVH for every mesh (last-bit
+// differences).
 inline constexpr int kBakeRevision = 3;
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth.
