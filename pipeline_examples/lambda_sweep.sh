@@ -56,22 +56,30 @@ noise=$("$bin/svolod" compare "$out/lambda0_seed1.exr" "$out/lambda0.exr" --json
 
 mib() { awk -v b="$1" 'BEGIN { printf "%.1f", b / 1048576 }'; }
 tsv="$out/table.tsv"
-printf "lambda\tgroups\ttriangles_replaced\tgeometry_MiB\tgeometry_pct\tmaterial_MiB\tbake_s\trender_s\trender_ratio\trmse\n" >"$tsv"
+printf "lambda\tgroups\ttriangles_replaced\tgeometry_MiB\tgeometry_pct\tmaterial_MiB\tbake_s\trender_s\trender_ratio\trmse\tlod_rmse\n" >"$tsv"
 geometry0=$(($(json_get "$out/lambda0.json" memory.triangle_bytes) + $(json_get "$out/lambda0.json" memory.svo_bytes)))
 render0=$(cat "$out/lambda0.render_s")
 row() {  # lambda name
-  local j="$out/$2.json" geometry rmse
+  local j="$out/$2.json" geometry rmse independent
   geometry=$(($(json_get "$j" memory.triangle_bytes) + $(json_get "$j" memory.svo_bytes)))
-  rmse=0
+  rmse=0 independent=0
   if [ "$2" != lambda0 ]; then
     rmse=$("$bin/svolod" compare "$out/$2.exr" "$out/lambda0.exr" --diff "$out/$2_difference.png" \
       --json | sed -n 's/.*"rmse":\([0-9.e+-]*\).*/\1/p')
+    # Against the lambda 0 render of other random numbers, whose noise is independent of this
+    # one's (the same seed correlates them), for the LOD error with the noise taken out below.
+    independent=$("$bin/svolod" compare "$out/$2.exr" "$out/lambda0_seed1.exr" --json |
+      sed -n 's/.*"rmse":\([0-9.e+-]*\).*/\1/p')
   fi
   awk -v l="$1" -v g="$(json_get "$j" lod.groups)" -v tr="$(json_get "$j" lod.triangles_replaced)" \
     -v geo="$geometry" -v geo0="$geometry0" -v mat="$(json_get "$j" memory.material_bytes)" \
     -v bake="$(json_get "$j" time.bake_s)" -v r="$(cat "$out/$2.render_s")" -v r0="$render0" \
-    -v e="$rmse" 'BEGIN { printf "%s\t%d\t%d\t%.1f\t%.1f\t%.2f\t%.1f\t%.2f\t%.2f\t%.4f\n",
-      l, g, tr, geo / 1048576, 100 * geo / geo0, mat / 1048576, bake, r, r / r0, e }' >>"$tsv"
+    -v e="$rmse" -v ei="$independent" -v n="$noise" 'BEGIN {
+      # MSE = bias^2 + the two renders noise variances, and noise^2 (lambda 0 against itself,
+      # independent seeds) is the latter when both are as noisy: what remains is the LOD error.
+      lod = ei * ei - n * n; lod = lod > 0 ? sqrt(lod) : 0
+      printf "%s\t%d\t%d\t%.1f\t%.1f\t%.2f\t%.1f\t%.2f\t%.2f\t%.4f\t%.4f\n",
+        l, g, tr, geo / 1048576, 100 * geo / geo0, mat / 1048576, bake, r, r / r0, e, lod }' >>"$tsv"
 }
 row 0 lambda0
 for l in $lambdas; do
@@ -82,11 +90,13 @@ done
 {
   echo "Example city, ${width}x${height}, $spp spp, $(nproc) cores; RMSE against lambda 0 (sRGB);"
   echo "noise floor (lambda 0 against itself with other random numbers): $noise."
+  echo "LOD error: the RMSE against that other lambda 0 render with the noise floor taken out"
+  echo "in quadrature, sqrt(RMSE^2 - floor^2): the error of the LOD itself, not of $spp spp."
   echo
-  echo "| lambda | groups | triangles replaced | geometry MiB (% of lambda 0) | materials MiB | bake s | render s (x lambda 0) | RMSE |"
-  echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
-  tail -n +2 "$tsv" | awk -F'\t' '{ printf "| %s | %s | %s | %s (%s%%) | %s | %s | %s (%s) | %s |\n",
-    $1, $2, $3, $4, $5, $6, $7, $8, $9, $10 }'
+  echo "| lambda | groups | triangles replaced | geometry MiB (% of lambda 0) | materials MiB | bake s | render s (x lambda 0) | RMSE | LOD error |"
+  echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+  tail -n +2 "$tsv" | awk -F'\t' '{ printf "| %s | %s | %s | %s (%s%%) | %s | %s | %s (%s) | %s | %s |\n",
+    $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11 }'
 } >"$out/table.md"
 cat "$out/table.md"
 
@@ -101,12 +111,14 @@ set title "Example city: image error against geometry memory"
 set xlabel "geometry memory (MiB)"; set ylabel "RMSE against lambda 0"
 plot "$tsv" every ::1 using 4:10 with linespoints pt 7 title "RMSE", \\
   "" every ::1 using 4:10:(sprintf("lambda %s", stringcolumn(1))) with labels offset 0,1 notitle, \\
+  "" every ::1 using 4:11 with linespoints pt 6 title "LOD error (noise removed)", \\
   $noise with lines dashtype 2 title "noise floor ($spp spp)"
 set output "$out/rmse_vs_time.png"
 set title "Example city: image error against render time"
 set xlabel "render time (s)"
 plot "$tsv" every ::1 using 8:10 with linespoints pt 7 title "RMSE", \\
   "" every ::1 using 8:10:(sprintf("lambda %s", stringcolumn(1))) with labels offset 0,1 notitle, \\
+  "" every ::1 using 8:11 with linespoints pt 6 title "LOD error (noise removed)", \\
   $noise with lines dashtype 2 title "noise floor ($spp spp)"
 GP
   echo "charts: $out/rmse_vs_memory.png $out/rmse_vs_time.png"
