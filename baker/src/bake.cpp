@@ -9,6 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
@@ -19,6 +23,16 @@
 namespace svolod::baker {
 
 namespace {
+
+// Hands the heap's free pages back to the system between stages. Each stage's TBB threads
+// allocate from their own malloc arenas, and glibc keeps what a stage frees resident in them,
+// so without this the peak of a bake was the sum of its stages' peaks rather than the largest
+// (bench_bake: armadillo at vres 256, 1.43x the memory budget before).
+void ReleaseFreedMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -123,7 +137,7 @@ std::vector<std::byte> BakeTriangleMesh(
   sampling.samples_per_voxel = options.samples_per_voxel;
   sampling.mode = options.sampling;
   sampling.seed = options.seed;
-  const SampleSet samples =
+  SampleSet samples =
       SampleSixAxes(mesh, sampling, &textures, [&](double f) { report("rays", f); });
   summary.bvh_s = samples.bvh_seconds;
   summary.rays_s = samples.ray_seconds;
@@ -133,6 +147,7 @@ std::vector<std::byte> BakeTriangleMesh(
   if (samples.samples.empty()) throw InputError(what + ": no ray hit the mesh, nothing to bake");
   const std::vector<Material> materials = std::move(mesh.materials);
   mesh = TriangleMesh();  // the samples hold all the filter needs
+  ReleaseFreedMemory();
 
   // Filter into the octree (Sections 5.1-5.3, 6).
   const auto start = Clock::now();
@@ -147,6 +162,8 @@ std::vector<std::byte> BakeTriangleMesh(
   build.contours = options.contours;
   build.sample_spacing = samples.sample_spacing;
   const BuiltSvo svo = BuildSvo(samples.samples, materials, &textures, build);
+  std::vector<SurfaceSample>().swap(samples.samples);  // before the file's bytes are made
+  ReleaseFreedMemory();
   summary.voxels = svo.geometry.size();
   summary.inner_nodes = svo.inner_geometry.size();
   summary.brdf = svo.clustering;
@@ -172,6 +189,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   auto start = Clock::now();
   report("load", 0);
   PolyMesh cage = ImportMesh(options.input);
+  ReleaseFreedMemory();  // the reader's buffers
   summary.warnings.insert(summary.warnings.end(), cage.warnings.begin(), cage.warnings.end());
   if (!options.material_file.empty()) ApplyMaterials(cage, LoadMaterialFile(options.material_file));
   if (!options.displace_map.empty()) {
@@ -207,6 +225,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   summary.triangles = mesh.triangles.size();
   summary.tessellate_s = Since(start);
   cage = PolyMesh();  // the tessellated mesh is all the rest needs; a 1M-face cage is 30 MB
+  ReleaseFreedMemory();
 
   const std::vector<std::byte> bytes = BakeTriangleMesh(
       std::move(mesh), textures, MeshOptionsOf(options, summary.vres), options.input.string(),
