@@ -21,14 +21,17 @@ namespace {
 constexpr int kParams = 11;
 constexpr std::uint32_t kSupportFlag = 1u << 31;  // marks a key as a neighbour's support sample
 
-void AddParams(const DisneyParams& p, double* sum) {
+// Sums in float: a node's are built as a tree (a voxel's few samples, then eight children per
+// level), so rounding grows with the depth, not the count; half the memory of doubles, and
+// these are the filter's largest array after the samples.
+void AddParams(const DisneyParams& p, float* sum) {
   const float v[kParams] = {p.base_color[0], p.base_color[1],   p.base_color[2], p.metallic,
                             p.subsurface,    p.specular,        p.roughness,     p.sheen,
                             p.clearcoat,     p.clearcoat_gloss, p.anisotropic};
   for (int k = 0; k < kParams; ++k) sum[k] += v[k];
 }
 
-format::BrdfParams MeanParams(const double* sum, double count) {
+format::BrdfParams MeanParams(const float* sum, double count) {
   format::BrdfParams p;
   auto mean = [&](int k) { return static_cast<float>(sum[k] / count); };
   for (int c = 0; c < 3; ++c) p.base_color[c] = mean(c);
@@ -43,13 +46,14 @@ format::BrdfParams MeanParams(const double* sum, double count) {
 }
 
 // Additive statistics of a node's samples (Sections 5.1-5.3): a parent's are its children's sum.
+// The sample count is n_shade.count. n_geom stays double: a thin sheet's opposite faces cancel
+// in it, and MeanDirection must tell that from a small sum.
 struct NodeStats {
-  double count = 0;
   double n_geom[3] = {0, 0, 0};
   NormalMoments n_shade;
-  double params[kParams] = {};
+  float params[kParams] = {};
+  double count() const { return n_shade.count; }
   void Add(const NodeStats& o) {
-    count += o.count;
     for (int a = 0; a < 3; ++a) n_geom[a] += o.n_geom[a];
     n_shade.Add(o.n_shade);
     for (int k = 0; k < kParams; ++k) params[k] += o.params[k];
@@ -72,7 +76,7 @@ bool TangentPlaneCrossesCell(const SurfaceSample& x, const std::uint32_t cell[3]
 format::Vec3f MeanDirection(const NodeStats& s) {
   const double* v = s.n_geom;
   double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  if (!(len > 1e-9 * s.count)) {  // opposite faces cancelled (a thin sheet): use n_shade
+  if (!(len > 1e-9 * s.count())) {  // opposite faces cancelled (a thin sheet): use n_shade
     v = s.n_shade.sum;
     len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   }
@@ -98,6 +102,19 @@ struct PairKey {
   static std::uint32_t Index(const Type& k) { return k.second; }
 };
 constexpr std::uint32_t kPackedKeyMaxDepth = 10;
+
+// How many of NormalParams' six floats a distribution uses (format/records.h).
+std::size_t FitSize(format::Distribution d) {
+  switch (d) {
+    case format::Distribution::kVmf:
+      return 1;
+    case format::Distribution::kEllipse:
+      return 3;
+    case format::Distribution::kGauss:
+      return 6;
+  }
+  return 6;
+}
 
 }  // namespace
 
@@ -196,8 +213,15 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     for (const auto& v : support) keys.insert(keys.end(), v.begin(), v.end());
     oneapi::tbb::parallel_sort(keys.begin(), keys.end());
   }
-  codes.clear();
+  // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
+  // these two arrays of 3.6M entries at vres 1024 carried up to 58 MB of slack to the peak.
+  std::size_t n_voxels = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    n_voxels += i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1]);
+  std::vector<std::uint64_t>().swap(codes);
+  codes.reserve(n_voxels);
   std::vector<std::size_t> leaf_begin;
+  leaf_begin.reserve(n_voxels + 1);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1])) {
       codes.push_back(Key::Code(keys[i]));
@@ -206,9 +230,10 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   }
   leaf_begin.push_back(keys.size());
   out.topology = format::BuildTopology(codes, depth);
+  std::vector<std::uint64_t>().swap(codes);  // the topology holds every node's cell
   const format::Topology& topo = out.topology;
   const std::uint64_t n_inner = topo.inner_node_count();
-  const std::uint64_t n_total = n_inner + codes.size();
+  const std::uint64_t n_total = n_inner + n_voxels;
 
   // 2-3. Statistics and attributes. Each node's samples are one contiguous run of the sorted keys
   //    (children are contiguous and in Morton order), so a node's run spans its first child's to
@@ -219,7 +244,11 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   std::vector<NodeStats> inner_stats(n_inner);
   std::vector<std::size_t> inner_begin(n_inner), inner_end(n_inner);
   std::vector<format::GeometryRecord> records(n_total);
-  std::vector<format::NormalParams> distributions(n_total);
+  // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
+  // output's NormalParams once the samples and statistics are gone: at vres 1024, 4.8M nodes,
+  // that is 96 MB less at the filter's peak for vMF.
+  const std::size_t fit_size = FitSize(options.distribution);
+  std::vector<float> fits(n_total * fit_size);
   std::vector<format::BrdfParams> node_sets(n_total);
   std::vector<std::uint64_t> level_begin(depth + 2, 0);
   for (std::uint32_t level = 0; level <= depth; ++level)
@@ -260,7 +289,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
       g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
       g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
     }
-    format::NormalParams& p = distributions[i];
+    format::NormalParams p{};
     switch (options.distribution) {
       case format::Distribution::kVmf:
         p[0] = VmfKappaAround(s.n_shade, mu);
@@ -276,7 +305,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         break;
       }
     }
-    node_sets[i] = MeanParams(s.params, s.count);
+    std::copy(p.begin(), p.begin() + fit_size, fits.begin() + i * fit_size);
+    node_sets[i] = MeanParams(s.params, s.count());
   };
   // A voxel's statistics from its samples in key order; support samples (sorted after its own)
   // count only when it has none.
@@ -286,7 +316,6 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     for (std::size_t k = leaf_begin[v]; k < leaf_begin[v + 1]; ++k) {
       if ((Key::Index(keys[k]) & kSupportFlag) && !support_only) break;
       const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
-      s.count += 1;
       for (int a = 0; a < 3; ++a) s.n_geom[a] += x.n_geom[a];
       s.n_shade.Add(x.n_shade);
       const Material& m = materials[std::min<std::size_t>(x.material, materials.size() - 1)];
@@ -295,7 +324,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     return s;
   };
   if (n_inner == 0) {  // depth 0: the root is the only voxel
-    for (std::size_t v = 0; v < codes.size(); ++v)
+    for (std::size_t v = 0; v < n_voxels; ++v)
       attributes(v, depth, leaf_stats(v), leaf_begin[v], leaf_begin[v + 1]);
   } else {
     // The voxels, through their parents on the level above.
@@ -339,8 +368,14 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   for (std::uint64_t i = 0; i < n_total; ++i) records[i].brdf_index = entry[i];
   out.inner_geometry.assign(records.begin(), records.begin() + n_inner);
   out.geometry.assign(records.begin() + n_inner, records.end());
-  out.inner_normals.assign(distributions.begin(), distributions.begin() + n_inner);
-  out.normals.assign(distributions.begin() + n_inner, distributions.end());
+  auto expand = [&](std::uint64_t begin, std::uint64_t end) {
+    std::vector<format::NormalParams> params(end - begin, format::NormalParams{});
+    for (std::uint64_t i = begin; i < end; ++i)
+      std::copy_n(fits.begin() + i * fit_size, fit_size, params[i - begin].begin());
+    return params;
+  };
+  out.inner_normals = expand(0, n_inner);
+  out.normals = expand(n_inner, n_total);
   return out;
 }
 

@@ -87,8 +87,8 @@ std::vector<std::byte> BakeTriangleMesh(
 // tessellation, sampling or filtering change their output, so that content-addressed caches
 // (scene/bake_cache.h) miss instead of serving bakes of the old code. 2: Bfr tessellation.
 // 3: sample normals normalized by one reciprocal, and a compact BVH for every mesh (last-bit
-// differences).
-inline constexpr int kBakeRevision = 3;
+// differences). 4: the filter sums BRDF parameters in float.
+inline constexpr int kBakeRevision = 4;
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth.
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);
