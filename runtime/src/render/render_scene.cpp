@@ -218,7 +218,8 @@ RenderScene::RenderScene() : impl_(std::make_unique<Impl>()) {
 }
 
 RenderScene::~RenderScene() {
-  for (SvoInstance& s : impl_->svos) rtcReleaseScene(s.scene);
+  for (SvoInstance& s : impl_->svos)
+    if (s.scene) rtcReleaseScene(s.scene);
   for (SharedMesh& m : impl_->shared_meshes) rtcReleaseScene(m.scene);
   rtcReleaseScene(impl_->scene);
   rtcReleaseDevice(impl_->device);
@@ -393,7 +394,6 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
       std::cbrt(std::abs(Dot(Vec3{to_world.m[0][0], to_world.m[1][0], to_world.m[2][0]},
                              Cross(Vec3{to_world.m[0][1], to_world.m[1][1], to_world.m[2][1]},
                                    Vec3{to_world.m[0][2], to_world.m[1][2], to_world.m[2][2]}))));
-  inst.scene = rtcNewScene(impl_->device);
   RTCGeometry user = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(user, 1);
   rtcSetGeometryUserData(user, const_cast<SvoObject*>(inst.svo.get()));
@@ -401,11 +401,21 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
   rtcSetGeometryIntersectFunction(user, SvoIntersect);
   rtcSetGeometryOccludedFunction(user, SvoOccluded);
   rtcCommitGeometry(user);
-  rtcAttachGeometry(inst.scene, user);
-  rtcReleaseGeometry(user);
-  rtcCommitScene(inst.scene);
-
-  const unsigned id = AttachInstance(impl_->device, impl_->scene, inst.scene, to_world);
+  // An SVO already in world space (a scene's LOD groups are baked there) goes into the top
+  // scene itself: an instance would cost every ray that reaches it a transform and a descent
+  // into a one-primitive BVH before the callback.
+  unsigned id = 0;
+  const Transform identity = Transform::Identity();
+  if (std::memcmp(&to_world.m, &identity.m, sizeof to_world.m) == 0) {
+    id = rtcAttachGeometry(impl_->scene, user);
+    rtcReleaseGeometry(user);
+  } else {
+    inst.scene = rtcNewScene(impl_->device);
+    rtcAttachGeometry(inst.scene, user);
+    rtcReleaseGeometry(user);
+    rtcCommitScene(inst.scene);
+    id = AttachInstance(impl_->device, impl_->scene, inst.scene, to_world);
+  }
   const Bounds b = inst.svo->bounds();
   for (int corner = 0; corner < 8; ++corner)
     impl_->Grow(
