@@ -222,7 +222,8 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   // tools/src/huge_page_new.cpp) and never reallocated, so a row's span stays valid. Storing
   // the samples was most of this stage's cost beyond Embree's: with a vector per row, every
   // sample went to freshly faulted 4 KiB pages (at vres 1024 on the bunny, 12.9M samples, a
-  // second of a 3.3 s stage; shading them is 0.4 s).
+  // second of a 3.3 s stage; shading them is 0.4 s). The loop body must not start TBB work of
+  // its own: a thread waiting on it could take another row, which would reuse the scratch.
   oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread;
   oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
     const Row row = rows[r];
