@@ -58,8 +58,9 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   options.output =
       fs::temp_directory_path() / ("svolod-bench-" + std::to_string(getpid()) + ".svo");
   BakeSummary s;
-  if (!ResetPeakRss()) state.SetLabel("peak: the process's, not this case's");
-  const double start_mib = StatusMiB("VmRSS");
+  const bool own_peak = ResetPeakRss();
+  if (!own_peak) state.SetLabel("peak: the process's, not this case's");
+  const double start_mib = own_peak ? StatusMiB("VmRSS") : 0;
   for (auto _ : state) s = svolod::baker::Bake(options);
   const svolod::format::SvoFile file = svolod::format::SvoFile::Open(options.output);
   auto bytes = [&](svolod::format::SectionKind k) {

@@ -10,6 +10,7 @@
 // Linked into executables only (never into a library a renderer embeds: replacing operator new
 // is the program's choice). libstdc++'s array, nothrow and sized forms all forward here, and
 // its operator delete is free(), which releases what malloc gave.
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -21,8 +22,10 @@
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
-// Below this a block is likely carved from a heap page already faulted in; glibc serves larger
-// ones from fresh mmap'd memory, where advice given before the first touch takes effect.
+// Below this a block is likely carved from heap pages already faulted in. Larger ones mostly
+// come from fresh mmap'd memory, where advice given before the first touch takes effect; after
+// glibc raises its mmap threshold (up to 32 MiB, on freeing a large block) some come from the
+// heap instead, where the advice is harmless and gains less.
 constexpr std::size_t kAdviseFrom = 4 * kHugePage;
 
 // Advises the whole huge pages inside [p, p + size): a range of only this block.
@@ -30,8 +33,13 @@ void AdviseHugePages(void* p, std::size_t size) {
   const auto begin = reinterpret_cast<std::uintptr_t>(p);
   const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
   const std::uintptr_t last = (begin + size) & ~(kHugePage - 1);
-  // Advice only: where the kernel has THP off or refuses, the block keeps small pages.
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  // Advice only: where the kernel has THP off or refuses, the block keeps small pages, and
+  // operator new leaves errno as malloc left it.
+  if (last > first) {
+    const int saved_errno = errno;
+    madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+    errno = saved_errno;
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <span>
+#include <type_traits>
 
 #include "embree_scene.h"
 #include "svolod/baker/sample.h"
@@ -140,6 +141,9 @@ struct SampleChunks {
     std::vector<SurfaceSample> samples;
     std::size_t last_row = 0;  // the highest row stored in it: free once that row is gathered
   };
+  // Rows hold spans into chunks' buffers, which survive the outer vector's growth only if a
+  // Chunk moves (keeping its buffer) rather than copies.
+  static_assert(std::is_nothrow_move_constructible_v<Chunk>);
   std::vector<SurfaceSample> scratch;  // the row being cast
   std::vector<Chunk> chunks;
 
