@@ -172,9 +172,13 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
   });
   oneapi::tbb::parallel_sort(keys.begin(), keys.end());
+  // Whether sorted key i starts a voxel's run (the keys as they are when it is called).
+  auto starts_voxel = [&keys](std::size_t i) {
+    return i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1]);
+  };
   std::vector<std::uint64_t> codes;
   for (std::size_t i = 0; i < keys.size(); ++i)
-    if (i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1])) codes.push_back(Key::Code(keys[i]));
+    if (starts_voxel(i)) codes.push_back(Key::Code(keys[i]));
 
   // Support samples: a sample within `band` of a face, edge or corner of its voxel also bounds
   // the slab of the neighbour across it. Without them each slab ends where its own samples end,
@@ -216,14 +220,13 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
   // these two arrays of 3.6M entries at vres 1024 carried up to 58 MB of slack to the peak.
   std::size_t n_voxels = 0;
-  for (std::size_t i = 0; i < keys.size(); ++i)
-    n_voxels += i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1]);
+  for (std::size_t i = 0; i < keys.size(); ++i) n_voxels += starts_voxel(i);
   std::vector<std::uint64_t>().swap(codes);
   codes.reserve(n_voxels);
   std::vector<std::size_t> leaf_begin;
   leaf_begin.reserve(n_voxels + 1);
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1])) {
+    if (starts_voxel(i)) {
       codes.push_back(Key::Code(keys[i]));
       leaf_begin.push_back(i);
     }
