@@ -35,20 +35,27 @@ json_get() {
 scene="$out/city/city.json"
 common=(--width "$width" --height "$height" --spp "$spp" --cache "$out/cache")
 
-render() {  # lambda, name: the first run bakes (cold), the fastest of REPEAT runs is the time
-  local best=""
+render_once() {  # lambda, name, k: run k of that lambda (run 0 bakes, on a cold cache)
+  "$bin/svolod" render "$scene" -o "$out/$2.exr" --lambda "$1" "${common[@]}" \
+    --stats-json "$out/$2.run$3.json" >/dev/null
+}
+best_render_s() {  # name: the fastest of its runs
+  local best="" t
   for ((k = 0; k < repeat; ++k)); do
-    "$bin/svolod" render "$scene" -o "$out/$2.exr" --lambda "$1" "${common[@]}" \
-      --stats-json "$out/$2.run$k.json" >/dev/null
-    local t
-    t=$(json_get "$out/$2.run$k.json" time.render_s)
+    t=$(json_get "$out/$1.run$k.json" time.render_s)
     if [ -z "$best" ] || awk -v a="$t" -v b="$best" 'BEGIN { exit !(a < b) }'; then best=$t; fi
   done
-  cp "$out/$2.run0.json" "$out/$2.json"  # memory, groups and the cold bake time
-  echo "$best" >"$out/$2.render_s"
+  cp "$out/$1.run0.json" "$out/$1.json"  # memory, groups and the cold bake time
+  echo "$best" >"$out/$1.render_s"
 }
-
-render 0 lambda0
+# Round by round, every lambda once per round, so that the machine's slow drifts (these VMs
+# vary by 10-20% over minutes) fall on all of them alike, not on whichever ran last.
+for ((k = 0; k < repeat; ++k)); do
+  render_once 0 lambda0 "$k"
+  for l in $lambdas; do render_once "$l" "lambda$l" "$k"; done
+done
+best_render_s lambda0
+for l in $lambdas; do best_render_s "lambda$l"; done
 "$bin/svolod" render "$scene" -o "$out/lambda0_seed1.exr" --lambda 0 "${common[@]}" --seed 1 \
   >/dev/null
 noise=$("$bin/svolod" compare "$out/lambda0_seed1.exr" "$out/lambda0.exr" --json |
@@ -82,10 +89,7 @@ row() {  # lambda name
         l, g, tr, geo / 1048576, 100 * geo / geo0, mat / 1048576, bake, r, r / r0, e, lod }' >>"$tsv"
 }
 row 0 lambda0
-for l in $lambdas; do
-  render "$l" "lambda$l"
-  row "$l" "lambda$l"
-done
+for l in $lambdas; do row "$l" "lambda$l"; done
 
 {
   echo "Example city, ${width}x${height}, $spp spp, $(nproc) cores; RMSE against lambda 0 (sRGB);"

@@ -11,12 +11,6 @@ std::uint16_t EncodeHalf(float v) {
   return Imath::half(v).bits();
 }
 
-float DecodeHalf(std::uint16_t bits) {
-  Imath::half h;
-  h.setBits(bits);
-  return static_cast<float>(h);
-}
-
 std::uint8_t EncodeUnorm8(float v) {
   if (!(v > 0.0f)) return 0;  // also maps NaN to 0
   return static_cast<std::uint8_t>(std::lround(std::min(v, 1.0f) * 255.0f));

@@ -10,39 +10,6 @@ namespace svolod::format {
 static_assert(std::endian::native == std::endian::little,
               "svolod maps files in place and assumes a little-endian host");
 
-std::uint16_t LoadU16(const std::byte* p) {
-  std::uint16_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-std::uint32_t LoadU32(const std::byte* p) {
-  std::uint32_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-std::uint64_t LoadU64(const std::byte* p) {
-  std::uint64_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-float LoadF32(const std::byte* p) {
-  float v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-void StoreU16(std::byte* p, std::uint16_t v) {
-  std::memcpy(p, &v, sizeof v);
-}
-void StoreU32(std::byte* p, std::uint32_t v) {
-  std::memcpy(p, &v, sizeof v);
-}
-void StoreU64(std::byte* p, std::uint64_t v) {
-  std::memcpy(p, &v, sizeof v);
-}
-void StoreF32(std::byte* p, float v) {
-  std::memcpy(p, &v, sizeof v);
-}
-
 void EncodeGeometry(const GeometryRecord& g, std::byte* out) {
   StoreU16(out + 0, g.plane_near);
   StoreU16(out + 2, g.plane_far);

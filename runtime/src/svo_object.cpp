@@ -19,13 +19,6 @@ namespace svolod::runtime {
 
 namespace {
 
-template <class T>
-T Load(const std::byte* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);  // mapped records are packed, little-endian (format/SPEC.md)
-  return v;
-}
-
 // Bits set in each byte value: the rank of an octant among a node's present children. A table,
 // since the build targets baseline x86-64, where std::popcount is a library call.
 constexpr std::array<std::uint8_t, 256> kPopCount = [] {
@@ -56,6 +49,8 @@ struct SvoObject::Impl {
     nodes = section(format::SectionKind::kNodes);
     node_blocks = section(format::SectionKind::kNodeBlocks);
     geometry = section(format::SectionKind::kGeometry);
+    brdf = section(format::SectionKind::kBrdf);
+    brdf_count = h.brdf_entry_count;
     inner_geometry =
         h.has_inner_attributes() ? section(format::SectionKind::kInnerGeometry) : nullptr;
     inner_count = h.inner_node_count;
@@ -76,9 +71,11 @@ struct SvoObject::Impl {
                                                std::uint32_t level) const noexcept {
     if (level >= depth || node < level_begin[level] || node >= level_begin[level + 1])
       return std::nullopt;
-    const auto descriptor = Load<std::uint32_t>(nodes + format::kChildDescriptorSize * node);
+    const auto descriptor =
+        format::LoadLittle<std::uint32_t>(nodes + format::kChildDescriptorSize * node);
     const std::uint8_t mask = format::ChildMask(descriptor);
-    const auto base = Load<std::uint64_t>(node_blocks + 8 * (node >> format::kNodeBlockShift));
+    const auto base =
+        format::LoadLittle<std::uint64_t>(node_blocks + 8 * (node >> format::kNodeBlockShift));
     const std::uint32_t offset = format::LinkOffset(descriptor);
     // Saturate instead of wrapping so that a corrupted base cannot alias a valid index.
     const std::uint64_t first = base > UINT64_MAX - offset ? UINT64_MAX : base + offset;
@@ -97,7 +94,8 @@ struct SvoObject::Impl {
 
   format::SvoFile file;
   const std::byte *nodes = nullptr, *node_blocks = nullptr;
-  const std::byte *geometry = nullptr, *inner_geometry = nullptr;
+  const std::byte *geometry = nullptr, *inner_geometry = nullptr, *brdf = nullptr;
+  std::uint32_t brdf_count = 0;
   std::uint64_t inner_count = 0, voxel_count = 0;
   std::uint32_t depth = 0;
   std::array<std::uint64_t, format::kMaxDepth + 2> level_begin{};
@@ -321,10 +319,10 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
                       float t0, float t1) {
     const std::byte* g = m.GeometryRecord(node);
     if (!g) return false;
-    const format::Vec3f n = format::DecodeOctahedral(Load<std::uint32_t>(g + 4));
+    const format::Vec3f n = format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + 4));
     const float r = m.half_diagonal[level];
-    const float d_near = format::DecodePlane(Load<std::uint16_t>(g + 0), r);
-    const float d_far = format::DecodePlane(Load<std::uint16_t>(g + 2), r);
+    const float d_near = format::DecodePlane(format::LoadLittle<std::uint16_t>(g + 0), r);
+    const float d_far = format::DecodePlane(format::LoadLittle<std::uint16_t>(g + 2), r);
     const float nv[3] = {n.x, n.y, n.z};
     const double size = m.size[level];
     double s0 = 0, sd = 0;
@@ -460,18 +458,33 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       continue;
     }
     // Pushed last first, so the stack pops them in order.
+    const double child_size = m.size[child_level];
     for (int k = count - 1; k >= 0; --k) {
       const unsigned i = order[k];
       Entry& c = stack[top++];
       c.node = child_of(i, c.cell);
-      // The descriptor the child's pop reads first, fetched while its elder siblings run.
-      __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);
+      // What the child's pop reads first, fetched while its elder siblings run: the slab of a
+      // node the footprint will stop at (the test below), else its descriptor.
+      if (lod && child_size <= 0.5f * (ray.width + std::max(c0[i], 0.0f) * ray.spread) &&
+          m.inner_geometry && c.node < m.inner_count)
+        __builtin_prefetch(m.inner_geometry + format::kGeometryRecordSize * c.node);
+      else
+        __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);
       c.level = child_level;
       c.t0 = c0[i];
       c.t1 = c1[i];
     }
   }
   if (!found) return std::nullopt;
+  if (!any_hit) {
+    // What ShadingAt reads at the hit (its normal record and BRDF entry, each a cache miss),
+    // fetched while the renderer finishes the ray; the geometry record is in cache from the
+    // slab test.
+    if (const std::byte* n = m.file.NormalRecord(best.node)) __builtin_prefetch(n);
+    const std::byte* g = m.GeometryRecord(best.node);
+    const std::uint16_t index = g ? format::LoadU16(g + 8) : 0;
+    if (m.brdf && index < m.brdf_count) __builtin_prefetch(m.brdf + format::kBrdfEntrySize * index);
+  }
   return best;
 }
 

@@ -51,7 +51,8 @@ struct ConeContext {
 struct SvoInstance {
   std::shared_ptr<const SvoObject> svo;
   Transform to_world;
-  float scale = 1;  // world units per object unit (for sizes; uniform part)
+  float scale = 1;        // world units per object unit (for sizes; uniform part)
+  bool identity = false;  // in world space already (a scene's LOD groups): no transform
   RTCScene scene = nullptr;
 };
 
@@ -406,7 +407,8 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
   // into a one-primitive BVH before the callback.
   unsigned id = 0;
   const Transform identity = Transform::Identity();
-  if (std::memcmp(&to_world.m, &identity.m, sizeof to_world.m) == 0) {
+  inst.identity = std::memcmp(&to_world.m, &identity.m, sizeof to_world.m) == 0;
+  if (inst.identity) {
     id = rtcAttachGeometry(impl_->scene, user);
     rtcReleaseGeometry(user);
   } else {
@@ -485,8 +487,8 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
     h.svo = true;
     h.svo_index = impl_->geometry_index[top_id];
     h.n_geom_object = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-    h.to_world = &inst.to_world;
-    h.n_geom = inst.to_world.Normal(h.n_geom_object);
+    h.to_world = inst.identity ? nullptr : &inst.to_world;
+    h.n_geom = inst.identity ? h.n_geom_object : inst.to_world.Normal(h.n_geom_object);
     h.n_shade = h.n_geom;
     const std::uint32_t level = high >> 24;
     h.node_size = inst.scale * inst.svo->root_size() / static_cast<float>(1u << level);

@@ -6,15 +6,20 @@
 #include <cmath>
 #include <cstdint>
 
+#include <Imath/half.h>
+
 namespace svolod::format {
 
 struct Vec3f {
   float x = 0, y = 0, z = 0;
 };
 
-// IEEE binary16 through Imath::half: relative error <= 2^-11 for |v| in [6.1e-5, 65504].
+// IEEE binary16 through Imath::half: relative error <= 2^-11 for |v| in [6.1e-5, 65504]. The
+// decoder is inline (Imath's table or F16C): shading decodes five halves at every SVO hit.
 std::uint16_t EncodeHalf(float v);
-float DecodeHalf(std::uint16_t bits);
+inline float DecodeHalf(std::uint16_t bits) {
+  return imath_half_to_float(bits);
+}
 
 // 8-bit linear quantization of a value in [0, 1] (clamped): error <= 0.5 / 255.
 std::uint8_t EncodeUnorm8(float v);

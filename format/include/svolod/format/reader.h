@@ -78,6 +78,9 @@ class SvoFile {
   std::optional<GeometryRecord> Geometry(std::uint64_t node) const noexcept;
   std::optional<NormalParams> Normal(std::uint64_t node) const noexcept;
   std::optional<BrdfParams> Brdf(std::uint32_t index) const noexcept;
+  // The bytes Normal() decodes (nullptr where it returns nullopt): for a renderer that
+  // prefetches a hit's record before it shades.
+  const std::byte* NormalRecord(std::uint64_t node) const noexcept;
 
   // The METADATA text ("" when absent). Its checksum is verified on each call (it is small);
   // throws FormatError on mismatch.
@@ -92,7 +95,6 @@ class SvoFile {
   void Parse();
   [[noreturn]] void Fail(const std::string& problem) const;
   std::uint64_t FirstChild(std::uint64_t node) const noexcept;
-  const std::byte* NormalRecord(std::uint64_t node) const noexcept;
 
   std::string name_;
   std::span<const std::byte> bytes_;

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "svolod/format/spec.h"
 
@@ -57,14 +58,42 @@ constexpr std::uint32_t LinkOffset(std::uint32_t descriptor) {
   return descriptor >> 8;
 }
 
-// Little-endian loads and stores, for unaligned fields of mapped data.
-std::uint16_t LoadU16(const std::byte* p);
-std::uint32_t LoadU32(const std::byte* p);
-std::uint64_t LoadU64(const std::byte* p);
-float LoadF32(const std::byte* p);
-void StoreU16(std::byte* p, std::uint16_t v);
-void StoreU32(std::byte* p, std::uint32_t v);
-void StoreU64(std::byte* p, std::uint64_t v);
-void StoreF32(std::byte* p, float v);
+// Little-endian loads and stores, for unaligned fields of mapped data (records.cpp asserts a
+// little-endian host). Inline: shading decodes a BRDF entry and a normal record at every SVO
+// hit, and a call per field was a tenth of that.
+template <class T>
+inline T LoadLittle(const std::byte* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class T>
+inline void StoreLittle(std::byte* p, T v) {
+  std::memcpy(p, &v, sizeof v);
+}
+inline std::uint16_t LoadU16(const std::byte* p) {
+  return LoadLittle<std::uint16_t>(p);
+}
+inline std::uint32_t LoadU32(const std::byte* p) {
+  return LoadLittle<std::uint32_t>(p);
+}
+inline std::uint64_t LoadU64(const std::byte* p) {
+  return LoadLittle<std::uint64_t>(p);
+}
+inline float LoadF32(const std::byte* p) {
+  return LoadLittle<float>(p);
+}
+inline void StoreU16(std::byte* p, std::uint16_t v) {
+  StoreLittle(p, v);
+}
+inline void StoreU32(std::byte* p, std::uint32_t v) {
+  StoreLittle(p, v);
+}
+inline void StoreU64(std::byte* p, std::uint64_t v) {
+  StoreLittle(p, v);
+}
+inline void StoreF32(std::byte* p, float v) {
+  StoreLittle(p, v);
+}
 
 }  // namespace svolod::format

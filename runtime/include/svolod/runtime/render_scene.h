@@ -47,7 +47,7 @@ struct SceneHit {
   float node_size = 0;    // world units
   float exit_offset = 0;  // world units along n_geom to the slab's far plane
   Vec3 n_geom_object;     // n_geom in the SVO's object space, where its distribution lives
-  const Transform* to_world = nullptr;
+  const Transform* to_world = nullptr;  // null: the SVO is in world space
   int emitter = -1;  // emissive triangles: the index in the scene's light list (EmitterPdfArea)
 };
 
