@@ -101,6 +101,35 @@ double HitFraction(const runtime::SvoObject& svo, int rays, double max_error, do
   return static_cast<double>(hits) / rays;
 }
 
+// BVH parts (a dense mesh sampled by few rays): each ray keeps its nearest hit over the parts,
+// so the samples are the one BVH's, apart from rays that meet an edge two parts share exactly.
+TEST(SampleSixAxes, BvhInPartsGivesTheSamplesOfOneBvh) {
+  const TriangleMesh sphere = test_support::UvSphere(1, 64, 128);  // 16k triangles
+  SampleOptions o = Options(16, -1.01f, 2.02f);
+  o.bvh_parts = 1;
+  const SampleSet one = SampleSixAxes(sphere, o, nullptr);
+  o.bvh_parts = 5;
+  const SampleSet parts = SampleSixAxes(sphere, o, nullptr);
+  EXPECT_EQ(one.bvh_parts, 1u);
+  EXPECT_EQ(parts.bvh_parts, 5u);
+  EXPECT_EQ(parts.rays, one.rays);
+  ASSERT_EQ(parts.samples.size(), one.samples.size());
+  std::size_t same_triangle = 0;
+  for (std::size_t i = 0; i < one.samples.size(); ++i) {
+    for (int a = 0; a < 3; ++a) ASSERT_NEAR(parts.samples[i].p[a], one.samples[i].p[a], 1e-6f);
+    same_triangle += parts.samples[i].n_geom == one.samples[i].n_geom;
+  }
+  EXPECT_GE(same_triangle, one.samples.size() * 999 / 1000);
+  // The automatic choice: this mesh is denser than 4 triangles a ray at vres 2 (96 rays)...
+  o.bvh_parts = 0;
+  o.vres = 2;
+  EXPECT_EQ(SampleSixAxes(sphere, o, nullptr).bvh_parts, 1u);  // ...but under 2^18 triangles
+  // ...and all-hits always traces one BVH.
+  o.bvh_parts = 4;
+  o.mode = SamplingMode::kAllHits;
+  EXPECT_EQ(SampleSixAxes(sphere, o, nullptr).bvh_parts, 1u);
+}
+
 TEST(BakedSlabs, ClosedSphereIsWatertightFromEveryDirection) {
   const test_support::TempDir dir;
   const TriangleMesh sphere = test_support::UvSphere(1, 64, 128);

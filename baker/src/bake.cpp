@@ -9,10 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
+#include "release_freed_memory.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
@@ -23,16 +20,6 @@
 namespace svolod::baker {
 
 namespace {
-
-// Hands the heap's free pages back to the system between stages. Each stage's TBB threads
-// allocate from their own malloc arenas, and glibc keeps what a stage frees resident in them,
-// so without this the peak of a bake was the sum of its stages' peaks rather than the largest
-// (bench_bake: armadillo at vres 256, 1.43x the memory budget before).
-void ReleaseFreedMemory() {
-#if defined(__GLIBC__)
-  malloc_trim(0);
-#endif
-}
 
 using Clock = std::chrono::steady_clock;
 

@@ -1,14 +1,25 @@
 #include "embree_scene.h"
 
+#include "../release_freed_memory.h"
+
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace svolod::baker {
 
-EmbreeScene::EmbreeScene(const TriangleMesh& mesh) {
+EmbreeScene::EmbreeScene(const TriangleMesh& mesh, std::size_t first, std::size_t count)
+    : mesh_(mesh) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("cannot create an Embree device");
+  Rebuild(first, count);
+}
+
+void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
+  if (scene_) rtcReleaseScene(scene_);
+  scene_ = nullptr;
+  ReleaseFreedMemory();  // the previous BVH's pages, before the next one is built
+  const TriangleMesh& mesh = mesh_;
   scene_ = rtcNewScene(device_);
   // Robust mode: no rays slip between triangles sharing an edge, which would leave holes in the
   // sampled surface. Compact leaves (indices into the shared vertices, below) and a medium
@@ -39,8 +50,8 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) {
       std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
   }
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                             mesh.triangles.data(), 0, sizeof(mesh.triangles[0]),
-                             mesh.triangles.size());
+                             mesh.triangles.data(), first * sizeof(mesh.triangles[0]),
+                             sizeof(mesh.triangles[0]), count);
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene_, geometry);
   rtcReleaseGeometry(geometry);
@@ -51,7 +62,7 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) {
 }
 
 EmbreeScene::~EmbreeScene() {
-  rtcReleaseScene(scene_);
+  if (scene_) rtcReleaseScene(scene_);
   rtcReleaseDevice(device_);
 }
 

@@ -5,11 +5,13 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <span>
 #include <type_traits>
 
+#include "../release_freed_memory.h"
 #include "embree_scene.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
@@ -136,6 +138,9 @@ class HitShader {
 // in the current chunk's rest starts a new one (the rest, under a row's worth, stays unused).
 struct SampleChunks {
   static constexpr std::size_t kChunkSamples = std::size_t{1} << 18;  // 13 MiB
+  // Chunks are smaller for a stage with few rays (SampleSixAxes sets it): a 13 MiB chunk goes on
+  // huge pages, whose first touch alone faults 2 MiB, more than a small bake's samples.
+  std::size_t chunk_samples = kChunkSamples;
 
   struct Chunk {
     std::vector<SurfaceSample> samples;
@@ -154,7 +159,7 @@ struct SampleChunks {
         chunks.back().samples.capacity() - chunks.back().samples.size() < row.size()) {
       chunks.emplace_back();
       // An all-hits row may be longer than a chunk.
-      chunks.back().samples.reserve(std::max(kChunkSamples, row.size()));
+      chunks.back().samples.reserve(std::max(chunk_samples, row.size()));
     }
     Chunk& chunk = chunks.back();
     chunk.last_row = std::max(chunk.last_row, row_index);
@@ -183,10 +188,8 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
                         TextureCache* textures, const ProgressCallback& progress) {
   SampleSet result;
   if (mesh.triangles.empty()) return result;
-  const auto bvh_start = std::chrono::steady_clock::now();
-  auto scene = std::make_unique<EmbreeScene>(mesh);
-  const auto ray_start = std::chrono::steady_clock::now();
-  result.bvh_seconds = std::chrono::duration<double>(ray_start - bvh_start).count();
+  using Clock = std::chrono::steady_clock;
+  const auto stage_start = Clock::now();
   const auto n = static_cast<std::uint32_t>(
       std::ceil(std::sqrt(static_cast<double>(std::max(1u, options.samples_per_voxel)))));
   const std::uint32_t grid = options.vres * n;  // rays per side of the root cube
@@ -214,12 +217,132 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     const int b = (axis + 1) % 3;
     for (std::uint32_t i = lo[b]; i <= hi[b]; ++i) rows.push_back({axis, face % 2 ? -1 : 1, i});
   }
+  // Ray k of row r (its column j = lo[c] + k) is ray row_first[r] + k of the stage.
+  std::vector<std::uint64_t> row_first(rows.size() + 1, 0);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int c = (rows[r].axis + 2) % 3;
+    row_first[r + 1] = row_first[r] + (hi[c] - lo[c] + 1);
+  }
+  const std::uint64_t ray_count = row_first.back();
+  const std::size_t triangles = mesh.triangles.size();
+  constexpr std::size_t kPartTriangles = std::size_t{1} << 18;
+  std::size_t parts = options.bvh_parts;
+  if (options.mode == SamplingMode::kAllHits) {
+    parts = 1;
+  } else if (parts == 0) {
+    // A mesh with four times more triangles than rays (a dense scan at a low vres): its BVH,
+    // about 45 bytes a triangle, would be the bake's largest array and most of it never hit.
+    // Parts of 2^18 triangles bound it to 12 MB; each part costs one more cast of every ray,
+    // cheap since the rays are few (1.1M triangles at vres 64: 5 parts, 0.03 s of rays each).
+    parts = ray_count * 4 < triangles ? (triangles + kPartTriangles - 1) / kPartTriangles : 1;
+  }
+  parts = std::clamp<std::size_t>(parts, 1, triangles);
+  result.bvh_parts = static_cast<std::uint32_t>(parts);
+
+  const float far = 1.02f * options.root_size;
+  const float step = 1e-6f * options.root_size;  // past a hit, for the next one (all-hits)
+  // Packet j0 of a row: 16 neighbouring rays (Embree wants them 64-byte aligned and valid = -1),
+  // jittered by the seed, starting outside the root cube.
+  struct Packet {
+    alignas(64) RTCRayHit16 rays;
+    alignas(64) int valid[16];
+    float origin_b[16], origin_c[16];
+    float start_a;
+  };
+  auto make_packet = [&](const Row& row, std::uint32_t j0, Packet& packet) {
+    const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    packet.start_a = row.sign > 0 ? options.root_min[a] - 0.01f * options.root_size
+                                  : options.root_min[a] + 1.01f * options.root_size;
+    for (int k = 0; k < 16; ++k) {
+      const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
+      packet.valid[k] = j <= hi[c] ? -1 : 0;
+      const std::uint64_t id = Mix(options.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
+                                   (std::uint64_t(row.i) << 29) ^ j);
+      packet.origin_b[k] =
+          options.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * spacing;
+      packet.origin_c[k] =
+          options.root_min[c] + (static_cast<float>(j) + UnitFloat(Mix(id))) * spacing;
+      RTCRay16& ray = packet.rays.ray;
+      float* org[3] = {ray.org_x, ray.org_y, ray.org_z};
+      float* dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
+      org[a][k] = packet.start_a, org[b][k] = packet.origin_b[k], org[c][k] = packet.origin_c[k];
+      dir[a][k] = static_cast<float>(row.sign), dir[b][k] = 0, dir[c][k] = 0;
+      ray.tnear[k] = 0;
+      ray.tfar[k] = far;
+      ray.time[k] = 0;
+      ray.mask[k] = ~0u;
+      ray.id[k] = static_cast<unsigned>(k);
+      ray.flags[k] = 0;
+      packet.rays.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
+  };
+  auto coherent_context = [] {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays, neighbours in a packet
+    return context;
+  };
+
+  // With parts: every ray's nearest hit over the parts so far (a strictly nearer hit replaces
+  // it, so ties keep the earlier part's), one BVH alive at a time. The shading below then reads
+  // these instead of casting.
+  struct NearestHit {
+    float t = std::numeric_limits<float>::infinity();
+    std::uint32_t triangle = 0;
+    float u = 0, v = 0;
+    float ng[3] = {0, 0, 0};
+  };
+  std::vector<NearestHit> nearest;
+  std::unique_ptr<EmbreeScene> scene;
+  double bvh_seconds = 0;
+  auto build = [&](std::size_t first, std::size_t count) {
+    const auto start = Clock::now();
+    if (scene)
+      scene->Rebuild(first, count);
+    else
+      scene = std::make_unique<EmbreeScene>(mesh, first, count);
+    bvh_seconds += std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  if (parts == 1) {
+    build(0, triangles);
+  } else {
+    nearest.resize(ray_count);
+    for (std::size_t part = 0; part < parts; ++part) {
+      const std::size_t first = triangles * part / parts;
+      const std::size_t count = triangles * (part + 1) / parts - first;
+      build(first, count);
+      oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
+        const int c = (rows[r].axis + 2) % 3;
+        RTCIntersectContext context = coherent_context();
+        for (std::uint32_t j0 = lo[c]; j0 <= hi[c]; j0 += 16) {
+          alignas(64) Packet packet;
+          make_packet(rows[r], j0, packet);
+          NearestHit* best = &nearest[row_first[r] + (j0 - lo[c])];
+          for (int k = 0; k < 16; ++k)
+            if (packet.valid[k]) packet.rays.ray.tfar[k] = std::min(far, best[k].t);
+          rtcIntersect16(packet.valid, scene->scene(), &context, &packet.rays);
+          const RTCHit16& hit = packet.rays.hit;
+          for (int k = 0; k < 16; ++k) {
+            if (!packet.valid[k] || hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+            if (!(packet.rays.ray.tfar[k] < best[k].t)) continue;
+            best[k] = {packet.rays.ray.tfar[k],
+                       static_cast<std::uint32_t>(first + hit.primID[k]),
+                       hit.u[k],
+                       hit.v[k],
+                       {hit.Ng_x[k], hit.Ng_y[k], hit.Ng_z[k]}};
+          }
+        }
+      });
+      if (progress) progress(0.5 * static_cast<double>(part + 1) / static_cast<double>(parts));
+    }
+    scene.reset();
+    ReleaseFreedMemory();
+  }
+
   std::vector<std::span<const SurfaceSample>> per_row(rows.size());  // in the threads' chunks
   std::vector<std::uint64_t> rays_per_row(rows.size(), 0), hits_per_row(rows.size(), 0);
   std::atomic<std::size_t> rows_done{0};
   std::mutex progress_mutex;
-  const float far = 1.02f * options.root_size;
-  const float step = 1e-6f * options.root_size;  // past a hit, for the next one (all-hits)
 
   // A row's hits gather in its thread's scratch buffer (hot in cache), then are copied once into
   // that thread's current chunk. Chunks are large (operator new gives such blocks huge pages,
@@ -232,37 +355,24 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
     const Row row = rows[r];
     SampleChunks& chunks = chunks_per_thread.local();
+    // A first-hit stage makes at most a sample per ray; a sixteenth of them per chunk keeps the
+    // chunks a few per thread, whatever the stage's size.
+    chunks.chunk_samples =
+        std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
     std::vector<SurfaceSample>& hits = chunks.scratch;
     hits.clear();
     const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays, neighbours in a packet
-    const float start_a = row.sign > 0 ? options.root_min[a] - 0.01f * options.root_size
-                                       : options.root_min[a] + 1.01f * options.root_size;
-    // Packets of 16 neighbouring rays of the row (Embree wants them 64-byte aligned and
-    // valid = -1). Each pass casts the rays still active; all-hits re-casts past each hit.
+    RTCIntersectContext context = coherent_context();
+    // Each pass casts the rays still active; all-hits re-casts past each hit.
     for (std::uint32_t j0 = lo[c]; j0 <= hi[c]; j0 += 16) {
-      alignas(64) RTCRayHit16 packet;
-      alignas(64) int valid[16];
-      float origin_b[16], origin_c[16];
-      for (int k = 0; k < 16; ++k) {
-        const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
-        valid[k] = j <= hi[c] ? -1 : 0;
-        const std::uint64_t id = Mix(options.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
-                                     (std::uint64_t(row.i) << 29) ^ j);
-        origin_b[k] = options.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * spacing;
-        origin_c[k] = options.root_min[c] + (static_cast<float>(j) + UnitFloat(Mix(id))) * spacing;
-        float* org[3] = {packet.ray.org_x, packet.ray.org_y, packet.ray.org_z};
-        float* dir[3] = {packet.ray.dir_x, packet.ray.dir_y, packet.ray.dir_z};
-        org[a][k] = start_a, org[b][k] = origin_b[k], org[c][k] = origin_c[k];
-        dir[a][k] = static_cast<float>(row.sign), dir[b][k] = 0, dir[c][k] = 0;
-        packet.ray.tnear[k] = 0;
-        packet.ray.time[k] = 0;
-        packet.ray.mask[k] = ~0u;
-        packet.ray.id[k] = static_cast<unsigned>(k);
-        packet.ray.flags[k] = 0;
-      }
+      alignas(64) Packet storage;
+      make_packet(row, j0, storage);
+      RTCRayHit16& packet = storage.rays;
+      int* valid = storage.valid;
+      const float start_a = storage.start_a;
+      const float* origin_b = storage.origin_b;
+      const float* origin_c = storage.origin_c;
+      const NearestHit* best = nearest.empty() ? nullptr : &nearest[row_first[r] + (j0 - lo[c])];
       for (int pass = 0; pass < 256; ++pass) {
         int active = 0;
         for (int k = 0; k < 16; ++k) {
@@ -272,7 +382,19 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
           packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         }
         if (active == 0) break;
-        rtcIntersect16(valid, scene->scene(), &context, &packet);
+        if (best) {
+          for (int k = 0; k < 16; ++k) {
+            if (!valid[k] || !(best[k].t < std::numeric_limits<float>::infinity())) continue;
+            packet.ray.tfar[k] = best[k].t;
+            packet.hit.geomID[k] = 0;
+            packet.hit.primID[k] = best[k].triangle;
+            packet.hit.u[k] = best[k].u, packet.hit.v[k] = best[k].v;
+            packet.hit.Ng_x[k] = best[k].ng[0], packet.hit.Ng_y[k] = best[k].ng[1];
+            packet.hit.Ng_z[k] = best[k].ng[2];
+          }
+        } else {
+          rtcIntersect16(valid, scene->scene(), &context, &packet);
+        }
         rays_per_row[r] += static_cast<std::uint64_t>(active);
         if (options.record_hits) {
           for (int k = 0; k < 16; ++k)
@@ -310,12 +432,14 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     const std::size_t done = ++rows_done;
     if (progress && (done % 64 == 0 || done == rows.size())) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      progress(static_cast<double>(done) / static_cast<double>(rows.size()));
+      const double f = static_cast<double>(done) / static_cast<double>(rows.size());
+      progress(nearest.empty() ? f : 0.5 + 0.5 * f);  // after the parts' casts
     }
   });
 
+  result.bvh_seconds = bvh_seconds;
   result.ray_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - ray_start).count();
+      std::chrono::duration<double>(Clock::now() - stage_start).count() - bvh_seconds;
   // Memory: Embree's BVH goes before the samples are gathered, and each chunk once its last row
   // is copied (threads take contiguous runs of rows, so chunks go about as fast as the copy
   // grows), so the mesh, the BVH and two copies of the samples are never held at once.

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -293,18 +294,19 @@ TriangleMesh TriangulateCage(const PolyMesh& cage) {
   TriangleMesh out;
   out.positions = cage.positions;
   const bool has_uvs = !cage.face_uvs.empty();
+  // Sized exactly up front: at level 0 a dense scan's mesh is all the bake holds, and growing
+  // its arrays by doubling held up to three times their size while they were copied.
+  const std::size_t triangles = cage.face_vertices.size() - 2 * std::size_t{cage.face_count()};
+  out.triangles.reserve(triangles);
+  if (has_uvs) out.corner_uvs.reserve(3 * triangles);
+  if (!cage.face_materials.empty()) out.triangle_materials.reserve(triangles);
+  const std::span<const std::uint32_t> vertices(cage.face_vertices), uvs(cage.face_uvs);
   std::size_t start = 0;
   for (std::size_t f = 0; f < cage.face_count(); ++f) {
     const std::size_t n = cage.face_sizes[f];
-    const std::vector<std::uint32_t> fv(
-        cage.face_vertices.begin() + static_cast<std::ptrdiff_t>(start),
-        cage.face_vertices.begin() + static_cast<std::ptrdiff_t>(start + n));
-    std::vector<std::uint32_t> fuv;
-    if (has_uvs)
-      fuv.assign(cage.face_uvs.begin() + static_cast<std::ptrdiff_t>(start),
-                 cage.face_uvs.begin() + static_cast<std::ptrdiff_t>(start + n));
+    const auto fuv = has_uvs ? uvs.subspan(start, n) : std::span<const std::uint32_t>();
     const std::size_t before = out.triangles.size();
-    EmitFan(fv, has_uvs ? &fuv : nullptr, cage.uvs, out);
+    EmitFan(vertices.subspan(start, n), has_uvs ? &fuv : nullptr, cage.uvs, out);
     if (!cage.face_materials.empty())
       out.triangle_materials.insert(out.triangle_materials.end(), out.triangles.size() - before,
                                     cage.face_materials[f]);

@@ -8,8 +8,11 @@ namespace svolod::baker::tessellate_detail {
 std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
                                       const std::vector<std::array<std::uint32_t, 3>>& triangles) {
   // The unnormalized cross product is twice the triangle's area times its normal, so summing it
-  // weights each face by its area. Doubles keep long sums of tiny micro-triangles accurate.
-  std::vector<std::array<double, 3>> sums(positions.size(), {0, 0, 0});
+  // weights each face by its area. It is taken in double (the edges of a tiny micro-triangle
+  // far from the origin are exact differences there), then summed in the float result itself:
+  // a vertex sums its few faces, and a double array beside it was a quarter of a level-0 bake's
+  // peak (a 1.1M-triangle scan: 13 MB more while the cage and the mesh were both held).
+  std::vector<Vec3> normals(positions.size(), Vec3{0, 0, 0});
   for (const auto& t : triangles) {
     const Vec3& a = positions[t[0]];
     const Vec3& b = positions[t[1]];
@@ -19,14 +22,14 @@ std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
     const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
                          e1[0] * e2[1] - e1[1] * e2[0]};
     for (std::uint32_t v : t)
-      for (int k = 0; k < 3; ++k) sums[v][k] += n[k];
+      for (int k = 0; k < 3; ++k) normals[v][k] += static_cast<float>(n[k]);
   }
-  std::vector<Vec3> normals(positions.size(), Vec3{0, 0, 0});
-  for (std::size_t v = 0; v < sums.size(); ++v) {
-    const double len =
-        std::sqrt(sums[v][0] * sums[v][0] + sums[v][1] * sums[v][1] + sums[v][2] * sums[v][2]);
+  for (Vec3& n : normals) {
+    const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
     if (len > 0 && std::isfinite(len))
-      for (int k = 0; k < 3; ++k) normals[v][k] = static_cast<float>(sums[v][k] / len);
+      for (float& x : n) x = static_cast<float>(x / len);
+    else
+      n = {0, 0, 0};
   }
   return normals;
 }

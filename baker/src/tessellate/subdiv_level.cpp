@@ -1,5 +1,6 @@
 // ChooseSubdivLevel: the coarsest uniform level whose micro-edges reach the bake's target.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <string>
 
@@ -11,23 +12,24 @@ namespace svolod::baker {
 
 namespace {
 
-// The lower median of the unique edges' lengths (lower: never finer than needed).
+// The lower median of the unique edges' lengths (lower: never finer than needed). Each key is
+// overwritten by its length's bits, which order non-negative doubles as their values: a second
+// array of lengths was a fifth of a dense scan's bake peak (13 MB for 1.1M triangles).
 double MedianEdgeLength(const PolyMesh& cage) {
-  const std::vector<std::uint64_t> keys = tessellate_detail::UniqueEdgeKeys(cage);
-  std::vector<double> lengths(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const Vec3& a = cage.positions[static_cast<std::uint32_t>(keys[i] >> 32)];
-    const Vec3& b = cage.positions[static_cast<std::uint32_t>(keys[i] & 0xffffffffu)];
+  std::vector<std::uint64_t> keys = tessellate_detail::UniqueEdgeKeys(cage);
+  for (std::uint64_t& key : keys) {
+    const Vec3& a = cage.positions[static_cast<std::uint32_t>(key >> 32)];
+    const Vec3& b = cage.positions[static_cast<std::uint32_t>(key & 0xffffffffu)];
     double s = 0;
     for (int k = 0; k < 3; ++k) {
       const double d = static_cast<double>(a[k]) - static_cast<double>(b[k]);
       s += d * d;
     }
-    lengths[i] = std::sqrt(s);
+    key = std::bit_cast<std::uint64_t>(std::sqrt(s));
   }
-  const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>((lengths.size() - 1) / 2);
-  std::nth_element(lengths.begin(), mid, lengths.end());
-  return *mid;
+  const auto mid = keys.begin() + static_cast<std::ptrdiff_t>((keys.size() - 1) / 2);
+  std::nth_element(keys.begin(), mid, keys.end());
+  return std::bit_cast<double>(*mid);
 }
 
 }  // namespace

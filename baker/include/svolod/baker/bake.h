@@ -87,8 +87,10 @@ std::vector<std::byte> BakeTriangleMesh(
 // tessellation, sampling or filtering change their output, so that content-addressed caches
 // (scene/bake_cache.h) miss instead of serving bakes of the old code. 2: Bfr tessellation.
 // 3: sample normals normalized by one reciprocal, and a compact BVH for every mesh (last-bit
-// differences). 4: the filter sums BRDF parameters in float.
-inline constexpr int kBakeRevision = 4;
+// differences). 4: the filter sums BRDF parameters in float. 5: area-weighted normals sum in
+// float; dense first-hit bakes trace their BVH in parts (ties between parts may pick another
+// triangle).
+inline constexpr int kBakeRevision = 5;
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth.
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);

@@ -32,6 +32,11 @@ struct SampleOptions {
   // false: cast the same rays but only count the hits, no shading or storing: Embree's raw
   // throughput on exactly these rays, which benchmarks compare the sampling stage against.
   bool record_hits = true;
+  // Embree BVHs built one after another over parts of the mesh, each ray keeping its nearest
+  // hit of all: the peak holds one part's BVH. 0 picks: one part, or for a first-hit bake of a
+  // mesh denser than its rays (a dense scan at a low vres) parts of about 2^18 triangles. 1 or
+  // more forces that many (all-hits bakes always use one).
+  std::uint32_t bvh_parts = 0;
 };
 
 // What one ray hit: position p, the micro-triangle's geometric normal n_geom (as wound), the
@@ -49,9 +54,10 @@ struct SampleSet {
   std::vector<SurfaceSample> samples;  // in a fixed order: axis, direction, row, column, hit
   std::uint64_t rays = 0;
   std::uint64_t hits = 0;
-  float sample_spacing = 0;  // distance between neighbouring rays
-  double bvh_seconds = 0;    // building Embree's BVH
-  double ray_seconds = 0;    // casting and shading the rays
+  float sample_spacing = 0;     // distance between neighbouring rays
+  std::uint32_t bvh_parts = 1;  // Embree BVHs built (SampleOptions::bvh_parts)
+  double bvh_seconds = 0;       // building Embree's BVH
+  double ray_seconds = 0;       // casting and shading the rays
 };
 
 // Progress: called with the fraction of rays cast so far (from several threads, serialized).

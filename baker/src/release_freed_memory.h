@@ -1,0 +1,21 @@
+// ReleaseFreedMemory: the heap's free pages back to the system (internal to the baker).
+#pragma once
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace svolod::baker {
+
+// Between the stages of a bake, and between the BVH parts of one sampling stage. Each stage's
+// TBB threads allocate from their own malloc arenas, and glibc keeps what a stage frees
+// resident in them, so without this the peak of a bake was the sum of its stages' peaks rather
+// than the largest (bench_bake: armadillo at vres 256, 1.43x the memory budget before; a 1.1M-
+// triangle scan at vres 64 in five BVH parts grew by a part's BVH with each part).
+inline void ReleaseFreedMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+}  // namespace svolod::baker
