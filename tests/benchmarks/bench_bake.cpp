@@ -58,6 +58,11 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   options.output =
       fs::temp_directory_path() / ("svolod-bench-" + std::to_string(getpid()) + ".svo");
   BakeSummary s;
+  // Small bakes (budgets of a few MB) first bake once unmeasured: a process's first bake faults
+  // in code and state that stay for good (Embree's builders, OpenMesh's readers, TBB's worker
+  // stacks), 3-4 MB that made the bunny at vres 64 read 1.45x its 8 MB budget when it ran first
+  // and 0.8-1.1x after another case.
+  if (options.vres <= 64) (void)svolod::baker::Bake(options);
   const bool own_peak = ResetPeakRss();
   if (!own_peak) state.SetLabel("peak: the process's, not this case's");
   const double start_mib = own_peak ? StatusMiB("VmRSS") : 0;
