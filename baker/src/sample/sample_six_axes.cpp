@@ -355,10 +355,13 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
     const Row row = rows[r];
     SampleChunks& chunks = chunks_per_thread.local();
-    // A first-hit stage makes at most a sample per ray; a sixteenth of them per chunk keeps the
-    // chunks a few per thread, whatever the stage's size.
+    // Full chunks unless the stage's rays (a first-hit stage makes at most a sample each) would
+    // not fill two: huge pages are what make large stages fast to fill (bunny at vres 256,
+    // 1.3M rays: sampling 1.65x raw Embree with them, 2.0x with 4 MiB chunks on 4 KiB pages).
     chunks.chunk_samples =
-        std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
+        ray_count >= 2 * SampleChunks::kChunkSamples
+            ? SampleChunks::kChunkSamples
+            : std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
     std::vector<SurfaceSample>& hits = chunks.scratch;
     hits.clear();
     const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
