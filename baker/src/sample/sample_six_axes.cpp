@@ -447,6 +447,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   // is copied (threads take contiguous runs of rows, so chunks go about as fast as the copy
   // grows), so the mesh, the BVH and two copies of the samples are never held at once.
   scene.reset();
+  ReleaseFreedMemory();  // freed memory stays resident in the heap (glibc's raised mmap threshold)
   std::vector<SampleChunks::Chunk*> by_last_row;
   for (SampleChunks& thread : chunks_per_thread)
     for (SampleChunks::Chunk& chunk : thread.chunks) by_last_row.push_back(&chunk);
@@ -460,8 +461,14 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     result.samples.insert(result.samples.end(), per_row[r].begin(), per_row[r].end());
     result.rays += rays_per_row[r];
     result.hits += hits_per_row[r];
-    for (; next_free < by_last_row.size() && by_last_row[next_free]->last_row <= r; ++next_free)
+    bool freed = false;
+    for (; next_free < by_last_row.size() && by_last_row[next_free]->last_row <= r; ++next_free) {
       std::vector<SurfaceSample>().swap(by_last_row[next_free]->samples);
+      freed = true;
+    }
+    // Returned as it goes, or the gathered copy grows over chunks that are free but resident
+    // (armadillo at vres 256: both copies of its 26 MB of samples, 1.08x the memory budget).
+    if (freed) ReleaseFreedMemory();
   }
   return result;
 }
