@@ -164,13 +164,16 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     }
   };
   std::vector<typename Key::Type> keys(samples.size());
-  oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
-    std::uint32_t cell[3];
-    double frac[3];
-    cell_of(samples[i], cell, frac);
-    keys[i] =
-        Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
-  });
+  auto own_keys = [&] {  // keys[i] for sample i, in the first samples.size() entries
+    oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
+      std::uint32_t cell[3];
+      double frac[3];
+      cell_of(samples[i], cell, frac);
+      keys[i] =
+          Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
+    });
+  };
+  own_keys();
   oneapi::tbb::parallel_sort(keys.begin(), keys.end());
   // Whether sorted key i starts a voxel's run (the keys as they are when it is called).
   auto starts_voxel = [&keys](std::size_t i) {
@@ -189,7 +192,11 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   // (The light leaking of Section 5.1; tests/test_sample.cpp measures it.)
   const double band = options.contours ? options.slab_dilation * options.sample_spacing / voxel : 0;
   if (band > 0) {
-    oneapi::tbb::enumerable_thread_specific<std::vector<typename Key::Type>> support;
+    // Two passes, so that the keys grow once to their exact size: per sample, the mask of the
+    // neighbours (bit (dz+1)*9 + (dy+1)*3 + dx+1) it supports; then each block of samples writes
+    // its keys at its offset. Per-thread vectors grown by doubling and then merged held up to
+    // three copies of the support keys at the filter's peak (armadillo at vres 256: 7 per sample).
+    std::vector<std::uint32_t> masks(samples.size());
     oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
       std::uint32_t cell[3];
       double frac[3];
@@ -199,6 +206,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         lo[a] = (frac[a] < band && cell[a] > 0) ? -1 : 0;
         hi[a] = (frac[a] > 1 - band && cell[a] + 1 < vres) ? 1 : 0;
       }
+      std::uint32_t mask = 0;
       for (int dz = lo[2]; dz <= hi[2]; ++dz)
         for (int dy = lo[1]; dy <= hi[1]; ++dy)
           for (int dx = lo[0]; dx <= hi[0]; ++dx) {
@@ -207,14 +215,42 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
             const std::uint64_t code = format::MortonEncode(nb[0], nb[1], nb[2]);
             if (std::binary_search(codes.begin(), codes.end(), code) ||
                 TangentPlaneCrossesCell(samples[i], nb, options.root_min, voxel))
-              support.local().push_back(
-                  Key::Make(code, static_cast<std::uint32_t>(i) | kSupportFlag));
+              mask |= 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1));
           }
+      masks[i] = mask;
     });
-    std::size_t total = keys.size();
-    for (const auto& v : support) total += v.size();
-    keys.reserve(total);
-    for (const auto& v : support) keys.insert(keys.end(), v.begin(), v.end());
+    constexpr std::size_t kBlock = 4096;
+    const std::size_t blocks = (samples.size() + kBlock - 1) / kBlock;
+    std::vector<std::size_t> block_first(blocks + 1, 0);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::size_t count = 0;
+      for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i)
+        count += static_cast<std::size_t>(std::popcount(masks[i]));
+      block_first[b + 1] = block_first[b] + count;
+    }
+    // The samples' own keys are made again rather than kept while the array grows: a grown
+    // copy would hold both at once.
+    const std::size_t n = keys.size();
+    std::vector<typename Key::Type>().swap(keys);
+    keys.resize(n + block_first[blocks]);
+    own_keys();
+    oneapi::tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+      std::size_t next = n + block_first[b];
+      for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i) {
+        if (!masks[i]) continue;
+        std::uint32_t cell[3];
+        double frac[3];
+        cell_of(samples[i], cell, frac);
+        for (std::uint32_t m = masks[i]; m; m &= m - 1) {
+          const int bit = std::countr_zero(m);
+          const std::uint32_t nb[3] = {cell[0] + (bit % 3) - 1, cell[1] + (bit / 3 % 3) - 1,
+                                       cell[2] + (bit / 9) - 1};
+          keys[next++] = Key::Make(format::MortonEncode(nb[0], nb[1], nb[2]),
+                                   static_cast<std::uint32_t>(i) | kSupportFlag);
+        }
+      }
+    });
+    std::vector<std::uint32_t>().swap(masks);
     oneapi::tbb::parallel_sort(keys.begin(), keys.end());
   }
   // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
