@@ -1,7 +1,6 @@
 #include "svolod/format/records.h"
 
 #include <bit>
-#include <cstring>
 
 #include "svolod/format/codecs.h"
 

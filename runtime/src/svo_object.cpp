@@ -351,6 +351,16 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     found = true;
     return true;
   };
+  // Footprint LOD: a node no wider than the cone's radius where the ray enters it (half the
+  // footprint width + t * spread) is shaded with its filtered attributes instead of
+  // descending further. Not the full width: a coarse node's slab covers its whole box, more
+  // than the surface inside it, so stopping at nodes as wide as the footprint over-occludes
+  // (on the displaced Big Guy's bounce rays 17.4% hit against 15.3% without LOD; 16.1% at
+  // the radius), and on the example city at lambda 1 the radius gave a lower RMSE against
+  // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
+  auto footprint_stops_at = [&](double size, float t0) {
+    return lod && size <= 0.5f * (ray.width + std::max(t0, 0.0f) * ray.spread);
+  };
   while (top > 0) {
     // Field by field: the pushes below store the fields one by one, and one wide load of the
     // whole entry would wait for all of them (a failed store-to-load forward, about a tenth of
@@ -366,15 +376,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     e.cell[2] = stack[top].cell[2];
     if (found && e.t0 > best.t) continue;
     const double size = m.size[e.level];
-    // Footprint LOD: a node no wider than the cone's radius where the ray enters it (half the
-    // footprint width + t * spread) is shaded with its filtered attributes instead of
-    // descending further. Not the full width: a coarse node's slab covers its whole box, more
-    // than the surface inside it, so stopping at nodes as wide as the footprint over-occludes
-    // (on the displaced Big Guy's bounce rays 17.4% hit against 15.3% without LOD; 16.1% at
-    // the radius), and on the example city at lambda 1 the radius gave a lower RMSE against
-    // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
-    const bool footprint_leaf =
-        lod && e.level < m.depth && size <= 0.5f * (ray.width + std::max(e.t0, 0.0f) * ray.spread);
+    const bool footprint_leaf = e.level < m.depth && footprint_stops_at(size, e.t0);
     if (e.level == m.depth || footprint_leaf) {
       if (TestSlab(e.node, e.cell, e.level, e.t0, e.t1) && any_hit) return best;
       continue;
@@ -464,9 +466,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       Entry& c = stack[top++];
       c.node = child_of(i, c.cell);
       // What the child's pop reads first, fetched while its elder siblings run: the slab of a
-      // node the footprint will stop at (the test below), else its descriptor.
-      if (lod && child_size <= 0.5f * (ray.width + std::max(c0[i], 0.0f) * ray.spread) &&
-          m.inner_geometry && c.node < m.inner_count)
+      // node the footprint will stop at (footprint_stops_at), else its descriptor.
+      if (footprint_stops_at(child_size, c0[i]) && m.inner_geometry && c.node < m.inner_count)
         __builtin_prefetch(m.inner_geometry + format::kGeometryRecordSize * c.node);
       else
         __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);

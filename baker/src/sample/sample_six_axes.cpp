@@ -351,17 +351,19 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   // sample went to freshly faulted 4 KiB pages (at vres 1024 on the bunny, 12.9M samples, a
   // second of a 3.3 s stage; shading them is 0.4 s). The loop body must not start TBB work of
   // its own: a thread waiting on it could take another row, which would reuse the scratch.
-  oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread;
+  // Full chunks unless the stage's rays (a first-hit stage makes at most a sample each) would
+  // not fill two: huge pages are what make large stages fast to fill (bunny at vres 256, 1.3M
+  // rays: sampling 1.65x raw Embree with them, 2.0x with 4 MiB chunks on 4 KiB pages). Each
+  // thread's SampleChunks is a copy of this one.
+  SampleChunks empty_chunks;
+  empty_chunks.chunk_samples =
+      ray_count >= 2 * SampleChunks::kChunkSamples
+          ? SampleChunks::kChunkSamples
+          : std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
+  oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread(empty_chunks);
   oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
     const Row row = rows[r];
     SampleChunks& chunks = chunks_per_thread.local();
-    // Full chunks unless the stage's rays (a first-hit stage makes at most a sample each) would
-    // not fill two: huge pages are what make large stages fast to fill (bunny at vres 256,
-    // 1.3M rays: sampling 1.65x raw Embree with them, 2.0x with 4 MiB chunks on 4 KiB pages).
-    chunks.chunk_samples =
-        ray_count >= 2 * SampleChunks::kChunkSamples
-            ? SampleChunks::kChunkSamples
-            : std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
     std::vector<SurfaceSample>& hits = chunks.scratch;
     hits.clear();
     const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;

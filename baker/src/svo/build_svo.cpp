@@ -103,19 +103,6 @@ struct PairKey {
 };
 constexpr std::uint32_t kPackedKeyMaxDepth = 10;
 
-// How many of NormalParams' six floats a distribution uses (format/records.h).
-std::size_t FitSize(format::Distribution d) {
-  switch (d) {
-    case format::Distribution::kVmf:
-      return 1;
-    case format::Distribution::kEllipse:
-      return 3;
-    case format::Distribution::kGauss:
-      return 6;
-  }
-  return 6;
-}
-
 }  // namespace
 
 format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
@@ -286,7 +273,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
   // output's NormalParams once the samples and statistics are gone: at vres 1024, 4.8M nodes,
   // that is 96 MB less at the filter's peak for vMF.
-  const std::size_t fit_size = FitSize(options.distribution);
+  const std::size_t fit_size = format::DistributionParamCount(options.distribution);
   std::vector<float> fits(n_total * fit_size);
   std::vector<format::BrdfParams> node_sets(n_total);
   std::vector<std::uint64_t> level_begin(depth + 2, 0);
