@@ -200,9 +200,11 @@ TEST(ClusterBrdf, FitsTheIndexAndReportsItsError) {
     s.base_color[0] = u(rng), s.base_color[1] = u(rng), s.base_color[2] = u(rng);
     s.roughness = u(rng);
   }
+  std::vector<EncodedBrdf> encoded;
+  for (const auto& s : sets) encoded.push_back(EncodeBrdfSet(s));
   std::vector<format::BrdfParams> table;
   BrdfClusterReport report;
-  const auto index = ClusterBrdfSets(sets, 65536, &table, &report);
+  const auto index = ClusterBrdfSets(encoded, 65536, &table, &report);
   EXPECT_LE(table.size(), 65536u);
   EXPECT_GT(report.distinct_sets, 65536u);
   EXPECT_GT(report.bits, 0);
@@ -211,13 +213,14 @@ TEST(ClusterBrdf, FitsTheIndexAndReportsItsError) {
   for (std::size_t i = 0; i < sets.size(); ++i)
     worst =
         std::max(worst, double(std::abs(sets[i].base_color[1] - table[index[i]].base_color[1])));
-  // A grid of `bits` bits puts every member within one cell of its entry.
-  EXPECT_LE(worst, 1.0 / ((1 << report.bits) - 1) + 1e-6);
+  // A grid of `bits` bits puts every member within one cell of its entry, give or take the
+  // file's half precision (2^-12 at most, for values below 1).
+  EXPECT_LE(worst, 1.0 / ((1 << report.bits) - 1) + 0x1p-12);
   EXPECT_NEAR(report.max_error, worst, 0.5);
   EXPECT_GT(report.rms_error, 0);
   EXPECT_LT(report.rms_error, report.max_error);
   // Few distinct sets: no clustering, and the error is only the file's quantization.
-  std::vector<format::BrdfParams> few(1000, sets[0]);
+  const std::vector<EncodedBrdf> few(1000, encoded[0]);
   const auto same = ClusterBrdfSets(few, 65536, &table, &report);
   EXPECT_EQ(table.size(), 1u);
   EXPECT_EQ(report.bits, 0);

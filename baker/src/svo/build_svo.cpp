@@ -267,15 +267,20 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   //    to their parent: only inner nodes keep theirs (for the bunny at vres 1024, 3.57M leaves,
   //    that saves 0.7 GB). A parent adds its children from the last to the first.
   const std::vector<std::uint64_t> first_child = format::FirstChildIndices(topo.child_masks);
-  std::vector<NodeStats> inner_stats(n_inner);
-  std::vector<std::size_t> inner_begin(n_inner), inner_end(n_inner);
+  // Statistics are kept for the levels above the bottom two only: the voxels' parents are made
+  // within their own parents' pass, from statistics that never leave the stack. Levels are in
+  // index order, so those levels are the first nodes. The voxels' parents are most of the inner
+  // nodes (3/4 on a surface): at vres 1024 on the displaced cage, 0.9M nodes of 152-byte
+  // statistics, 135 MB of the filter's peak.
+  std::vector<NodeStats> inner_stats;
+  std::vector<std::size_t> inner_begin, inner_end;
   std::vector<format::GeometryRecord> records(n_total);
   // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
   // output's NormalParams once the samples and statistics are gone: at vres 1024, 4.8M nodes,
   // that is 96 MB less at the filter's peak for vMF.
   const std::size_t fit_size = format::DistributionParamCount(options.distribution);
   std::vector<float> fits(n_total * fit_size);
-  std::vector<format::BrdfParams> node_sets(n_total);
+  std::vector<EncodedBrdf> node_sets(n_total);
   std::vector<std::uint64_t> level_begin(depth + 2, 0);
   for (std::uint32_t level = 0; level <= depth; ++level)
     level_begin[level + 1] = level_begin[level] + topo.level_counts[level];
@@ -332,7 +337,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
       }
     }
     std::copy(p.begin(), p.begin() + fit_size, fits.begin() + i * fit_size);
-    node_sets[i] = MeanParams(s.params, s.count());
+    node_sets[i] = EncodeBrdfSet(MeanParams(s.params, s.count()));
   };
   // A voxel's statistics from its samples in key order; support samples (sorted after its own)
   // count only when it has none.
@@ -349,37 +354,56 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     }
     return s;
   };
+  // The voxels of level-(depth - 1) node i, its attributes, and its statistics and key range.
+  struct Summed {
+    NodeStats stats;
+    std::size_t begin, end;
+  };
+  auto voxels_parent = [&](std::uint64_t i) {
+    const std::uint64_t first = first_child[i] - n_inner;  // as voxel indices
+    const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
+    Summed summed{{}, leaf_begin[first], leaf_begin[first + count]};
+    for (std::uint64_t c = count; c-- > 0;) {
+      const std::size_t v = first + c;
+      const NodeStats s = leaf_stats(v);
+      attributes(n_inner + v, depth, s, leaf_begin[v], leaf_begin[v + 1]);
+      summed.stats.Add(s);
+    }
+    attributes(i, depth - 1, summed.stats, summed.begin, summed.end);
+    return summed;
+  };
   if (n_inner == 0) {  // depth 0: the root is the only voxel
     for (std::size_t v = 0; v < n_voxels; ++v)
       attributes(v, depth, leaf_stats(v), leaf_begin[v], leaf_begin[v + 1]);
+  } else if (depth == 1) {
+    (void)voxels_parent(0);
   } else {
-    // The voxels, through their parents on the level above.
-    oneapi::tbb::parallel_for(level_begin[depth - 1], level_begin[depth], [&](std::uint64_t i) {
-      const std::uint64_t first = first_child[i] - n_inner;  // as voxel indices
-      const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
-      NodeStats sum;
-      for (std::uint64_t c = count; c-- > 0;) {
-        const std::size_t v = first + c;
-        const NodeStats s = leaf_stats(v);
-        attributes(n_inner + v, depth, s, leaf_begin[v], leaf_begin[v + 1]);
-        sum.Add(s);
-      }
-      inner_stats[i] = sum;
-      inner_begin[i] = leaf_begin[first];
-      inner_end[i] = leaf_begin[first + count];
-    });
-    // Inner levels bottom-up, each node from its children's sums.
-    for (std::uint32_t level = depth; level-- > 0;) {
+    // Levels 0 .. depth - 2 keep statistics; the first of them to be made is depth - 2, each
+    // node from its children's sums, which voxels_parent makes.
+    const std::uint64_t kept = level_begin[depth - 1];
+    inner_stats.resize(kept);
+    inner_begin.resize(kept);
+    inner_end.resize(kept);
+    for (std::uint32_t level = depth - 1; level-- > 0;) {
       oneapi::tbb::parallel_for(level_begin[level], level_begin[level + 1], [&](std::uint64_t i) {
-        if (level + 1 < depth) {
-          const std::uint64_t first = first_child[i];
-          const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
-          NodeStats sum;
+        const std::uint64_t first = first_child[i];
+        const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
+        NodeStats sum;
+        if (level + 2 == depth) {
+          std::size_t begin = 0;
+          for (std::uint64_t c = count; c-- > 0;) {
+            const Summed child = voxels_parent(first + c);
+            sum.Add(child.stats);
+            if (c + 1 == count) inner_end[i] = child.end;
+            begin = child.begin;
+          }
+          inner_begin[i] = begin;
+        } else {
           for (std::uint64_t c = count; c-- > 0;) sum.Add(inner_stats[first + c]);
-          inner_stats[i] = sum;
           inner_begin[i] = inner_begin[first];
           inner_end[i] = inner_end[first + count - 1];
         }
+        inner_stats[i] = sum;
         attributes(i, level, inner_stats[i], inner_begin[i], inner_end[i]);
       });
     }

@@ -32,8 +32,12 @@ format::BrdfParams FromValues(const std::array<double, kStored>& v) {
 
 // Groups node sets by `key`, in order of first occurrence (deterministic); each group's entry is
 // the mean of its members.
+format::BrdfParams Decoded(const EncodedBrdf& set) {
+  return format::DecodeBrdf(set.data());
+}
+
 template <typename KeyOf>
-std::vector<std::uint16_t> Group(const std::vector<format::BrdfParams>& sets, KeyOf key_of,
+std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key_of,
                                  std::vector<format::BrdfParams>* table) {
   std::unordered_map<std::string, std::uint32_t> index;
   std::vector<std::uint32_t> group(sets.size());
@@ -46,7 +50,7 @@ std::vector<std::uint16_t> Group(const std::vector<format::BrdfParams>& sets, Ke
       counts.push_back(0);
     }
     group[i] = it->second;
-    const auto v = Values(sets[i]);
+    const auto v = Values(Decoded(sets[i]));
     for (int k = 0; k < kStored; ++k) sums[it->second][k] += v[k];
     counts[it->second] += 1;
   }
@@ -60,15 +64,19 @@ std::vector<std::uint16_t> Group(const std::vector<format::BrdfParams>& sets, Ke
 
 }  // namespace
 
-std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<format::BrdfParams>& sets,
+EncodedBrdf EncodeBrdfSet(const format::BrdfParams& p) {
+  EncodedBrdf set;
+  format::EncodeBrdf(p, set.data());
+  return set;
+}
+
+std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
                                            std::size_t max_entries,
                                            std::vector<format::BrdfParams>* table,
                                            BrdfClusterReport* report) {
   // First the file's own precision: sets that encode to the same 15 bytes are one entry.
-  auto encoded = [](const format::BrdfParams& p) {
-    std::string key(format::kBrdfEntrySize, '\0');
-    format::EncodeBrdf(p, reinterpret_cast<std::byte*>(key.data()));
-    return key;
+  auto encoded = [](const EncodedBrdf& set) {
+    return std::string(reinterpret_cast<const char*>(set.data()), set.size());
   };
   std::vector<format::BrdfParams> candidate;
   *report = {};
@@ -80,9 +88,9 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<format::BrdfParams>
     const float steps = static_cast<float>((1 << bits) - 1);
     grouped = Group(
         sets,
-        [steps](const format::BrdfParams& p) {
+        [steps](const EncodedBrdf& set) {
           std::string key;
-          for (float v : Values(p))
+          for (float v : Values(Decoded(set)))
             key.push_back(static_cast<char>(std::lround(std::clamp(v, 0.0f, 1.0f) * steps)));
           return key;
         },
@@ -93,7 +101,7 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<format::BrdfParams>
   report->entries = table->size();
   double sum_sq = 0;
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    const auto a = Values(sets[i]), b = Values((*table)[grouped[i]]);
+    const auto a = Values(Decoded(sets[i])), b = Values((*table)[grouped[i]]);
     for (int k = 0; k < kStored; ++k) {
       const double e = std::abs(double{a[k]} - b[k]);
       sum_sq += e * e;

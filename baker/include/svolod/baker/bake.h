@@ -89,8 +89,9 @@ std::vector<std::byte> BakeTriangleMesh(
 // 3: sample normals normalized by one reciprocal, and a compact BVH for every mesh (last-bit
 // differences). 4: the filter sums BRDF parameters in float. 5: area-weighted normals sum in
 // float; dense first-hit bakes trace their BVH in parts (ties between parts may pick another
-// triangle).
-inline constexpr int kBakeRevision = 5;
+// triangle). 6: BRDF sets are clustered from their encoded bytes (the metadata's clustering
+// error no longer counts the file's own rounding).
+inline constexpr int kBakeRevision = 6;
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth.
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);

@@ -5,6 +5,8 @@
 // into the 16-bit-indexed table.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -30,7 +32,8 @@ struct SvoBuildOptions {
   float slab_dilation = 0.5f;
 };
 
-// How far clustering moved BRDF parameters (in parameter units, [0, 1]).
+// How far clustering moved BRDF parameters from the file's own precision (in parameter units,
+// [0, 1]).
 struct BrdfClusterReport {
   std::size_t distinct_sets = 0;  // distinct quantized parameter sets before clustering
   std::size_t entries = 0;        // entries in the table
@@ -56,10 +59,16 @@ struct BuiltSvo {
 BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
                   TextureCache* textures, const SvoBuildOptions& options);
 
+// A parameter set as the file stores it (format/SPEC.md, BRDF): 15 bytes rather than the 40 of
+// BrdfParams. The filter holds one per node at its peak (4.8M nodes at vres 1024 on the
+// displaced cage: 110 MB less), and sets alike in the file are alike here.
+using EncodedBrdf = std::array<std::byte, format::kBrdfEntrySize>;
+EncodedBrdf EncodeBrdfSet(const format::BrdfParams& params);
+
 // The 16-bit index caps the table (format/SPEC.md, BRDF): merges parameter sets on a grid that
 // coarsens one bit at a time until at most max_entries cells are occupied; each entry is the mean
 // of its members. node_sets: one set per node; returns the index of each node's entry.
-std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<format::BrdfParams>& node_sets,
+std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& node_sets,
                                            std::size_t max_entries,
                                            std::vector<format::BrdfParams>* table,
                                            BrdfClusterReport* report);
