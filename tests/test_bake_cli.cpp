@@ -67,6 +67,10 @@ TEST(BakeCli, BunnyJsonSummaryAndAValidFile) {
   EXPECT_GT(j["voxels"].get<int>(), 3000);
   EXPECT_EQ(j["bytes_per_voxel"]["geometry"], 10.0);
   EXPECT_EQ(j["bytes_per_voxel"]["normals"], 2.0);
+  // The job's peak holds at least its tessellated mesh and samples (a farm job sizes its memory
+  // request from it).
+  EXPECT_GT(j["peak_rss_bytes"].get<std::uint64_t>(),
+            j["mesh_bytes"].get<std::uint64_t>() + j["sample_bytes"].get<std::uint64_t>());
   const format::SvoFile f = format::SvoFile::Open(out);
   EXPECT_NO_THROW(f.Verify());
   EXPECT_EQ(f.header().voxel_count, j["voxels"].get<std::uint64_t>());

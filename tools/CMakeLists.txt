@@ -2,11 +2,12 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Huge pages for large operator new blocks (src/huge_page_new.cpp), for the executables that
-# bake: an object library, so the replacement is always linked in.
-add_library(svolod_huge_page_new OBJECT src/huge_page_new.cpp)
-add_library(svolod::huge_page_new ALIAS svolod_huge_page_new)
-svolod_target_warnings(svolod_huge_page_new)
+# The memory policy of the executables that bake: huge pages for large operator new blocks
+# (src/huge_page_new.cpp) and a fixed mmap threshold (src/mmap_threshold.cpp). An object library,
+# so both are always linked in.
+add_library(svolod_executable_memory OBJECT src/huge_page_new.cpp src/mmap_threshold.cpp)
+add_library(svolod::executable_memory ALIAS svolod_executable_memory)
+svolod_target_warnings(svolod_executable_memory)
 
 add_executable(svolod
   src/main.cpp
@@ -21,7 +22,7 @@ add_executable(svolod
   src/svo_report.cpp)
 find_package(OpenImageIOFixed REQUIRED)
 find_package(TBB REQUIRED)
-target_link_libraries(svolod PRIVATE svolod::huge_page_new svolod::format svolod::baker svolod::runtime svolod::scene CLI11::CLI11 TBB::tbb
+target_link_libraries(svolod PRIVATE svolod::executable_memory svolod::format svolod::baker svolod::runtime svolod::scene CLI11::CLI11 TBB::tbb
   OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 target_compile_definitions(svolod PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "peak_rss.h"
 #include "progress.h"
 #include "svo_report.h"
 #include "svolod/baker/bake.h"
@@ -57,6 +58,7 @@ json Summary(const baker::BakeOptions& o, const baker::BakeSummary& s, double to
         {"filter_s", s.filter_s},
         {"write_s", s.write_s},
         {"total_s", total_s}}},
+      {"peak_rss_bytes", PeakRssBytes()},
       {"bytes", report["bytes"]},
       {"bytes_per_voxel", report["bytes_per_voxel"]},
       {"warnings", s.warnings},
@@ -91,6 +93,8 @@ void PrintText(const json& j) {
       t["total_s"].get<double>(), t["load_s"].get<double>(), t["tessellate_s"].get<double>(),
       t["bvh_s"].get<double>(), t["rays_s"].get<double>(), t["filter_s"].get<double>(),
       t["write_s"].get<double>());
+  std::printf("  peak memory   %.1f MiB resident\n",
+              static_cast<double>(j["peak_rss_bytes"].get<std::uint64_t>()) / (1 << 20));
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 // and rendered as SVOs, the rest as triangles. Writes linear EXR plus an sRGB PNG beside it, and
 // a stats JSON with rays, times, memory and the LOD groups.
 #include <oneapi/tbb/global_control.h>
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
@@ -17,6 +16,7 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "image_io.h"
+#include "peak_rss.h"
 #include "progress.h"
 #include "scene_input.h"
 #include "svolod/baker/error.h"
@@ -49,12 +49,6 @@ std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size
   }
   if (values.size() != count) return std::nullopt;
   return values;
-}
-
-std::uint64_t PeakRssBytes() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
 }
 
 double Seconds(std::chrono::steady_clock::time_point since) {
