@@ -10,6 +10,8 @@
 // Linked into executables only, as huge_page_new.cpp: a process's malloc policy is the program's
 // choice, not an embedded library's. A fixed threshold costs a fresh mapping per large block,
 // whose first touches fault; huge_page_new.cpp advises those blocks onto huge pages.
+#include <cstdlib>  // defines __GLIBC__ on glibc, which the test below needs
+
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
 #include <malloc.h>
 
