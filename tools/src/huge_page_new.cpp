@@ -22,11 +22,11 @@
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
-// Below this a block is likely carved from heap pages already faulted in. Larger ones mostly
-// come from fresh mmap'd memory, where advice given before the first touch takes effect; after
-// glibc raises its mmap threshold (up to 32 MiB, on freeing a large block) some come from the
-// heap instead, where the advice is harmless and gains less.
-constexpr std::size_t kAdviseFrom = 4 * kHugePage;
+// Below this a block is likely carved from heap pages already faulted in. From it up, every
+// block is freshly mapped (the executables fix glibc's mmap threshold here, mmap_threshold.cpp),
+// so advice given before the first touch takes effect; the block holds at least one whole huge
+// page.
+constexpr std::size_t kAdviseFrom = 2 * kHugePage;
 
 // Advises the whole huge pages inside [p, p + size): a range of only this block.
 void AdviseHugePages(void* p, std::size_t size) {
