@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "large_block.h"
+
 #if defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
 #include <sys/mman.h>
 
@@ -23,10 +25,10 @@ namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
 // Below this a block is likely carved from heap pages already faulted in. From it up, every
-// block is freshly mapped (the executables fix glibc's mmap threshold here, mmap_threshold.cpp),
-// so advice given before the first touch takes effect; the block holds at least one whole huge
-// page.
-constexpr std::size_t kAdviseFrom = 2 * kHugePage;
+// block is freshly mapped (large_block.h), so advice given before the first touch takes effect;
+// the block holds at least one whole huge page.
+constexpr std::size_t kAdviseFrom = svolod::tools::kLargeBlockBytes;
+static_assert(kAdviseFrom >= 2 * kHugePage);
 
 // Advises the whole huge pages inside [p, p + size): a range of only this block.
 void AdviseHugePages(void* p, std::size_t size) {
