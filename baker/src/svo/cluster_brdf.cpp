@@ -30,12 +30,12 @@ format::BrdfParams FromValues(const std::array<double, kStored>& v) {
   return p;
 }
 
-// Groups node sets by `key`, in order of first occurrence (deterministic); each group's entry is
-// the mean of its members.
-format::BrdfParams Decoded(const EncodedBrdf& set) {
-  return format::DecodeBrdf(set.data());
+std::array<float, kStored> DecodedValues(const EncodedBrdf& set) {
+  return Values(format::DecodeBrdf(set.data()));
 }
 
+// Groups node sets by key_of(set, its decoded values), in order of first occurrence
+// (deterministic); each group's entry is the mean of its members.
 template <typename KeyOf>
 std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key_of,
                                  std::vector<format::BrdfParams>* table) {
@@ -44,13 +44,14 @@ std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key
   std::vector<std::array<double, kStored>> sums;
   std::vector<double> counts;
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    auto [it, inserted] = index.emplace(key_of(sets[i]), static_cast<std::uint32_t>(sums.size()));
+    const auto v = DecodedValues(sets[i]);
+    auto [it, inserted] =
+        index.emplace(key_of(sets[i], v), static_cast<std::uint32_t>(sums.size()));
     if (inserted) {
       sums.push_back({});
       counts.push_back(0);
     }
     group[i] = it->second;
-    const auto v = Values(Decoded(sets[i]));
     for (int k = 0; k < kStored; ++k) sums[it->second][k] += v[k];
     counts[it->second] += 1;
   }
@@ -75,7 +76,7 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
                                            std::vector<format::BrdfParams>* table,
                                            BrdfClusterReport* report) {
   // First the file's own precision: sets that encode to the same 15 bytes are one entry.
-  auto encoded = [](const EncodedBrdf& set) {
+  auto encoded = [](const EncodedBrdf& set, const std::array<float, kStored>&) {
     return std::string(reinterpret_cast<const char*>(set.data()), set.size());
   };
   std::vector<format::BrdfParams> candidate;
@@ -88,9 +89,9 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
     const float steps = static_cast<float>((1 << bits) - 1);
     grouped = Group(
         sets,
-        [steps](const EncodedBrdf& set) {
+        [steps](const EncodedBrdf&, const std::array<float, kStored>& values) {
           std::string key;
-          for (float v : Values(Decoded(set)))
+          for (float v : values)
             key.push_back(static_cast<char>(std::lround(std::clamp(v, 0.0f, 1.0f) * steps)));
           return key;
         },
@@ -101,7 +102,7 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
   report->entries = table->size();
   double sum_sq = 0;
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    const auto a = Values(Decoded(sets[i])), b = Values((*table)[grouped[i]]);
+    const auto a = DecodedValues(sets[i]), b = Values((*table)[grouped[i]]);
     for (int k = 0; k < kStored; ++k) {
       const double e = std::abs(double{a[k]} - b[k]);
       sum_sq += e * e;
