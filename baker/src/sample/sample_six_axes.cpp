@@ -448,8 +448,11 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   // Memory: Embree's BVH goes before the samples are gathered, and each chunk once its last row
   // is copied (threads take contiguous runs of rows, so chunks go about as fast as the copy
   // grows), so the mesh, the BVH and two copies of the samples are never held at once.
-  scene.reset();
-  ReleaseFreedMemory();  // freed memory stays resident in the heap (glibc's raised mmap threshold)
+  if (scene) {  // parts: already gone before the shading pass
+    scene.reset();
+    ReleaseFreedMemory();  // freed memory stays resident in the heap (glibc's raised mmap
+                           // threshold)
+  }
   std::vector<SampleChunks::Chunk*> by_last_row;
   for (SampleChunks& thread : chunks_per_thread)
     for (SampleChunks::Chunk& chunk : thread.chunks) by_last_row.push_back(&chunk);
