@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(svolod_test_support STATIC support/random_octree.cpp support/file_bytes.cpp
-  support/cli.cpp support/statistics.cpp)
+  support/cli.cpp support/statistics.cpp support/process_memory.cpp)
 if(NOT SVOLOD_FORMAT_ONLY)
   add_library(svolod_test_shapes STATIC support/shapes.cpp)
   target_include_directories(svolod_test_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

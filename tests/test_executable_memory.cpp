@@ -5,19 +5,15 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <string>
 #include <thread>
 #include <vector>
 
+#include "support/process_memory.h"
+
+namespace svolod {
 namespace {
 
-double ResidentMiB() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return -1;
-}
+using test_support::ProcessStatusMiB;
 
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
 TEST(ExecutableMemory, ALargeBlockAWorkerThreadFreesLeavesTheProcess) {
@@ -28,14 +24,15 @@ TEST(ExecutableMemory, ALargeBlockAWorkerThreadFreesLeavesTheProcess) {
     std::vector<char> raise(std::size_t{24} << 20);
     std::memset(raise.data(), 1, raise.size());
   }
-  const double before = ResidentMiB();
+  const double before = ProcessStatusMiB("VmRSS");
   ASSERT_GT(before, 0);
   std::thread([] {
     std::vector<char> stage(std::size_t{12} << 20);
     std::memset(stage.data(), 1, stage.size());
   }).join();
-  EXPECT_LT(ResidentMiB() - before, 4.0) << "a freed 12 MiB block stayed resident";
+  EXPECT_LT(ProcessStatusMiB("VmRSS") - before, 4.0) << "a freed 12 MiB block stayed resident";
 }
 #endif
 
 }  // namespace
+}  // namespace svolod

@@ -1,7 +1,8 @@
 # Benchmarks: speed and memory figures, never run as tests.
 find_package(benchmark REQUIRED)
 add_executable(bench_bake bench_bake.cpp)
-target_link_libraries(bench_bake PRIVATE svolod::executable_memory svolod::baker benchmark::benchmark)
+target_link_libraries(bench_bake PRIVATE svolod::executable_memory svolod::baker svolod_test_support
+  benchmark::benchmark)
 target_compile_definitions(bench_bake PRIVATE SVOLOD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 svolod_target_warnings(bench_bake)
 

@@ -6,13 +6,13 @@
 // /proc/self/clear_refs); where that is refused it is the process's, so run one case alone.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "support/process_memory.h"
 #include "svolod/baker/bake.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
@@ -26,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using svolod::baker::BakeOptions;
 using svolod::baker::BakeSummary;
+using svolod::test_support::ProcessStatusMiB;
 
 const fs::path kData = SVOLOD_SHARED_DATA;
 
@@ -36,17 +37,6 @@ bool ResetPeakRss() {
   malloc_trim(0);
   std::ofstream clear("/proc/self/clear_refs");
   return static_cast<bool>(clear << "5" << std::flush);
-}
-
-// A field of /proc/self/status in MiB (VmRSS now, VmHWM the high-water mark since the reset);
-// getrusage's peak, which never resets, where there is none.
-double StatusMiB(const std::string& field) {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024.0;
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
 void RunBake(benchmark::State& state, BakeOptions options) {
@@ -65,7 +55,7 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   if (options.vres <= 64) (void)svolod::baker::Bake(options);
   const bool own_peak = ResetPeakRss();
   if (!own_peak) state.SetLabel("peak: the process's, not this case's");
-  const double start_mib = own_peak ? StatusMiB("VmRSS") : 0;
+  const double start_mib = own_peak ? ProcessStatusMiB("VmRSS") : 0;
   for (auto _ : state) s = svolod::baker::Bake(options);
   const svolod::format::SvoFile file = svolod::format::SvoFile::Open(options.output);
   auto bytes = [&](svolod::format::SectionKind k) {
@@ -85,7 +75,7 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   state.counters["samples_per_s"] = s.rays_s > 0 ? static_cast<double>(s.samples) / s.rays_s : 0;
   // The memory target: peak under 2x (tessellated mesh + samples). The bake's peak is
   // what it adds to the process it runs in (libraries, the benchmark's own data: start_MiB).
-  const double peak_mib = StatusMiB("VmHWM");
+  const double peak_mib = ProcessStatusMiB("VmHWM");
   const double budget_mib =
       2.0 * static_cast<double>(s.mesh_bytes + s.sample_bytes) / (1024.0 * 1024.0);
   state.counters["start_MiB"] = start_mib;
