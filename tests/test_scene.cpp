@@ -4,6 +4,7 @@
 // when one asset changes, and `svolod render SCENE` as a user runs it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -113,6 +114,8 @@ TEST(SceneJson, RefusesBadScenesNamingTheFileAndThePath) {
     const char* expect;
   } cases[] = {
       {R"("svolod_scene": 1,)", R"("svolod_scene": 1, "lights": [],)", "lights: unknown key"},
+      {R"("svolod_scene": 1,)", R"("svolod_scene": 1, "lod": {"max_svo_fraction": 0},)",
+       "lod.max_svo_fraction"},
       {R"("path": "b.obj")", R"("path": "missing.obj")", "meshes[1].path"},
       {R"("material": "red")", R"("material": "blue")", "no material named 'blue'"},
       {R"({"name": "a0", "mesh": "a"})", R"({"name": "a0", "mesh": "zz"})",
@@ -247,6 +250,43 @@ TEST(ScenePrepare, BakesGroupsOnceAndRebakesOnlyWhatChanged) {
   const scene::PreparedScene all = scene::PrepareScene(s, truth);
   EXPECT_TRUE(all.groups.empty());
   EXPECT_EQ(all.triangles, first.triangles + first.triangles_replaced);
+}
+
+// max_svo_fraction: a group whose SVO takes more than that fraction of its triangles' memory
+// renders as triangles, from the same cached bake; a huge fraction is the paper's selection.
+TEST(ScenePrepare, AGroupThatSavesTooLittleMemoryStaysTriangles) {
+  Street street;
+  const auto cache = street.dir.path() / "cache";
+  const scene::Scene s = scene::LoadScene(street.scene_file);
+  scene::PrepareOptions paper = StreetOptions(s, cache);
+  paper.max_svo_fraction = 1e30;
+  const scene::PreparedScene all = scene::PrepareScene(s, paper);
+  ASSERT_GE(all.groups.size(), 2u);
+  for (const auto& g : all.groups) EXPECT_FALSE(g.kept_as_triangles) << g.name;
+  // Each group's SVO against its triangles, at the 100 B a triangle the selection counts.
+  double highest = 0;
+  for (const auto& g : all.groups)
+    highest = std::max(highest, static_cast<double>(g.file_bytes) /
+                                    (100.0 * static_cast<double>(g.triangles_replaced)));
+  ASSERT_GT(highest, 0);
+
+  scene::PrepareOptions at = paper;  // every SVO within the fraction: the same groups
+  at.max_svo_fraction = highest;
+  const scene::PreparedScene same = scene::PrepareScene(s, at);
+  for (const auto& g : same.groups) EXPECT_FALSE(g.kept_as_triangles) << g.name;
+  EXPECT_EQ(same.triangles_replaced, all.triangles_replaced);
+
+  scene::PrepareOptions below = paper;  // every SVO too large: all triangles, nothing re-baked
+  below.max_svo_fraction = 0.99 * highest;
+  const scene::PreparedScene none = scene::PrepareScene(s, below);
+  EXPECT_EQ(none.cache_misses, 0u);
+  ASSERT_EQ(none.groups.size(), all.groups.size());
+  std::uint64_t kept_triangles = 0;
+  for (const auto& g : none.groups)
+    if (g.kept_as_triangles) kept_triangles += g.triangles_replaced;
+  EXPECT_GT(kept_triangles, 0u);
+  EXPECT_EQ(none.triangles_replaced, all.triangles_replaced - kept_triangles);
+  EXPECT_EQ(none.triangles, all.triangles + kept_triangles);
 }
 
 // A group the bake refuses (a needle no sampling ray hits) renders as triangles with a warning

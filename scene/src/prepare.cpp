@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 // What one triangle costs the renderer, measured on the example city at lambda 0 (RenderScene's
 // memory(): 10.2 M triangles in 1,104 MB of vertices, indices, normals and Embree's BVH, plus
 // 3.5 B of material index): about 108 B. The estimate errs low, so a group is kept as an SVO
-// only when it is clearly smaller.
+// only when it is clearly smaller (PrepareOptions::max_svo_fraction).
 constexpr std::uint64_t kTriangleBytes = 100;
 
 double Since(Clock::time_point start) {
@@ -349,15 +349,16 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   out.cache_hits = out.groups.size() - misses.size();
   out.bake_s = Since(start);
 
-  // Beyond the paper: an SVO never costs more memory than the triangles it replaces (a
-  // low-poly object seen large bakes to more voxels than it has triangles). Such groups, unless
-  // forced by "always", render as triangles after all; the bake stays cached.
+  // Beyond the paper: an SVO must save memory to replace triangles (PrepareOptions::
+  // max_svo_fraction; a low-poly object seen large bakes to about as many bytes of voxels as it
+  // has of triangles). Such groups, unless forced by "always", render as triangles after all.
   std::vector<int> triangle_items = selection.triangle_items;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
     GroupReport& r = out.groups[g];
     if (!r.bake_failed) r.file_bytes = std::filesystem::file_size(r.file);
-    if (r.bake_failed || (!r.forced && options.keep_smaller_triangles &&
-                          r.file_bytes > r.triangles_replaced * kTriangleBytes)) {
+    const double triangle_bytes = static_cast<double>(r.triangles_replaced * kTriangleBytes);
+    if (r.bake_failed || (!r.forced && static_cast<double>(r.file_bytes) >
+                                           options.max_svo_fraction * triangle_bytes)) {
       r.kept_as_triangles = true;
       const auto& group_items = selection.groups[g].items;
       triangle_items.insert(triangle_items.end(), group_items.begin(), group_items.end());

@@ -176,13 +176,17 @@ class SceneJsonReader {
 
   LodDefaults ReadLod(const json& j) const {
     Object(j, "lod");
-    CheckKeys(j, {"lambda", "vmax", "offscreen_multiplier"}, "lod");
+    CheckKeys(j, {"lambda", "vmax", "offscreen_multiplier", "max_svo_fraction"}, "lod");
     LodDefaults d;
     if (j.contains("lambda")) d.lambda = NonNegative(j["lambda"], "lod.lambda");
     if (j.contains("vmax")) d.vmax = Integer(j["vmax"], 1, 1 << 16, "lod.vmax");
     if (j.contains("offscreen_multiplier")) {
       d.offscreen_multiplier = Number(j["offscreen_multiplier"], "lod.offscreen_multiplier");
       if (d.offscreen_multiplier < 1) Fail("lod.offscreen_multiplier", "must be at least 1");
+    }
+    if (j.contains("max_svo_fraction")) {
+      d.max_svo_fraction = Number(j["max_svo_fraction"], "lod.max_svo_fraction");
+      if (!(d.max_svo_fraction > 0)) Fail("lod.max_svo_fraction", "must be positive");
     }
     return d;
   }

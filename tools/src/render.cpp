@@ -61,7 +61,7 @@ struct Options {
   std::string distribution = "vmf";
   std::string sampling = "first-hit";
   float env_intensity = 1, env_rotation = 0;
-  std::optional<double> lambda, offscreen_multiplier, vmax;
+  std::optional<double> lambda, offscreen_multiplier, vmax, max_svo_fraction;
   float aperture = -1, focus_distance = -1;
   runtime::RenderSettings settings;
   bool no_lod = false;
@@ -153,6 +153,7 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
   prepare.lod.lambda = o.lambda.value_or(s.lod.lambda);
   prepare.lod.vmax = o.vmax.value_or(s.lod.vmax);
   prepare.lod.offscreen_multiplier = o.offscreen_multiplier.value_or(s.lod.offscreen_multiplier);
+  prepare.max_svo_fraction = o.max_svo_fraction.value_or(s.lod.max_svo_fraction);
   prepare.camera = camera;
   prepare.width = settings.width;
   prepare.height = settings.height;
@@ -179,6 +180,7 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
       {"lambda", prepare.lod.lambda},
       {"vmax", prepare.lod.vmax},
       {"offscreen_multiplier", prepare.lod.offscreen_multiplier},
+      {"max_svo_fraction", prepare.max_svo_fraction},
       {"cache",
        {{"dir",
          (o.cache.empty() ? scene::DefaultCacheDir() : std::filesystem::path(o.cache)).string()},
@@ -232,6 +234,9 @@ Command RegisterRender(CLI::App& app) {
   sub->add_option("--offscreen-multiplier", o->offscreen_multiplier,
                   "multiplies lambda outside the view frustum (default 4)");
   sub->add_option("--vmax", o->vmax, "largest SVO resolution (default 256)");
+  sub->add_option("--max-svo-fraction", o->max_svo_fraction,
+                  "a group renders as its SVO only when that takes at most this fraction of its "
+                  "triangles' memory (default: the scene's, or 0.5; 1: only smaller)");
   sub->add_option("--cache", o->cache,
                   "bake cache directory (default $SVOLOD_CACHE, $XDG_CACHE_HOME/svolod or "
                   "~/.cache/svolod)");
@@ -261,8 +266,11 @@ Command RegisterRender(CLI::App& app) {
           return kExitBadInput;
         }
         if ((o->lambda && !(*o->lambda >= 0)) || (o->vmax && !(*o->vmax >= 1)) ||
-            (o->offscreen_multiplier && !(*o->offscreen_multiplier >= 1))) {
-          PrintError("--lambda must be >= 0, --vmax >= 1, --offscreen-multiplier >= 1");
+            (o->offscreen_multiplier && !(*o->offscreen_multiplier >= 1)) ||
+            (o->max_svo_fraction && !(*o->max_svo_fraction > 0))) {
+          PrintError(
+              "--lambda must be >= 0, --vmax >= 1, --offscreen-multiplier >= 1, "
+              "--max-svo-fraction > 0");
           return kExitBadInput;
         }
         const auto env = o->env_color.empty()

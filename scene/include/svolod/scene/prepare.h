@@ -28,9 +28,13 @@ struct PrepareOptions {
   std::filesystem::path cache_dir;  // empty: DefaultCacheDir()
   // Sampling and filtering of group bakes; vres comes from each group.
   baker::MeshBakeOptions bake;
-  // Render a group as triangles after all when its SVO would be larger than they are (not for
-  // lod "always"). Off: the paper's selection exactly.
-  bool keep_smaller_triangles = true;
+  // Beyond the paper: a group renders as its SVO only when the SVO takes at most this fraction
+  // of its triangles' memory; otherwise (unless its lod is "always") as triangles after all, the
+  // bake staying cached. Eq. (2) passes any group whose vres is within lambda vmax, including
+  // low-poly objects near the camera, whose SVO is nearly as large as their triangles: such a
+  // group buys little memory for its LOD error and is slower to trace than its few triangles.
+  // 1: only an SVO larger than its triangles is refused; infinity: the paper's selection.
+  double max_svo_fraction = 0.5;
 };
 
 struct GroupReport {

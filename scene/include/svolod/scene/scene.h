@@ -58,6 +58,7 @@ struct CameraSpec {
 
 struct LodDefaults {
   double lambda = 1, vmax = 256, offscreen_multiplier = 4;
+  double max_svo_fraction = 0.5;  // PrepareOptions::max_svo_fraction
 };
 
 struct Scene {
