@@ -34,7 +34,7 @@ struct PrepareOptions {
   // low-poly objects near the camera, whose SVO is nearly as large as their triangles: such a
   // group buys little memory for its LOD error and is slower to trace than its few triangles.
   // 1: only an SVO larger than its triangles is refused; infinity: the paper's selection.
-  double max_svo_fraction = 0.5;
+  double max_svo_fraction = kDefaultMaxSvoFraction;
 };
 
 struct GroupReport {

@@ -56,9 +56,12 @@ struct CameraSpec {
   float aperture = 0, focus_distance = 0;
 };
 
+// The default of PrepareOptions::max_svo_fraction, and so of a scene's lod.max_svo_fraction.
+inline constexpr double kDefaultMaxSvoFraction = 0.5;
+
 struct LodDefaults {
   double lambda = 1, vmax = 256, offscreen_multiplier = 4;
-  double max_svo_fraction = 0.5;  // PrepareOptions::max_svo_fraction
+  double max_svo_fraction = kDefaultMaxSvoFraction;  // PrepareOptions::max_svo_fraction
 };
 
 struct Scene {
