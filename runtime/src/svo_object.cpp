@@ -63,14 +63,15 @@ struct SvoObject::Impl {
     }
   }
 
-  // SvoFile::Children and SvoFile::Geometry, with the same checks, inlined into traversal: they
-  // run once per visited node and were a tenth of its time as calls into the validated reader.
-  // SvoFile::Open has checked the section sizes against the header counts and the level counts
-  // against both (level_begin[depth] == inner_count), so every index below is in bounds.
+  // SvoFile::Children and SvoFile::Geometry inlined into traversal: they run once per visited
+  // node and were a tenth of its time as calls into the validated reader. SvoFile::Open has
+  // checked the section sizes against the header counts and the level counts against both
+  // (level_begin[depth] == inner_count), so every index below is in bounds. Children takes an
+  // inner node of `level` (level < depth) without checking it, as traversal only has the root
+  // and nodes this check returned: the one check left is of the link, which puts a node's
+  // children among level + 1's nodes.
   std::optional<format::NodeChildren> Children(std::uint64_t node,
                                                std::uint32_t level) const noexcept {
-    if (level >= depth || node < level_begin[level] || node >= level_begin[level + 1])
-      return std::nullopt;
     const auto descriptor =
         format::LoadLittle<std::uint32_t>(nodes + format::kChildDescriptorSize * node);
     const std::uint8_t mask = format::ChildMask(descriptor);
@@ -203,26 +204,29 @@ Interval BoxInterval(const Ray& ray, const float inv_dir[3], const double lo[3],
   return range;
 }
 
-// The spans of the eight children (index i = octant ^ mirror; bit a of i picks side [a][bit]):
+// The spans of the eight children (index i = octant ^ mirror; bit a of i picks the side of
+// axis a's mid-plane, 0 near, 1 far). A near child leaves at the plane (near_leave[a]) and a
+// far one enters there (far_enter[a]); the other sides are the parent's, already in t0 and t1
+// (-inf and +inf here; both for an axis the ray runs parallel to). So
 // c0[i] = max(t0, enter[0][.], enter[1][.], enter[2][.]) and c1[i] likewise with min, in that
 // order, as std::max / std::min evaluate them (so NaN and signed zeros come out the same).
 // Returns the mask of the non-empty ones (c0 <= c1). Four lanes at a time where SSE2 is there
 // (all of x86-64): these are the per-node branches a scalar loop mispredicts.
-unsigned ChildSpans(float t0, float t1, const float enter[3][2], const float leave[3][2],
+unsigned ChildSpans(float t0, float t1, const float far_enter[3], const float near_leave[3],
                     float c0[8], float c1[8]) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
 #if defined(__SSE2__)
   // std::max(a, b) is (a < b ? b : a), which is _mm_max_ps(b, a); std::min(a, b) is
-  // (b < a ? b : a), which is _mm_min_ps(b, a).
-  const __m128 e0 = _mm_setr_ps(enter[0][0], enter[0][1], enter[0][0], enter[0][1]);
-  const __m128 e1 = _mm_setr_ps(enter[1][0], enter[1][0], enter[1][1], enter[1][1]);
-  const __m128 l0 = _mm_setr_ps(leave[0][0], leave[0][1], leave[0][0], leave[0][1]);
-  const __m128 l1 = _mm_setr_ps(leave[1][0], leave[1][0], leave[1][1], leave[1][1]);
-  const __m128 lo = _mm_max_ps(e1, _mm_max_ps(e0, _mm_set1_ps(t0)));
-  const __m128 hi = _mm_min_ps(l1, _mm_min_ps(l0, _mm_set1_ps(t1)));
-  const __m128 lo_near = _mm_max_ps(_mm_set1_ps(enter[2][0]), lo);
-  const __m128 lo_far = _mm_max_ps(_mm_set1_ps(enter[2][1]), lo);
-  const __m128 hi_near = _mm_min_ps(_mm_set1_ps(leave[2][0]), hi);
-  const __m128 hi_far = _mm_min_ps(_mm_set1_ps(leave[2][1]), hi);
+  // (b < a ? b : a), which is _mm_min_ps(b, a). max(-inf, x) and min(+inf, x) are x.
+  const __m128 minus_inf = _mm_set1_ps(-kInf), plus_inf = _mm_set1_ps(kInf);
+  const __m128 e0 = _mm_unpacklo_ps(minus_inf, _mm_set1_ps(far_enter[0]));  // -, f, -, f
+  const __m128 e1 = _mm_movelh_ps(minus_inf, _mm_set1_ps(far_enter[1]));    // -, -, f, f
+  const __m128 l0 = _mm_unpacklo_ps(_mm_set1_ps(near_leave[0]), plus_inf);  // n, +, n, +
+  const __m128 l1 = _mm_movelh_ps(_mm_set1_ps(near_leave[1]), plus_inf);    // n, n, +, +
+  const __m128 lo_near = _mm_max_ps(e1, _mm_max_ps(e0, _mm_set1_ps(t0)));
+  const __m128 hi_far = _mm_min_ps(l1, _mm_min_ps(l0, _mm_set1_ps(t1)));
+  const __m128 lo_far = _mm_max_ps(_mm_set1_ps(far_enter[2]), lo_near);
+  const __m128 hi_near = _mm_min_ps(_mm_set1_ps(near_leave[2]), hi_far);
   _mm_storeu_ps(c0, lo_near);
   _mm_storeu_ps(c0 + 4, lo_far);
   _mm_storeu_ps(c1, hi_near);
@@ -230,6 +234,8 @@ unsigned ChildSpans(float t0, float t1, const float enter[3][2], const float lea
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(lo_near, hi_near)) |
                                _mm_movemask_ps(_mm_cmple_ps(lo_far, hi_far)) << 4);
 #else
+  const float enter[3][2] = {{-kInf, far_enter[0]}, {-kInf, far_enter[1]}, {-kInf, far_enter[2]}};
+  const float leave[3][2] = {{near_leave[0], kInf}, {near_leave[1], kInf}, {near_leave[2], kInf}};
   unsigned nonempty = 0;
   for (unsigned i = 0; i < 8; ++i) {
     c0[i] =
@@ -280,11 +286,12 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // towards -a), so that octant ^ mirror numbers a node's children from the one the ray enters
   // first (0) to the one it leaves last (7); and the axes the ray runs parallel to (1 / d
   // infinite), which split children by the side of the mid-plane the origin lies on, not by t.
-  double o[3], inv[3];
+  double o[3], inv[3], root_from_origin[3];
   unsigned mirror = 0, flat = 0;
   for (int a = 0; a < 3; ++a) {
     o[a] = ray.origin[a];
     inv[a] = inv_dir[a];
+    root_from_origin[a] = root[a] - o[a];
     if (std::isinf(inv_dir[a])) {
       flat |= 1u << a;
       // BoxInterval leaves an infinite entry here when tmax is infinite; it is a miss.
@@ -306,7 +313,6 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   };
   Entry stack[8 * (format::kMaxDepth + 1)];
   int top = 0;
-  stack[top++] = {0, {0, 0, 0}, 0, root_span.t0, root_span.t1};
   // Children entered at the same t (a ray in a shared face, along an edge, through a corner)
   // are not ordered by their slabs: keep the best hit and stop only when every pending node
   // starts beyond it (tests/test_traversal.cpp has the rays that need this).
@@ -358,26 +364,39 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // (on the displaced Big Guy's bounce rays 17.4% hit against 15.3% without LOD; 16.1% at
   // the radius), and on the example city at lambda 1 the radius gave a lower RMSE against
   // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
-  auto footprint_stops_at = [&](double size, float t0) {
-    return lod && size <= 0.5f * (ray.width + std::max(t0, 0.0f) * ray.spread);
+  // Solved for t once per ray: a node of level l stops the descent where the ray enters it at
+  // max(t0, 0) >= stop_t[l], i.e. size_l <= 0.5 * (width + t * spread); the voxels always do.
+  float stop_t[format::kMaxDepth + 1];
+  for (std::uint32_t l = 0; l < m.depth; ++l) {
+    const float need = static_cast<float>(2 * m.size[l]) - ray.width;
+    stop_t[l] = !lod ? kInf : ray.spread > 0 ? need / ray.spread : need <= 0 ? -kInf : kInf;
+  }
+  stop_t[m.depth] = -kInf;
+  auto footprint_stops_at = [&](std::uint32_t level, float t0) {
+    return std::max(t0, 0.0f) >= stop_t[level];
   };
-  while (top > 0) {
-    // Field by field: the pushes below store the fields one by one, and one wide load of the
-    // whole entry would wait for all of them (a failed store-to-load forward, about a tenth of
-    // the traversal's time when it copied the struct).
-    --top;
-    Entry e;
-    e.node = stack[top].node;
-    e.level = stack[top].level;
-    e.t0 = stack[top].t0;
-    e.t1 = stack[top].t1;
-    e.cell[0] = stack[top].cell[0];
-    e.cell[1] = stack[top].cell[1];
-    e.cell[2] = stack[top].cell[2];
+  // The node at hand: the root, then the nearest child of each expanded node, which is taken
+  // at once (its siblings are pushed), else the top of the stack.
+  Entry e{0, {0, 0, 0}, 0, root_span.t0, root_span.t1};
+  bool descend = true;
+  for (;;) {
+    if (!descend) {
+      if (top == 0) break;
+      // Field by field: the pushes below store the fields one by one, and one wide load of the
+      // whole entry would wait for all of them (a failed store-to-load forward, about a tenth
+      // of the traversal's time when it copied the struct).
+      --top;
+      e.node = stack[top].node;
+      e.level = stack[top].level;
+      e.t0 = stack[top].t0;
+      e.t1 = stack[top].t1;
+      e.cell[0] = stack[top].cell[0];
+      e.cell[1] = stack[top].cell[1];
+      e.cell[2] = stack[top].cell[2];
+    }
+    descend = false;
     if (found && e.t0 > best.t) continue;
-    const double size = m.size[e.level];
-    const bool footprint_leaf = e.level < m.depth && footprint_stops_at(size, e.t0);
-    if (e.level == m.depth || footprint_leaf) {
+    if (footprint_stops_at(e.level, e.t0)) {  // a voxel, or the node the footprint stops at
       if (TestSlab(e.node, e.cell, e.level, e.t0, e.t1) && any_hit) return best;
       continue;
     }
@@ -390,32 +409,31 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // from it for a child on the far side, up to it for one on the near side. Each plane's t
     // is (p - o) * (1 / d) in double, rounded once to float, as BoxInterval does.
     const double half = m.size[e.level + 1];
-    // Per axis and side (the bit of i = octant ^ mirror), the clip of a child: a near child ends
-    // at the mid-plane and a far one starts there; a flat axis clips nothing but may rule out
-    // a side.
-    float enter[3][2], leave[3][2];
-    unsigned excluded = 0;  // octants a flat axis rules out
+    // Per axis, where the ray crosses the mid-plane: a near child leaves there and a far one
+    // enters. An axis the ray runs parallel to clips nothing but may rule out a side.
+    float far_enter[3], near_leave[3];
     for (int a = 0; a < 3; ++a) {
-      const double mid = root[a] + (2 * e.cell[a] + 1) * half;
-      enter[a][0] = -kInf;
-      leave[a][1] = kInf;
-      if (flat >> a & 1u) {
+      const auto t =
+          static_cast<float>((root_from_origin[a] + (2 * e.cell[a] + 1) * half) * inv[a]);
+      far_enter[a] = t;
+      near_leave[a] = t;
+    }
+    unsigned excluded = 0;  // octants a flat axis rules out
+    if (flat)
+      for (int a = 0; a < 3; ++a) {
+        if (!(flat >> a & 1u)) continue;
+        const double mid = root[a] + (2 * e.cell[a] + 1) * half;
         // Closed boxes: an origin on the mid-plane is in both halves.
         if (o[a] < mid) excluded |= kOctantsWithBit[a];
         if (o[a] > mid) excluded |= ~kOctantsWithBit[a] & 0xFFu;
-        enter[a][1] = -kInf;
-        leave[a][0] = kInf;
-      } else {
-        const auto t = static_cast<float>((mid - o[a]) * inv[a]);
-        enter[a][1] = t;
-        leave[a][0] = t;
+        far_enter[a] = -kInf;
+        near_leave[a] = kInf;
       }
-    }
     // All eight spans without branches (which children a ray crosses is what a branch would
     // have to predict), then the non-empty ones among those present.
     unsigned visit = kMirrored[mirror][children->mask & ~excluded];
     float c0[8], c1[8];
-    visit &= ChildSpans(e.t0, e.t1, enter, leave, c0, c1);
+    visit &= ChildSpans(e.t0, e.t1, far_enter, near_leave, c0, c1);
     // The visit order: by entry t, ties by descending octant (the order ties have always had,
     // so that rays along shared faces report the same voxel); shadow rays need none, and take
     // them by i, which along the ray only gains bits, so it is already the order of entry
@@ -459,21 +477,32 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       }
       continue;
     }
-    // Pushed last first, so the stack pops them in order.
-    const double child_size = m.size[child_level];
-    for (int k = count - 1; k >= 0; --k) {
+    // Pushed last first, so the stack pops them in order; the nearest is taken next.
+    for (int k = count - 1; k >= 1; --k) {
       const unsigned i = order[k];
       Entry& c = stack[top++];
       c.node = child_of(i, c.cell);
       // What the child's pop reads first, fetched while its elder siblings run: the slab of a
       // node the footprint will stop at (footprint_stops_at), else its descriptor.
-      if (footprint_stops_at(child_size, c0[i]) && m.inner_geometry && c.node < m.inner_count)
+      if (footprint_stops_at(child_level, c0[i]) && m.inner_geometry && c.node < m.inner_count)
         __builtin_prefetch(m.inner_geometry + format::kGeometryRecordSize * c.node);
       else
         __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);
       c.level = child_level;
       c.t0 = c0[i];
       c.t1 = c1[i];
+    }
+    if (count > 0) {
+      const unsigned i = order[0];
+      std::uint32_t cell[3];
+      e.node = child_of(i, cell);
+      e.cell[0] = cell[0];
+      e.cell[1] = cell[1];
+      e.cell[2] = cell[2];
+      e.level = child_level;
+      e.t0 = c0[i];
+      e.t1 = c1[i];
+      descend = true;
     }
   }
   if (!found) return std::nullopt;
