@@ -80,9 +80,12 @@ struct SvoObject::Impl {
     const std::uint32_t offset = format::LinkOffset(descriptor);
     // Saturate instead of wrapping so that a corrupted base cannot alias a valid index.
     const std::uint64_t first = base > UINT64_MAX - offset ? UINT64_MAX : base + offset;
-    if (mask == 0 || first < level_begin[level + 1] || first > level_begin[level + 2] ||
-        kPopCount[mask] > level_begin[level + 2] - first)
-      return std::nullopt;
+    // The children, first .. first + count - 1, must lie among level + 1's n nodes: two unsigned
+    // compares, as first - level_begin[level + 1] wraps for a first below them and count - 1 for
+    // an empty mask.
+    const std::uint64_t n = level_begin[level + 2] - level_begin[level + 1];
+    const std::uint64_t count = kPopCount[mask];
+    if (count - 1 >= n || first - level_begin[level + 1] > n - count) return std::nullopt;
     return format::NodeChildren{mask, first};
   }
   // The node's GEOMETRY or INNER_GEOMETRY record; nullptr where it has none.
@@ -304,10 +307,25 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
 
   // The box entry and exit of the node, clipped to [tmin, tmax]; cell: its integer coordinates
-  // at its level (the low bit is its octant in its parent).
+  // at its level (the low bit is its octant in its parent), packed kCellBits to an axis so that
+  // a child's is one shift and one or: (cell << 1) | kOctantCell[octant], as a coordinate
+  // below 2^kMaxDepth never carries into the next axis.
+  constexpr unsigned kCellBits = 21;
+  static_assert(3 * kCellBits <= 64 && format::kMaxDepth < kCellBits);
+  constexpr std::uint64_t kOctantCell[8] = {0,
+                                            1,
+                                            1ull << kCellBits,
+                                            1 | 1ull << kCellBits,
+                                            1ull << 2 * kCellBits,
+                                            1 | 1ull << 2 * kCellBits,
+                                            1ull << kCellBits | 1ull << 2 * kCellBits,
+                                            1 | 1ull << kCellBits | 1ull << 2 * kCellBits};
+  auto coordinate = [](std::uint64_t cell, int axis) {
+    return static_cast<std::uint32_t>(cell >> kCellBits * axis & ((1u << kCellBits) - 1));
+  };
   struct Entry {
     std::uint64_t node;
-    std::uint32_t cell[3];
+    std::uint64_t cell;
     std::uint32_t level;
     float t0, t1;
   };
@@ -321,8 +339,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // The node's slab: its box interval [t0, t1] clipped by d_near <= n . (x - c) <= d_far along
   // the ray. The record is decoded only here, for nodes that can still beat the best hit.
   // Returns whether it became the best hit.
-  auto TestSlab = [&](std::uint64_t node, const std::uint32_t cell[3], std::uint32_t level,
-                      float t0, float t1) {
+  auto TestSlab = [&](std::uint64_t node, std::uint64_t cell, std::uint32_t level, float t0,
+                      float t1) {
     const std::byte* g = m.GeometryRecord(node);
     if (!g) return false;
     const format::Vec3f n = format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + 4));
@@ -333,7 +351,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     const double size = m.size[level];
     double s0 = 0, sd = 0;
     for (int a = 0; a < 3; ++a) {
-      const double c = root[a] + (cell[a] + 0.5) * size;
+      const double c = root[a] + (coordinate(cell, a) + 0.5) * size;
       s0 += nv[a] * (ray.origin[a] - c);
       sd += nv[a] * ray.direction[a];
     }
@@ -367,9 +385,10 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // Solved for t once per ray: a node of level l stops the descent where the ray enters it at
   // max(t0, 0) >= stop_t[l], i.e. size_l <= 0.5 * (width + t * spread); the voxels always do.
   float stop_t[format::kMaxDepth + 1];
+  const float inv_spread = ray.spread > 0 ? 1 / ray.spread : 0;
   for (std::uint32_t l = 0; l < m.depth; ++l) {
     const float need = static_cast<float>(2 * m.size[l]) - ray.width;
-    stop_t[l] = !lod ? kInf : ray.spread > 0 ? need / ray.spread : need <= 0 ? -kInf : kInf;
+    stop_t[l] = !lod ? kInf : ray.spread > 0 ? need * inv_spread : need <= 0 ? -kInf : kInf;
   }
   stop_t[m.depth] = -kInf;
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
@@ -377,7 +396,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   };
   // The node at hand: the root, then the nearest child of each expanded node, which is taken
   // at once (its siblings are pushed), else the top of the stack.
-  Entry e{0, {0, 0, 0}, 0, root_span.t0, root_span.t1};
+  Entry e{0, 0, 0, root_span.t0, root_span.t1};
   bool descend = true;
   for (;;) {
     if (!descend) {
@@ -390,9 +409,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       e.level = stack[top].level;
       e.t0 = stack[top].t0;
       e.t1 = stack[top].t1;
-      e.cell[0] = stack[top].cell[0];
-      e.cell[1] = stack[top].cell[1];
-      e.cell[2] = stack[top].cell[2];
+      e.cell = stack[top].cell;
     }
     descend = false;
     if (found && e.t0 > best.t) continue;
@@ -413,8 +430,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // enters. An axis the ray runs parallel to clips nothing but may rule out a side.
     float far_enter[3], near_leave[3];
     for (int a = 0; a < 3; ++a) {
-      const auto t =
-          static_cast<float>((root_from_origin[a] + (2 * e.cell[a] + 1) * half) * inv[a]);
+      const auto t = static_cast<float>(
+          (root_from_origin[a] + (2 * coordinate(e.cell, a) + 1) * half) * inv[a]);
       far_enter[a] = t;
       near_leave[a] = t;
     }
@@ -422,7 +439,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     if (flat)
       for (int a = 0; a < 3; ++a) {
         if (!(flat >> a & 1u)) continue;
-        const double mid = root[a] + (2 * e.cell[a] + 1) * half;
+        const double mid = root[a] + (2 * coordinate(e.cell, a) + 1) * half;
         // Closed boxes: an origin on the mid-plane is in both halves.
         if (o[a] < mid) excluded |= kOctantsWithBit[a];
         if (o[a] > mid) excluded |= ~kOctantsWithBit[a] & 0xFFu;
@@ -454,18 +471,16 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       order[j] = i;
     }
     const std::uint32_t child_level = e.level + 1;
-    auto child_of = [&](unsigned i, std::uint32_t cell[3]) {
+    auto child_of = [&](unsigned i, std::uint64_t& cell) {
       const unsigned octant = i ^ mirror;
-      cell[0] = 2 * e.cell[0] + (octant & 1u);
-      cell[1] = 2 * e.cell[1] + (octant >> 1 & 1u);
-      cell[2] = 2 * e.cell[2] + (octant >> 2 & 1u);
+      cell = e.cell << 1 | kOctantCell[octant];
       return children->first + kPopCount[children->mask & ((1u << octant) - 1u)];
     };
     if (child_level == m.depth) {
       // Leaves are tested here, in that order, rather than pushed and popped at once: the same
       // hits, without their trips through the stack.
       std::uint64_t leaf[8];
-      std::uint32_t cell[8][3];
+      std::uint64_t cell[8];
       for (int k = 0; k < count; ++k) {
         leaf[k] = child_of(order[k], cell[k]);
         __builtin_prefetch(m.geometry + format::kGeometryRecordSize * (leaf[k] - m.inner_count));
@@ -494,11 +509,9 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     }
     if (count > 0) {
       const unsigned i = order[0];
-      std::uint32_t cell[3];
+      std::uint64_t cell;
       e.node = child_of(i, cell);
-      e.cell[0] = cell[0];
-      e.cell[1] = cell[1];
-      e.cell[2] = cell[2];
+      e.cell = cell;
       e.level = child_level;
       e.t0 = c0[i];
       e.t1 = c1[i];

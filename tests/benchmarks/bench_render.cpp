@@ -1,10 +1,12 @@
 // Render benchmarks (issue: runtime): rays per second through Embree triangles against the same
 // model baked at vres 256, with and without footprint LOD, for camera rays alone (bounces 0) and
-// for full paths (diffuse secondary rays dominate); and the memory of each. Two models: the
-// bunny (69k triangles, where Embree's BVH is small and fast) and a displaced Big Guy (2.97M, the
-// production case). Side by side in one process, so ratios are comparable. "rays" isolates
-// intersection: one thread casting diffuse bounce or shadow rays, made as the path tracer makes
-// them, into each scene. Run: build/bin/bench_render [--benchmark_filter=rays/model:1]
+// for full paths (8 bounces; camera rays are most of the rays there, since the model covers a
+// part of the frame); and the memory of each. Three models: the bunny (69k triangles, where
+// Embree's BVH is small and fast), a displaced Big Guy (2.97M, the production case) and the
+// smooth monster frog subdivision surface (2.65M). Side by side in one process, so ratios are
+// comparable. "rays" isolates intersection: one thread casting diffuse bounce or shadow rays,
+// made as the path tracer makes them, into each scene.
+// Run: build/bin/bench_render [--benchmark_filter=rays/model:1]
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -81,22 +83,25 @@ std::unique_ptr<Scenes> MakeScenes(const ModelSpec& spec) {
   return s;
 }
 
-// state.range(0) of every benchmark below: 0 the bunny, 1 the displaced Big Guy.
+// state.range(0) of every benchmark below: 0 the bunny, 1 the displaced Big Guy, 2 the monster
+// frog's cage at level 5, undisplaced (a second production-size model, of another kind).
 const Scenes* GetScenes(std::int64_t model) {
-  static std::unique_ptr<Scenes> bunny, bigguy;
-  static bool made[2] = {false, false};
-  auto& scenes = model == 0 ? bunny : bigguy;
+  static std::unique_ptr<Scenes> scenes[3];
+  static bool made[3] = {false, false, false};
   if (!made[model]) {
     made[model] = true;
-    scenes = model == 0 ? MakeScenes({kData / "scanned/bunny/bun_zipper.ply", 0, {}, 1, 0})
-                        : MakeScenes({kData / "subd/bigguy/bigguy.obj", 5,
-                                      kData / "textures/polyhaven_square_floor/displacement.png",
-                                      0.3f, -0.15f});
+    const ModelSpec specs[3] = {
+        {kData / "scanned/bunny/bun_zipper.ply", 0, {}, 1, 0},
+        {kData / "subd/bigguy/bigguy.obj", 5,
+         kData / "textures/polyhaven_square_floor/displacement.png", 0.3f, -0.15f},
+        {kData / "subd/monsterfrog/monsterfrog.obj", 5, {}, 1, 0}};
+    scenes[model] = MakeScenes(specs[model]);
   }
-  return scenes.get();
+  return scenes[model].get();
 }
 
-const char* kModelFiles = "scanned/bunny, subd/bigguy and textures/polyhaven_square_floor";
+const char* kModelFiles =
+    "scanned/bunny, subd/bigguy, subd/monsterfrog and textures/polyhaven_square_floor";
 
 // The scene a benchmark measures: model range(0), triangles (range(1) == 0) or the SVO; null,
 // with the benchmark skipped, when the model's data is missing.
@@ -136,7 +141,7 @@ void BM_Render(benchmark::State& state) {
 BENCHMARK(BM_Render)
     ->Name("render")
     ->ArgNames({"model", "svo", "bounces"})
-    ->ArgsProduct({{0, 1}, {0, 1, 2}, {0, 8}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {0, 8}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
@@ -224,7 +229,7 @@ void BM_Rays(benchmark::State& state) {
 BENCHMARK(BM_Rays)
     ->Name("rays")
     ->ArgNames({"model", "svo", "shadow"})
-    ->ArgsProduct({{0, 1}, {0, 1, 2}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 
