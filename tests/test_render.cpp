@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "support/file_bytes.h"
 #include "support/shapes.h"
@@ -15,6 +16,7 @@
 #include "svolod/baker/sample.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/writer.h"
+#include "svolod/runtime/image_error.h"
 #include "svolod/runtime/path_tracer.h"
 #include "svolod/runtime/render_scene.h"
 
@@ -144,6 +146,26 @@ TEST(PathTracer, SameImageOnOneAndTwoThreads) {
   float lo = 1e9f, hi = -1e9f;  // and not trivially black or constant
   for (float v : a.rgb) lo = std::min(lo, v), hi = std::max(hi, v);
   EXPECT_GT(hi - lo, 0.1f);
+}
+
+// Known answers: sRGB of 1 is 1, of 0.5 is 1.055 * 0.5^(1 / 2.4) - 0.055, of 0.0031308 (the
+// curve's knee) is 12.92 * 0.0031308; values above 1 clamp, so 5 against 1 costs nothing in sRGB
+// but 4 in linear.
+TEST(ImageError, MatchesTheSrgbTransferFunctionAndClamps) {
+  Image test{2, 1, {1.0f, 0.5f, 0.0031308f, 5.0f, 0.0f, 0.0f}};
+  const Image reference{2, 1, {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f}};
+  const double half = 1.055 * std::pow(0.5, 1 / 2.4) - 0.055, knee = 12.92 * 0.0031308;
+  const ImageError e = CompareImages(test, reference);
+  EXPECT_NEAR(e.rmse_srgb, std::sqrt((1 + half * half + knee * knee) / 6), 1e-6);
+  EXPECT_NEAR(e.rmse_linear, std::sqrt((1 + 0.25 + 0.0031308 * 0.0031308 + 16) / 6), 1e-6);
+  EXPECT_NEAR(e.max_abs_srgb, 1.0, 1e-6);
+  EXPECT_NEAR(e.psnr_db, 20 * std::log10(1 / e.rmse_srgb), 1e-9);
+  const ImageError same = CompareImages(reference, reference);
+  EXPECT_EQ(same.rmse_srgb, 0.0);
+  EXPECT_TRUE(std::isinf(same.psnr_db));
+  test.width = 1;
+  test.height = 2;  // the same pixel count, another shape
+  EXPECT_THROW(CompareImages(test, reference), std::invalid_argument);
 }
 
 double Rmse(const Image& a, const Image& b) {

@@ -9,8 +9,10 @@
 // Run: build/bin/bench_render [--benchmark_filter=rays/model:1]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <random>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/atomic_file.h"
+#include "svolod/runtime/image_error.h"
 #include "svolod/runtime/path_tracer.h"
 
 namespace {
@@ -114,6 +117,42 @@ const runtime::RenderScene* SceneOrSkip(benchmark::State& state, const Scenes** 
   return state.range(1) == 0 ? (*scenes)->triangles.get() : (*scenes)->svo.get();
 }
 
+const runtime::Environment kSky{{0.6f, 0.6f, 0.6f}};
+const runtime::Sun kSun{{0.3f, 1, 0.5f}, {2, 2, 2}};
+
+runtime::RenderSettings BenchSettings(int bounces) {
+  runtime::RenderSettings settings;
+  settings.width = 320;
+  settings.height = 240;
+  settings.spp = 16;
+  settings.max_bounces = bounces;
+  return settings;
+}
+
+// What a render's speed costs in accuracy, per model and bounce count: the reference is the
+// triangles at 256 spp (another seed), and the noise floor is the RMSE against it of the
+// triangles at the benchmark's own settings. A row's lod_error is its RMSE with that floor taken
+// out in quadrature.
+struct Reference {
+  runtime::Image image;
+  double noise_floor = 0;
+};
+const Reference& GetReference(const Scenes& scenes, std::int64_t model, int bounces) {
+  static std::map<std::pair<std::int64_t, int>, Reference> references;
+  auto [it, inserted] = references.try_emplace({model, bounces});
+  if (inserted) {
+    runtime::RenderSettings settings = BenchSettings(bounces);
+    settings.spp = 256;
+    settings.seed = 1;
+    it->second.image =
+        runtime::RenderImage(*scenes.triangles, scenes.camera, kSky, kSun, settings, nullptr);
+    const runtime::Image noisy = runtime::RenderImage(*scenes.triangles, scenes.camera, kSky, kSun,
+                                                      BenchSettings(bounces), nullptr);
+    it->second.noise_floor = runtime::CompareImages(noisy, it->second.image).rmse_srgb;
+  }
+  return it->second;
+}
+
 // range(0): model; range(1): 0 triangles, 1 SVO with footprint LOD, 2 SVO without; range(2):
 // bounces.
 void BM_Render(benchmark::State& state) {
@@ -121,21 +160,22 @@ void BM_Render(benchmark::State& state) {
   const runtime::RenderScene* measured = SceneOrSkip(state, &scenes);
   if (!measured) return;
   const runtime::RenderScene& scene = *measured;
-  runtime::RenderSettings settings;
-  settings.width = 320;
-  settings.height = 240;
-  settings.spp = 4;
-  settings.max_bounces = static_cast<int>(state.range(2));
+  runtime::RenderSettings settings = BenchSettings(static_cast<int>(state.range(2)));
   settings.footprint_lod = state.range(1) != 2;
+  const Reference& reference = GetReference(*scenes, state.range(0), settings.max_bounces);
   runtime::RenderStats stats;
+  runtime::Image image;
   for (auto _ : state)
-    runtime::RenderImage(scene, scenes->camera, runtime::Environment{{0.6f, 0.6f, 0.6f}},
-                         runtime::Sun{{0.3f, 1, 0.5f}, {2, 2, 2}}, settings, &stats);
+    image = runtime::RenderImage(scene, scenes->camera, kSky, kSun, settings, &stats);
   const runtime::SceneMemory m = scene.memory();
   state.counters["Mrays_per_s"] = static_cast<double>(stats.rays) / stats.render_s / 1e6;
   state.counters["memory_MiB"] =
       static_cast<double>(m.triangle_bytes + m.svo_bytes + m.material_bytes) / (1024.0 * 1024.0);
   state.counters["triangles"] = static_cast<double>(scenes->triangle_count);
+  const double rmse = runtime::CompareImages(image, reference.image).rmse_srgb;
+  state.counters["rmse"] = rmse;
+  state.counters["lod_error"] =
+      std::sqrt(std::max(0.0, rmse * rmse - reference.noise_floor * reference.noise_floor));
 }
 
 BENCHMARK(BM_Render)

@@ -12,34 +12,9 @@
 #include "exit_codes.h"
 #include "image_io.h"
 #include "svolod/format/error.h"
+#include "svolod/runtime/image_error.h"
 
 namespace svolod::tools {
-
-namespace {
-
-struct ImageError {
-  double rmse_srgb = 0, rmse_linear = 0, psnr_db = 0, max_abs_srgb = 0;
-};
-
-ImageError Compare(const runtime::Image& a, const runtime::Image& b) {
-  double sum_srgb = 0, sum_linear = 0, max_abs = 0;
-  for (std::size_t i = 0; i < a.rgb.size(); ++i) {
-    const double d = LinearToSrgb(a.rgb[i]) - LinearToSrgb(b.rgb[i]);
-    const double l = static_cast<double>(a.rgb[i]) - b.rgb[i];
-    sum_srgb += d * d;
-    sum_linear += std::isfinite(l) ? l * l : 0;
-    max_abs = std::max(max_abs, std::abs(d));
-  }
-  const double n = static_cast<double>(std::max<std::size_t>(a.rgb.size(), 1));
-  ImageError e;
-  e.rmse_srgb = std::sqrt(sum_srgb / n);
-  e.rmse_linear = std::sqrt(sum_linear / n);
-  e.psnr_db = e.rmse_srgb > 0 ? 20 * std::log10(1 / e.rmse_srgb) : INFINITY;
-  e.max_abs_srgb = max_abs;
-  return e;
-}
-
-}  // namespace
 
 Command RegisterCompare(CLI::App& app) {
   struct Options {
@@ -70,12 +45,12 @@ Command RegisterCompare(CLI::App& app) {
               PrintError(message.c_str());
               return kExitBadInput;
             }
-            const ImageError e = Compare(test, reference);
+            const runtime::ImageError e = runtime::CompareImages(test, reference);
             if (!o->diff.empty()) {
               runtime::Image diff = test;
               for (std::size_t i = 0; i < diff.rgb.size(); ++i) {
-                const float d =
-                    std::abs(LinearToSrgb(test.rgb[i]) - LinearToSrgb(reference.rgb[i]));
+                const float d = std::abs(runtime::LinearToSrgb(test.rgb[i]) -
+                                         runtime::LinearToSrgb(reference.rgb[i]));
                 // 0.03 (the RMSE target) maps to display value 0.5, then back to linear.
                 const float v = std::min(1.0f, d / 0.06f);
                 diff.rgb[i] = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "svolod/format/error.h"
+#include "svolod/runtime/image_error.h"
 
 namespace svolod::tools {
 
@@ -40,11 +41,6 @@ void WriteAtomically(const std::filesystem::path& path, const runtime::Image& im
 }
 
 }  // namespace
-
-float LinearToSrgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1 / 2.4f) - 0.055f;
-}
 
 runtime::Image ReadLinearImage(const std::filesystem::path& path) {
   auto in = OIIO::ImageInput::open(path.string());
@@ -83,7 +79,7 @@ void WriteLinearImage(const std::filesystem::path& path, const runtime::Image& i
 void WriteSrgbImage(const std::filesystem::path& path, const runtime::Image& image) {
   std::vector<std::uint8_t> bytes(image.rgb.size());
   for (std::size_t i = 0; i < bytes.size(); ++i)
-    bytes[i] = static_cast<std::uint8_t>(std::lround(LinearToSrgb(image.rgb[i]) * 255));
+    bytes[i] = static_cast<std::uint8_t>(std::lround(runtime::LinearToSrgb(image.rgb[i]) * 255));
   WriteAtomically(path, image, OIIO::TypeDesc::UINT8, bytes.data());
 }
 

@@ -19,7 +19,4 @@ void WriteSrgbImage(const std::filesystem::path& path, const runtime::Image& ima
 // path.
 runtime::Image ReadLinearImage(const std::filesystem::path& path);
 
-// The sRGB transfer function (IEC 61966-2-1) of a value clamped to [0, 1].
-float LinearToSrgb(float c);
-
 }  // namespace svolod::tools

@@ -1,0 +1,22 @@
+// The image error an LOD costs, as the paper's Table 2 measures it: RMSE of display values
+// (sRGB-encoded, clamped to [0, 1]) against a reference render, with the linear RMSE, PSNR and
+// the largest difference beside it. `svolod compare`, the render benchmarks and the evaluation
+// suite all report this one measure.
+#pragma once
+
+#include "svolod/runtime/path_tracer.h"
+
+namespace svolod::runtime {
+
+struct ImageError {
+  double rmse_srgb = 0, rmse_linear = 0, psnr_db = 0, max_abs_srgb = 0;
+};
+
+// test against reference, pixel by pixel; non-finite linear differences count as 0 there.
+// Throws std::invalid_argument when the sizes differ.
+ImageError CompareImages(const Image& test, const Image& reference);
+
+// The sRGB transfer function (IEC 61966-2-1) of a value clamped to [0, 1].
+float LinearToSrgb(float c);
+
+}  // namespace svolod::runtime
