@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The lambda sweep benchmark of the scene issue, laid out like the paper's Table 2: the example
-# city rendered at lambda 0 (ground truth, all triangles) and at each lambda, each against
+# city (or SCENE) rendered at lambda 0 (ground truth, all triangles) and at each lambda, each against
 # lambda 0: RMSE (sRGB, svolod compare), memory for geometry and for materials, bake time (cold
 # cache) and render time, measured side by side in one run. Writes table.md, table.tsv and two
 # gnuplot charts (RMSE against memory, RMSE against render time) into the output directory.
 # Needs a build (tools/scripts/setup.sh) and gnuplot for the charts.
 # Options (environment): OUT=dir (default out/lambda_sweep) LAMBDAS="1 3 5" SPP=256 WIDTH=640
-#   HEIGHT=360 REPEAT=1 (renders per lambda; the fastest counts, these machines are noisy).
+#   HEIGHT=360 REPEAT=1 (renders per lambda; the fastest counts, these machines are noisy)
+#   SCENE=file.json|.gltf|.glb (default: the example city, written into OUT/city).
 # The defaults are the README main job's view at 256 spp, where the noise floor (about 0.020)
 # lies below the issue's RMSE target of 0.03; at 64 spp it is 0.035 and the RMSE measures noise.
 # About 12 minutes on 2 cores.
@@ -31,8 +32,12 @@ json_get() {
   }' "$1"
 }
 
-"$bin/svolod" example-city "$out/city" >/dev/null
-scene="$out/city/city.json"
+if [ -n "${SCENE:-}" ]; then
+  scene="$SCENE" title=$(basename "$SCENE")
+else
+  "$bin/svolod" example-city "$out/city" >/dev/null
+  scene="$out/city/city.json" title="Example city"
+fi
 common=(--width "$width" --height "$height" --spp "$spp" --cache "$out/cache")
 
 render_once() {  # lambda, name, k: run k of that lambda (run 0 bakes, on a cold cache)
@@ -92,7 +97,7 @@ row 0 lambda0
 for l in $lambdas; do row "$l" "lambda$l"; done
 
 {
-  echo "Example city, ${width}x${height}, $spp spp, $(nproc) cores; RMSE against lambda 0 (sRGB);"
+  echo "$title, ${width}x${height}, $spp spp, $(nproc) cores; RMSE against lambda 0 (sRGB);"
   echo "noise floor (lambda 0 against itself with other random numbers): $noise."
   echo "LOD error: the RMSE against that other lambda 0 render with the noise floor taken out"
   echo "in quadrature, sqrt(RMSE^2 - floor^2): the error of the LOD itself, not of $spp spp."
@@ -111,14 +116,14 @@ set datafile separator "\t"
 set key top left
 set grid
 set output "$out/rmse_vs_memory.png"
-set title "Example city: image error against geometry memory"
+set title "$title: image error against geometry memory"
 set xlabel "geometry memory (MiB)"; set ylabel "RMSE against lambda 0"
 plot "$tsv" every ::1 using 4:10 with linespoints pt 7 title "RMSE", \\
   "" every ::1 using 4:10:(sprintf("lambda %s", stringcolumn(1))) with labels offset 0,1 notitle, \\
   "" every ::1 using 4:11 with linespoints pt 6 title "LOD error (noise removed)", \\
   $noise with lines dashtype 2 title "noise floor ($spp spp)"
 set output "$out/rmse_vs_time.png"
-set title "Example city: image error against render time"
+set title "$title: image error against render time"
 set xlabel "render time (s)"
 plot "$tsv" every ::1 using 8:10 with linespoints pt 7 title "RMSE", \\
   "" every ::1 using 8:10:(sprintf("lambda %s", stringcolumn(1))) with labels offset 0,1 notitle, \\
