@@ -192,10 +192,29 @@ BENCHMARK(BM_Render)
 // (runtime::SpawnOffset), one cosine-weighted direction about n_geom. The cone is the
 // renderer's: the pixel's footprint at the hit, widened by kDiffuseBounceSpread for a diffuse
 // bounce or kShadowRaySpread for a shadow ray (runtime/path_tracer.h). Both scenes get the same
-// camera rays and direction samples.
-enum RayKind { kBounce = 0, kShadow = 1 };
-std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
-                                             const runtime::RenderScene& scene, RayKind kind) {
+// camera rays and direction samples. kCamera: those camera rays themselves; kSecondBounce: the
+// bounce rays that hit again, scattered once more (cones widened again), which start where paths
+// go on: more of them inside concavities; kCameraMiss: the camera rays that miss the model (most
+// of a render of one model; those through its box cost the SVO a descent near the silhouette).
+// A diffuse ray leaving `hit` of `incoming` as the renderer spawns one: offset by SpawnOffset from
+// the facing n_geom, cosine-weighted about it (n + a uniform unit vector), the cone's width the
+// footprint at the hit.
+runtime::SceneRay Scatter(const runtime::SceneHit& hit, const runtime::SceneRay& incoming,
+                          runtime::Vec3 jitter, float spread, float epsilon) {
+  runtime::Vec3 n = hit.n_geom;
+  const bool flipped = runtime::Dot(n, incoming.direction) > 0;
+  if (flipped) n = -n;
+  runtime::SceneRay r;
+  r.origin = hit.p + n * runtime::SpawnOffset(hit, flipped, epsilon);
+  r.direction = runtime::Normalize(n + jitter);
+  r.width = incoming.width + hit.t * incoming.spread;
+  r.spread = spread;
+  return r;
+}
+
+enum RayKind { kBounce = 0, kShadow = 1, kCamera = 2, kSecondBounce = 3, kCameraMiss = 4 };
+std::vector<runtime::SceneRay> BenchRays(const Scenes& scenes, const runtime::RenderScene& scene,
+                                         RayKind kind) {
   constexpr int kWidth = 640, kHeight = 480, kTile = 16;
   const runtime::Camera& camera = scenes.camera;
   const runtime::Vec3 forward = runtime::Normalize(camera.target - camera.eye);
@@ -226,32 +245,42 @@ std::vector<runtime::SceneRay> SecondaryRays(const Scenes& scenes,
           const float sy = (1 - 2 * (static_cast<float>(y) + u(rng)) / kHeight) * tan_half;
           primary.direction = runtime::Normalize(forward + right * sx + up * sy);
           primary.spread = pixel_spread;
-          const runtime::Vec3 jitter = unit();
+          const runtime::Vec3 jitter = unit(), jitter2 = unit();
           const auto hit = scene.Intersect(primary);
+          if (kind == kCameraMiss) {
+            if (!hit) out.push_back(primary);
+            continue;
+          }
           if (!hit) continue;
-          runtime::Vec3 n = hit->n_geom;
-          const bool flipped = runtime::Dot(n, primary.direction) > 0;
-          if (flipped) n = -n;
-          runtime::SceneRay r;
-          r.origin = hit->p + n * runtime::SpawnOffset(*hit, flipped, epsilon);
-          r.direction = runtime::Normalize(n + jitter);  // cosine-weighted about n
-          r.width = hit->t * pixel_spread;
-          r.spread = kind == kBounce ? pixel_spread + runtime::kDiffuseBounceSpread
-                                     : runtime::kShadowRaySpread;
+          if (kind == kCamera) {
+            out.push_back(primary);
+            continue;
+          }
+          runtime::SceneRay r =
+              Scatter(*hit, primary, jitter,
+                      kind == kShadow ? runtime::kShadowRaySpread
+                                      : primary.spread + runtime::kDiffuseBounceSpread,
+                      epsilon);
+          if (kind == kSecondBounce) {
+            const auto next = scene.Intersect(r);
+            if (!next) continue;
+            r = Scatter(*next, r, jitter2, r.spread + runtime::kDiffuseBounceSpread, epsilon);
+          }
           out.push_back(r);
         }
   return out;
 }
 
 // range(0): model; range(1): scene as above; range(2): 0 bounce rays (nearest hit), 1 shadow rays
-// (any hit).
+// (any hit), 2 the camera rays that hit the model (nearest hit; their cones are a pixel's), 3
+// second bounces (nearest hit), 4 the camera rays that miss.
 void BM_Rays(benchmark::State& state) {
   const Scenes* scenes = nullptr;
   const runtime::RenderScene* measured = SceneOrSkip(state, &scenes);
   if (!measured) return;
   const runtime::RenderScene& scene = *measured;
-  const RayKind kind = state.range(2) == 1 ? kShadow : kBounce;
-  std::vector<runtime::SceneRay> rays = SecondaryRays(*scenes, scene, kind);
+  const auto kind = static_cast<RayKind>(state.range(2));
+  std::vector<runtime::SceneRay> rays = BenchRays(*scenes, scene, kind);
   if (state.range(1) == 2)
     for (auto& r : rays) r.width = r.spread = 0;
   std::size_t hits = 0;
@@ -268,8 +297,8 @@ void BM_Rays(benchmark::State& state) {
 
 BENCHMARK(BM_Rays)
     ->Name("rays")
-    ->ArgNames({"model", "svo", "shadow"})
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {0, 1}})
+    ->ArgNames({"model", "svo", "kind"})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {kBounce, kShadow, kCamera, kSecondBounce, kCameraMiss}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 
