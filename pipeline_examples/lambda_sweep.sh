@@ -8,9 +8,10 @@
 # Options (environment): OUT=dir (default out/lambda_sweep) LAMBDAS="1 3 5" SPP=256 WIDTH=640
 #   HEIGHT=360 REPEAT=1 (renders per lambda; the fastest counts, these machines are noisy)
 #   SCENE=file.json|.gltf|.glb (default: the example city, written into OUT/city).
-# The defaults are the README main job's view at 256 spp, where the noise floor (about 0.020)
-# lies below the issue's RMSE target of 0.03; at 64 spp it is 0.035 and the RMSE measures noise.
-# About 12 minutes on 2 cores.
+# For the example city the defaults are the README main job's view at 256 spp, where the noise
+# floor (about 0.020) lies below the issue's RMSE target of 0.03; at 64 spp it is 0.035 and the
+# RMSE measures noise. About 12 minutes on 2 cores. Another scene has its own floor: the table
+# prints it.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin="$root/build/bin"
@@ -33,7 +34,7 @@ json_get() {
 }
 
 if [ -n "${SCENE:-}" ]; then
-  scene="$SCENE" title=$(basename "$SCENE")
+  scene="$SCENE" title=$(basename "$SCENE" | tr -d '"\\')  # quoted in gnuplot's titles
 else
   "$bin/svolod" example-city "$out/city" >/dev/null
   scene="$out/city/city.json" title="Example city"

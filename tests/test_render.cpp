@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "support/file_bytes.h"
 #include "support/shapes.h"
@@ -64,6 +66,18 @@ TEST(RenderScene, ShadowRaysThroughTheSvoUserGeometry) {
     ASSERT_TRUE(h.has_value()) << w;
     EXPECT_LE(h->node_size, 0.5f * w * 1.0001f) << w;
     EXPECT_GT(2 * h->node_size, 0.5f * w) << w;
+  }
+  // What is not a cone (a negative or non-finite width or spread) descends to the voxels.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const std::pair<float, float> not_cones[] = {
+      {0.5f, -0.1f}, {0.5f, std::nanf("")}, {-0.5f, 0.2f}, {kInf, 0.0f}, {0.5f, kInf}};
+  for (const auto& [w, spread] : not_cones) {
+    SceneRay cone = through;
+    cone.width = w;
+    cone.spread = spread;
+    const auto h = scene.Intersect(cone);
+    ASSERT_TRUE(h.has_value()) << w << " " << spread;
+    EXPECT_EQ(h->node_size, hit->node_size) << w << " " << spread;
   }
 }
 
@@ -152,17 +166,27 @@ TEST(PathTracer, SameImageOnOneAndTwoThreads) {
 // curve's knee) is 12.92 * 0.0031308; values above 1 clamp, so 5 against 1 costs nothing in sRGB
 // but 4 in linear.
 TEST(ImageError, MatchesTheSrgbTransferFunctionAndClamps) {
-  Image test{2, 1, {1.0f, 0.5f, 0.0031308f, 5.0f, 0.0f, 0.0f}};
-  const Image reference{2, 1, {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f}};
-  const double half = 1.055 * std::pow(0.5, 1 / 2.4) - 0.055, knee = 12.92 * 0.0031308;
+  // The second pixel: 5 against 1 (both clamp to 1), 0.001 (the linear segment, 12.92 x) against
+  // -1 (clamps to 0), 0 against 0.
+  Image test{2, 1, {1.0f, 0.5f, 0.0031308f, 5.0f, 0.001f, 0.0f}};
+  const Image reference{2, 1, {0.0f, 0.0f, 0.0f, 1.0f, -1.0f, 0.0f}};
+  const double half = 1.055 * std::pow(0.5, 1 / 2.4) - 0.055, knee = 12.92 * 0.0031308,
+               low = 12.92 * 0.001;
   const ImageError e = CompareImages(test, reference);
-  EXPECT_NEAR(e.rmse_srgb, std::sqrt((1 + half * half + knee * knee) / 6), 1e-6);
-  EXPECT_NEAR(e.rmse_linear, std::sqrt((1 + 0.25 + 0.0031308 * 0.0031308 + 16) / 6), 1e-6);
+  EXPECT_NEAR(e.rmse_srgb, std::sqrt((1 + half * half + knee * knee + low * low) / 6), 1e-6);
+  EXPECT_NEAR(e.rmse_linear, std::sqrt((1 + 0.25 + 0.0031308 * 0.0031308 + 16 + 1.001 * 1.001) / 6),
+              1e-6);
   EXPECT_NEAR(e.max_abs_srgb, 1.0, 1e-6);
   EXPECT_NEAR(e.psnr_db, 20 * std::log10(1 / e.rmse_srgb), 1e-9);
   const ImageError same = CompareImages(reference, reference);
   EXPECT_EQ(same.rmse_srgb, 0.0);
   EXPECT_TRUE(std::isinf(same.psnr_db));
+  // A NaN pixel (a renderer bug) must not read as a perfect match.
+  Image broken = reference;
+  broken.rgb[1] = std::nanf("");
+  const ImageError nan = CompareImages(broken, reference);
+  EXPECT_TRUE(std::isnan(nan.rmse_srgb));
+  EXPECT_TRUE(std::isnan(nan.psnr_db));
   test.width = 1;
   test.height = 2;  // the same pixel count, another shape
   EXPECT_THROW(CompareImages(test, reference), std::invalid_argument);

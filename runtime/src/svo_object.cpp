@@ -281,7 +281,11 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   const double root[3] = {h.root_min.x, h.root_min.y, h.root_min.z};
   float inv_dir[3];
   for (int a = 0; a < 3; ++a) inv_dir[a] = 1.0f / ray.direction[a];
-  const bool lod = h.has_inner_attributes() && (ray.width > 0 || ray.spread > 0);
+  // A cone needs a finite width and spread, both >= 0 and one positive; any other descends to
+  // the voxels.
+  const bool lod = h.has_inner_attributes() && (ray.width > 0 || ray.spread > 0) &&
+                   ray.width >= 0 && ray.spread >= 0 && std::isfinite(ray.width) &&
+                   std::isfinite(ray.spread);
   const Interval root_span = BoxInterval(ray, inv_dir, root, h.root_size, {ray.tmin, ray.tmax});
   if (root_span.empty()) return std::nullopt;
 
@@ -384,11 +388,12 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
   // Solved for t once per ray: a node of level l stops the descent where the ray enters it at
   // max(t0, 0) >= stop_t[l], i.e. size_l <= 0.5 * (width + t * spread); the voxels always do.
+  // NaN marks a level that never stops (no compare with it holds, not even at t0 = +inf).
   float stop_t[format::kMaxDepth + 1];
-  const float inv_spread = ray.spread > 0 ? 1 / ray.spread : 0;
+  constexpr float kNever = std::numeric_limits<float>::quiet_NaN();
   for (std::uint32_t l = 0; l < m.depth; ++l) {
     const float need = static_cast<float>(2 * m.size[l]) - ray.width;
-    stop_t[l] = !lod ? kInf : ray.spread > 0 ? need * inv_spread : need <= 0 ? -kInf : kInf;
+    stop_t[l] = !lod ? kNever : ray.spread > 0 ? need / ray.spread : need <= 0 ? -kInf : kNever;
   }
   stop_t[m.depth] = -kInf;
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
@@ -424,7 +429,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // parent's, whose entry is already in e.t0 (or exit in e.t1), since e's span is the max
     // (min) over all its faces. So a child's span is e's clipped at the mid-plane on each axis:
     // from it for a child on the far side, up to it for one on the near side. Each plane's t
-    // is (p - o) * (1 / d) in double, rounded once to float, as BoxInterval does.
+    // is ((root - o) + (2 cell + 1) half) * (1 / d) in double, rounded once to float: exact
+    // in double for the exact rays of the traversal test, like BoxInterval's (p - o) * (1 / d).
     const double half = m.size[e.level + 1];
     // Per axis, where the ray crosses the mid-plane: a near child leaves there and a far one
     // enters. An axis the ray runs parallel to clips nothing but may rule out a side.

@@ -4,8 +4,8 @@
 // part of the frame); and the memory of each. Three models: the bunny (69k triangles, where
 // Embree's BVH is small and fast), a displaced Big Guy (2.97M, the production case) and the
 // smooth monster frog subdivision surface (2.65M). Side by side in one process, so ratios are
-// comparable. "rays" isolates intersection: one thread casting diffuse bounce or shadow rays,
-// made as the path tracer makes them, into each scene.
+// comparable. "rays" isolates intersection: one thread casting rays made as the path tracer
+// makes them (bounce, shadow, camera rays that hit or miss, second bounces) into each scene.
 // Run: build/bin/bench_render [--benchmark_filter=rays/model:1]
 #include <benchmark/benchmark.h>
 
@@ -281,6 +281,7 @@ void BM_Rays(benchmark::State& state) {
   const runtime::RenderScene& scene = *measured;
   const auto kind = static_cast<RayKind>(state.range(2));
   std::vector<runtime::SceneRay> rays = BenchRays(*scenes, scene, kind);
+  // Without LOD: the same rays as with it (made from the LOD scene's hits), cones zeroed.
   if (state.range(1) == 2)
     for (auto& r : rays) r.width = r.spread = 0;
   std::size_t hits = 0;

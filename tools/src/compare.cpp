@@ -46,6 +46,12 @@ Command RegisterCompare(CLI::App& app) {
               return kExitBadInput;
             }
             const runtime::ImageError e = runtime::CompareImages(test, reference);
+            if (std::isnan(e.rmse_srgb)) {  // no error to report: a render gone wrong
+              const std::string message =
+                  o->test + " or " + o->reference + ": pixel values are NaN, no RMSE";
+              PrintError(message.c_str());
+              return kExitBadInput;
+            }
             if (!o->diff.empty()) {
               runtime::Image diff = test;
               for (std::size_t i = 0; i < diff.rgb.size(); ++i) {
@@ -66,7 +72,7 @@ Command RegisterCompare(CLI::App& app) {
                                       {"reference", o->reference},
                                       {"rmse", e.rmse_srgb},
                                       {"rmse_linear", e.rmse_linear},
-                                      {"psnr_db", std::isfinite(e.psnr_db) ? e.psnr_db : 999.0},
+                                      {"psnr_db", std::isinf(e.psnr_db) ? 999.0 : e.psnr_db},
                                       {"max_abs", e.max_abs_srgb}};
             if (o->json)
               std::printf("%s\n", j.dump().c_str());

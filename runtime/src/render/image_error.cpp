@@ -30,7 +30,10 @@ ImageError CompareImages(const Image& test, const Image& reference) {
   ImageError e;
   e.rmse_srgb = std::sqrt(sum_srgb / n);
   e.rmse_linear = std::sqrt(sum_linear / n);
-  e.psnr_db = e.rmse_srgb > 0 ? 20 * std::log10(1 / e.rmse_srgb) : INFINITY;
+  // NaN (a NaN pixel) stays NaN: only a true zero is a perfect match.
+  e.psnr_db = e.rmse_srgb > 0    ? 20 * std::log10(1 / e.rmse_srgb)
+              : e.rmse_srgb == 0 ? INFINITY
+                                 : NAN;
   e.max_abs_srgb = max_abs;
   return e;
 }

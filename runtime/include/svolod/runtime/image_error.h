@@ -12,8 +12,9 @@ struct ImageError {
   double rmse_srgb = 0, rmse_linear = 0, psnr_db = 0, max_abs_srgb = 0;
 };
 
-// test against reference, pixel by pixel; non-finite linear differences count as 0 there.
-// Throws std::invalid_argument when the sizes differ.
+// test against reference, pixel by pixel. A NaN value makes rmse_srgb and psnr_db NaN;
+// non-finite linear differences count as 0 in rmse_linear. Throws std::invalid_argument when the
+// sizes differ.
 ImageError CompareImages(const Image& test, const Image& reference);
 
 // The sRGB transfer function (IEC 61966-2-1) of a value clamped to [0, 1].

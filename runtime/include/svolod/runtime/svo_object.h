@@ -33,7 +33,7 @@ struct Ray {
   // Ray cone (beyond the paper): footprint width at distance t is width + t * spread. Traversal
   // stops at the first node no wider than the cone's radius (half the footprint) where the ray
   // enters it and uses that level's filtered attributes (files with inner attributes).
-  // spread = width = 0 descends to the voxels.
+  // spread = width = 0 descends to the voxels, as do a negative or non-finite width or spread.
   float width = 0, spread = 0;
 };
 
