@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <utility>
 
@@ -79,6 +80,53 @@ TEST(RenderScene, ShadowRaysThroughTheSvoUserGeometry) {
     ASSERT_TRUE(h.has_value()) << w << " " << spread;
     EXPECT_EQ(h->node_size, hit->node_size) << w << " " << spread;
   }
+}
+
+// No self-intersection acne: diffuse rays leaving a baked convex sphere, spawned as the path
+// tracer spawns them (SpawnOffset, cones, leaves_surface), all escape it. The slabs are thicker
+// than the sphere they bound, so without leaves_surface some of the grazing ones hit the
+// neighbouring voxel's slab at once (6 of 4000 on this smooth sphere; a few percent of the
+// bounce rays on a displaced model), and none does with it.
+TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
+  const test_support::TempDir dir;
+  RenderScene scene;
+  scene.AddSvo(SvoObject::Open(BakedSphere(dir)), Transform::Identity());
+  scene.Commit();
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g;
+  auto unit = [&] {
+    Vec3 d;
+    do d = {g(rng), g(rng), g(rng)};
+    while (Length(d) < 1e-3f);
+    return Normalize(d);
+  };
+  int rays = 0, hits_with = 0, hits_without = 0;
+  for (int i = 0; i < 4000; ++i) {
+    SceneRay camera;
+    camera.direction = unit();
+    camera.origin = camera.direction * -4.0f + unit() * 0.5f;  // towards the sphere, off-centre
+    camera.spread = 0.002f;
+    const auto hit = scene.Intersect(camera);
+    if (!hit) continue;
+    ASSERT_TRUE(hit->svo);
+    Vec3 n = hit->n_geom;
+    const bool flipped = Dot(n, camera.direction) > 0;
+    if (flipped) n = -n;
+    SceneRay bounce;
+    bounce.origin = hit->p + n * SpawnOffset(*hit, flipped, 1e-5f);
+    bounce.direction = Normalize(n + unit());
+    bounce.width = hit->t * camera.spread;
+    bounce.spread = camera.spread + kDiffuseBounceSpread;
+    ++rays;
+    hits_without += scene.Intersect(bounce).has_value();
+    bounce.leaves_surface = true;
+    hits_with += scene.Intersect(bounce).has_value();
+  }
+  ASSERT_GT(rays, 1000);
+  std::printf("rays leaving the sphere: %d, hit it again %d without leaves_surface, %d with\n",
+              rays, hits_without, hits_with);
+  EXPECT_EQ(hits_with, 0);
+  EXPECT_GT(hits_without, 0);  // the acne this rule is for (the test would pass without it)
 }
 
 // A shared mesh instanced twice (one of them mirrored) hits as the same mesh copied twice to

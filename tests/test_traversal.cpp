@@ -30,6 +30,7 @@
 #include "svolod/baker/build_svo.h"
 #include "svolod/baker/sample.h"
 #include "svolod/format/codecs.h"
+#include "svolod/format/morton.h"
 #include "svolod/format/reader.h"
 #include "svolod/format/topology.h"
 #include "svolod/format/writer.h"
@@ -484,6 +485,64 @@ TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
   EXPECT_NEAR(svo->Intersect(ray)->t, 2.05f, 1e-3f);
   ray.origin = {0.25f, -0.5f, -3};
   EXPECT_NEAR(svo->Intersect(ray)->t, 2.9f, 1e-3f);
+}
+
+// Ray::leaves_surface. Three voxels of size 1 in a row along x at depth 2 (cells x = 0, 1 and 3),
+// slabs facing +z: A's layer is z in [0.4, 0.5], B's and C's z in [0.4, 0.7]. A ray starting
+// just above A (z = 0.55), heading +x, enters B at t = 0.5 inside B's layer: a hit. Leaving A's
+// surface, the origin lies in the layer of B, its neighbour: B's slab bounds the same surface and
+// is passed; C, as thick but two voxels away, is still hit (at t = 2.5), and so is B from an
+// origin outside B's layer.
+TEST_F(Traversal, RayLeavingASurfacePassesTheNeighbouringSlabsItStartsIn) {
+  const std::uint64_t codes[] = {format::MortonEncode(0, 0, 0), format::MortonEncode(1, 0, 0),
+                                 format::MortonEncode(3, 0, 0)};
+  const format::Topology topo = format::BuildTopology(codes, 2);
+  const float r = format::VoxelHalfDiagonal(1.0f);
+  const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
+  // Voxel centres are at z = 0.5.
+  const std::vector<format::GeometryRecord> geometry = {
+      {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.0f, r), up, 0},
+      {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.2f, r), up, 0},
+      {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.2f, r), up, 0}};
+  const std::vector<format::NormalParams> normals(3, format::NormalParams{});
+  const std::vector<format::BrdfParams> brdf(1);
+  format::SvoContents c;
+  c.bbox_min = {0, 0, 0};
+  c.bbox_max = {4, 1, 1};
+  c.root_min = {0, 0, 0};
+  c.root_size = 4;
+  c.depth = 2;
+  c.level_counts = topo.level_counts;
+  c.child_masks = topo.child_masks;
+  c.geometry = geometry;
+  c.normals = normals;
+  c.brdf = brdf;
+  const auto path = dir_->path() / "layers.svo";
+  format::WriteSvo(path, c);
+  const auto svo = SvoObject::Open(path);
+  Ray ray;
+  ray.origin = {0.5f, 0.5f, 0.55f};
+  ray.direction = {1, 0, 0};
+  const auto plain = svo->Intersect(ray);
+  ASSERT_TRUE(plain.has_value());
+  EXPECT_NEAR(plain->t, 0.5f, 1e-4f);
+  ray.leaves_surface = true;
+  const auto leaving = svo->Intersect(ray);
+  ASSERT_TRUE(leaving.has_value());
+  EXPECT_NEAR(leaving->t, 2.5f, 1e-4f);
+  EXPECT_TRUE(svo->Occluded(ray));
+  // Stopped short of C: nothing left to hit.
+  ray.tmax = 2;
+  EXPECT_FALSE(svo->Intersect(ray).has_value());
+  EXPECT_FALSE(svo->Occluded(ray));
+  // From above B's layer (z = 0.75), dipping into it: B is an occluder, entered at x = 1.
+  ray.origin = {0.5f, 0.5f, 0.75f};
+  ray.direction = {1 / std::sqrt(1.04f), 0, -0.2f / std::sqrt(1.04f)};
+  ray.tmax = 1e30f;
+  const auto above = svo->Intersect(ray);
+  ASSERT_TRUE(above.has_value());
+  EXPECT_NEAR(above->t, 0.5f * std::sqrt(1.04f), 1e-4f);
+  EXPECT_EQ(above->node, plain->node);
 }
 
 }  // namespace

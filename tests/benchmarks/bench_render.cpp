@@ -209,6 +209,7 @@ runtime::SceneRay Scatter(const runtime::SceneHit& hit, const runtime::SceneRay&
   r.direction = runtime::Normalize(n + jitter);
   r.width = incoming.width + hit.t * incoming.spread;
   r.spread = spread;
+  r.leaves_surface = hit.svo;
   return r;
 }
 

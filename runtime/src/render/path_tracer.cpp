@@ -273,6 +273,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
         s.tmax = tmax;
         s.width = footprint;
         s.spread = settings.footprint_lod ? kShadowRaySpread : 0;
+        s.leaves_surface = hit->svo;
         ++ray_count;
         return scene.Occluded(s);
       };
@@ -339,6 +340,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       ray.origin = origin;
       ray.direction = wi_world;
       ray.tmin = 0;
+      ray.leaves_surface = hit->svo;
       ray.width = settings.footprint_lod ? footprint : 0;
       ray.spread = settings.footprint_lod
                        ? ray.spread + kDiffuseBounceSpread *

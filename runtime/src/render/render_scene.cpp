@@ -46,6 +46,7 @@ namespace {
 struct ConeContext {
   RTCIntersectContext context;
   float width, spread;
+  bool leaves_surface;
 };
 
 struct SvoInstance {
@@ -128,6 +129,7 @@ Ray ObjectRay(RTCRayN* ray, unsigned n, unsigned i, const ConeContext* cone) {
   if (cone) {
     r.width = cone->width * len;
     r.spread = cone->spread * len;
+    r.leaves_surface = cone->leaves_surface;
   }
   return r;
 }
@@ -468,6 +470,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   rtcInitIntersectContext(&cone.context);
   cone.width = ray.width;
   cone.spread = ray.spread;
+  cone.leaves_surface = ray.leaves_surface;
   RTCRayHit rh;
   Fill(rh.ray, ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -579,6 +582,7 @@ bool RenderScene::Occluded(const SceneRay& ray) const {
   rtcInitIntersectContext(&cone.context);
   cone.width = ray.width;
   cone.spread = ray.spread;
+  cone.leaves_surface = ray.leaves_surface;
   RTCRay r;
   Fill(r, ray);
   rtcOccluded1(impl_->scene, &cone.context, &r);

@@ -30,6 +30,9 @@ struct SceneRay {
   Vec3 origin, direction;  // direction of unit length
   float tmin = 0, tmax = 1e30f;
   float width = 0, spread = 0;
+  // Spawned at an SVO hit (a bounce or shadow ray): SVO slabs next to the origin whose layer
+  // holds it are not hit (svo_object.h, Ray::leaves_surface).
+  bool leaves_surface = false;
 };
 
 // What shading needs at the nearest hit, in world space.

@@ -35,6 +35,13 @@ struct Ray {
   // enters it and uses that level's filtered attributes (files with inner attributes).
   // spread = width = 0 descends to the voxels, as do a negative or non-finite width or spread.
   float width = 0, spread = 0;
+  // A ray spawned at a surface point (a bounce or shadow ray leaving an SVO hit): it does not hit
+  // the slabs of the nodes next to its origin (the node's box grown by its size on every side)
+  // whose contour layer d_near <= n . (origin - c) <= d_far contains the origin. It starts
+  // within their thickness, on the surface they bound: the slabs are conservative, thicker than
+  // that surface, and without this a grazing ray leaving a voxel hits its neighbour's slab at
+  // once (the self-shadowing by nearby voxels of the paper's Section 5.1).
+  bool leaves_surface = false;
 };
 
 // The nearest intersection of a ray with the voxels' slabs (each voxel's box clipped by its two
