@@ -19,7 +19,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -445,34 +447,44 @@ TEST_F(Traversal, ExactRaysOnCornersEdgesAndFacesMatchBruteForce) {
   for (const TestFile& f : *files_) EXPECT_EQ(CheckFile(f.path, f.name, 0, 3000, seed++), 0);
 }
 
-// The smallest case of the above: two voxels side by side along x, a ray in their common face
-// x = 0. Both boxes span t in [2, 3]; the slab of the -x voxel (octant 0) is hit at t = 2.05, that
-// of the +x voxel (octant 1) at t = 2.9. The nearest is 2.05.
-TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
-  const std::uint64_t codes[] = {0, 1};  // cells (0,0,0) and (1,0,0) at depth 1
-  const format::Topology topo = format::BuildTopology(codes, 1);
-  const float r = format::VoxelHalfDiagonal(1.0f);
-  std::vector<format::GeometryRecord> geometry(2);
-  const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
-  // Voxel centres are at z = -0.5: the slabs are z in [-0.95, -0.9] and [-0.1, -0.05].
-  geometry[0] = {format::EncodePlaneLower(-0.45f, r), format::EncodePlaneUpper(-0.4f, r), up, 0};
-  geometry[1] = {format::EncodePlaneLower(0.4f, r), format::EncodePlaneUpper(0.45f, r), up, 0};
-  const std::vector<format::NormalParams> normals(2, format::NormalParams{});
+// A file of voxels of size 1 (the root of edge 2^depth at root_min) with the given Morton codes
+// and geometry records, one BRDF set, default normal distributions; written to dir/name.
+std::unique_ptr<SvoObject> HandMadeSvo(const std::filesystem::path& dir, const char* name,
+                                       std::span<const std::uint64_t> codes, std::uint32_t depth,
+                                       format::Vec3f root_min, format::Vec3f bbox_max,
+                                       const std::vector<format::GeometryRecord>& geometry) {
+  const format::Topology topo = format::BuildTopology(codes, depth);
+  const std::vector<format::NormalParams> normals(codes.size(), format::NormalParams{});
   const std::vector<format::BrdfParams> brdf(1);
   format::SvoContents c;
-  c.bbox_min = {-1, -1, -1};
-  c.bbox_max = {1, 0, 0};
-  c.root_min = {-1, -1, -1};
-  c.root_size = 2;
-  c.depth = 1;
+  c.bbox_min = root_min;
+  c.bbox_max = bbox_max;
+  c.root_min = root_min;
+  c.root_size = static_cast<float>(1u << depth);
+  c.depth = depth;
   c.level_counts = topo.level_counts;
   c.child_masks = topo.child_masks;
   c.geometry = geometry;
   c.normals = normals;
   c.brdf = brdf;
-  const auto path = dir_->path() / "face.svo";
+  const auto path = dir / name;
   format::WriteSvo(path, c);
-  const auto svo = SvoObject::Open(path);
+  return SvoObject::Open(path);
+}
+
+// The smallest case of the above: two voxels side by side along x, a ray in their common face
+// x = 0. Both boxes span t in [2, 3]; the slab of the -x voxel (octant 0) is hit at t = 2.05, that
+// of the +x voxel (octant 1) at t = 2.9. The nearest is 2.05.
+TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
+  const std::uint64_t codes[] = {0, 1};  // cells (0,0,0) and (1,0,0) at depth 1
+  const float r = format::VoxelHalfDiagonal(1.0f);
+  const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
+  // Voxel centres are at z = -0.5: the slabs are z in [-0.95, -0.9] and [-0.1, -0.05].
+  const std::vector<format::GeometryRecord> geometry = {
+      {format::EncodePlaneLower(-0.45f, r), format::EncodePlaneUpper(-0.4f, r), up, 0},
+      {format::EncodePlaneLower(0.4f, r), format::EncodePlaneUpper(0.45f, r), up, 0}};
+  const auto svo =
+      HandMadeSvo(dir_->path(), "face.svo", codes, 1, {-1, -1, -1}, {1, 0, 0}, geometry);
   Ray ray;
   ray.origin = {0, -0.5f, -3};
   ray.direction = {0, 0, 1};
@@ -496,7 +508,6 @@ TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
 TEST_F(Traversal, RayLeavingASurfacePassesTheNeighbouringSlabsItStartsIn) {
   const std::uint64_t codes[] = {format::MortonEncode(0, 0, 0), format::MortonEncode(1, 0, 0),
                                  format::MortonEncode(3, 0, 0)};
-  const format::Topology topo = format::BuildTopology(codes, 2);
   const float r = format::VoxelHalfDiagonal(1.0f);
   const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
   // Voxel centres are at z = 0.5.
@@ -504,22 +515,8 @@ TEST_F(Traversal, RayLeavingASurfacePassesTheNeighbouringSlabsItStartsIn) {
       {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.0f, r), up, 0},
       {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.2f, r), up, 0},
       {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.2f, r), up, 0}};
-  const std::vector<format::NormalParams> normals(3, format::NormalParams{});
-  const std::vector<format::BrdfParams> brdf(1);
-  format::SvoContents c;
-  c.bbox_min = {0, 0, 0};
-  c.bbox_max = {4, 1, 1};
-  c.root_min = {0, 0, 0};
-  c.root_size = 4;
-  c.depth = 2;
-  c.level_counts = topo.level_counts;
-  c.child_masks = topo.child_masks;
-  c.geometry = geometry;
-  c.normals = normals;
-  c.brdf = brdf;
-  const auto path = dir_->path() / "layers.svo";
-  format::WriteSvo(path, c);
-  const auto svo = SvoObject::Open(path);
+  const auto svo =
+      HandMadeSvo(dir_->path(), "layers.svo", codes, 2, {0, 0, 0}, {4, 1, 1}, geometry);
   Ray ray;
   ray.origin = {0.5f, 0.5f, 0.55f};
   ray.direction = {1, 0, 0};
