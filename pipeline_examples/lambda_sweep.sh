@@ -7,14 +7,15 @@
 # Needs a build (tools/scripts/setup.sh) and gnuplot for the charts.
 # Options (environment): OUT=dir (default out/lambda_sweep) LAMBDAS="1 3 5" SPP=256 WIDTH=640
 #   HEIGHT=360 REPEAT=1 (renders per lambda; the fastest counts, these machines are noisy)
-#   SCENE=file.json|.gltf|.glb (default: the example city, written into OUT/city).
+#   SCENE=file.json|.gltf|.glb (default: the example city, written into OUT/city)
+#   BIN=dir of the svolod executable (default: build/bin).
 # For the example city the defaults are the README main job's view at 256 spp, where the noise
 # floor (about 0.020) lies below the issue's RMSE target of 0.03; at 64 spp it is 0.035 and the
 # RMSE measures noise. About 12 minutes on 2 cores. Another scene has its own floor: the table
 # prints it.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-bin="$root/build/bin"
+bin="${BIN:-$root/build/bin}"
 out="${OUT:-$root/out/lambda_sweep}"
 lambdas="${LAMBDAS:-1 3 5}" spp="${SPP:-256}" width="${WIDTH:-640}" height="${HEIGHT:-360}"
 repeat="${REPEAT:-1}"

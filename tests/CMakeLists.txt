@@ -76,4 +76,9 @@ if(NOT SVOLOD_FORMAT_ONLY)
     COMMAND ${CMAKE_COMMAND} -DWRITER=$<TARGET_FILE:write_sphere_svo> -DSVOLOD=$<TARGET_FILE:svolod>
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sphere.svo -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(pipeline_example_sphere PROPERTIES LABELS cli TIMEOUT 300)
+  # The lambda sweep (README, the evaluation suite's tables) on a scene of its own.
+  add_test(NAME pipeline_lambda_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lambda_sweep_smoke.sh $<TARGET_FILE_DIR:svolod>
+            ${CMAKE_CURRENT_BINARY_DIR}/lambda_sweep_smoke)
+  set_tests_properties(pipeline_lambda_sweep PROPERTIES LABELS cli TIMEOUT 300)
 endif()
