@@ -353,18 +353,20 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     const float d_far = format::DecodePlane(format::LoadLittle<std::uint16_t>(g + 2), r);
     const float nv[3] = {n.x, n.y, n.z};
     const double size = m.size[level];
-    double s0 = 0, sd = 0;
-    bool near_origin = true;  // the origin lies in the node's box grown by its size on every side
+    double s0 = 0, sd = 0, from_centre[3];
     for (int a = 0; a < 3; ++a) {
-      const double c = root[a] + (coordinate(cell, a) + 0.5) * size;
-      s0 += nv[a] * (ray.origin[a] - c);
+      from_centre[a] = ray.origin[a] - (root[a] + (coordinate(cell, a) + 0.5) * size);
+      s0 += nv[a] * from_centre[a];
       sd += nv[a] * ray.direction[a];
-      near_origin = near_origin && std::abs(ray.origin[a] - c) <= 1.5 * size;
     }
     // A ray leaving a surface starts within the thickness of the slabs around it that bound the
     // same surface: those are that surface, not an occluder (the self-shadowing by nearby voxels
-    // of the paper's Section 5.1).
-    if (ray.leaves_surface && near_origin && s0 >= d_near && s0 <= d_far) return false;
+    // of the paper's Section 5.1). Around it: the origin lies in the node's box grown by its size
+    // on every side.
+    if (ray.leaves_surface && s0 >= d_near && s0 <= d_far &&
+        std::max({std::abs(from_centre[0]), std::abs(from_centre[1]), std::abs(from_centre[2])}) <=
+            1.5 * size)
+      return false;
     if (std::abs(sd) < 1e-12) {
       if (s0 < d_near || s0 > d_far) return false;
     } else {
