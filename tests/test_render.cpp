@@ -129,6 +129,48 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
   EXPECT_GT(hits_without, 0);  // the acne this rule is for (the test would pass without it)
 }
 
+// Light leaking: a camera inside a closed baked box, the sun and the sky outside; the triangles'
+// image is black. The six-axis bake samples the box from outside: its edge and corner voxels hold
+// two or three faces under one slab, which does not enclose the inside, and some paths get out.
+// Mean radiance measured here (8 spp), with footprint LOD / without:
+// - before leaves_surface and the no-stop-at-the-origin's-node rule: 0.90 / 0.19;
+// - with leaves_surface only: 0.28 / 0.086 (a wide cone stopped at the coarse node it started in);
+// - with both (now): 0.144 / 0.086.
+// The bounds hold what is left, so that either rule's loss shows; the rest is the bake's (a
+// cavity no axis sees), for the stability suite.
+TEST(PathTracer, LittleLightLeaksIntoAClosedSvo) {
+  const test_support::TempDir dir;
+  RenderScene scene;
+  scene.AddSvo(SvoObject::Open(test_support::BakeTriangleMesh(
+                   test_support::Box({-0.9f, -0.5f, -0.7f}, {0.9f, 0.5f, 0.7f}), 6, -1.01f, 2.02f,
+                   dir.path() / "box.svo")),
+               Transform::Identity());
+  scene.Commit();
+  Camera inside;
+  inside.eye = {0.1f, 0, 0};
+  inside.target = {0.8f, -0.5f, 0.6f};
+  inside.up = {0, 1, 0};
+  inside.vertical_fov_degrees = 90;
+  RenderSettings s;
+  s.width = 48;
+  s.height = 36;
+  s.spp = 8;
+  const Environment sky{{1, 1, 1}};
+  const Sun sun{{0.3f, 1, 0.5f}, {20, 20, 20}};
+  auto mean = [&](bool lod) {
+    s.footprint_lod = lod;
+    const Image image = RenderImage(scene, inside, sky, sun, s, nullptr);
+    double sum = 0;
+    for (float v : image.rgb) sum += v;
+    return sum / static_cast<double>(image.rgb.size());
+  };
+  const double with_lod = mean(true), without = mean(false);
+  std::printf("inside a closed box: mean radiance %.4f with footprint LOD, %.4f without\n",
+              with_lod, without);
+  EXPECT_LT(without, 0.12);
+  EXPECT_LT(with_lod, 0.2);
+}
+
 // A shared mesh instanced twice (one of them mirrored) hits as the same mesh copied twice to
 // world space does, and holds its arrays once.
 TEST(RenderScene, InstancedMeshMatchesCopiesAndCostsLess) {

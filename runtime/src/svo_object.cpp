@@ -404,8 +404,12 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     stop_t[l] = !lod ? kNever : ray.spread > 0 ? need / ray.spread : need <= 0 ? -kInf : kNever;
   }
   stop_t[m.depth] = -kInf;
+  // Never at an inner node the ray starts in (entered at tmin): a wide cone stopping there takes
+  // that node's one coarse slab for all that lies around its origin, and from inside a concave
+  // shape (a room, a box seen from within) leaves through it. A camera inside a baked closed box,
+  // 8 bounces: mean radiance 0.37 with that stop, 0.047 without (triangles 0, no LOD 0.003).
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
-    return std::max(t0, 0.0f) >= stop_t[level];
+    return std::max(t0, 0.0f) >= stop_t[level] && (t0 > ray.tmin || level == m.depth);
   };
   // The node at hand: the root, then the nearest child of each expanded node, which is taken
   // at once (its siblings are pushed), else the top of the stack.
