@@ -83,9 +83,9 @@ TEST(RenderScene, ShadowRaysThroughTheSvoUserGeometry) {
 }
 
 // No self-intersection acne: diffuse rays leaving a baked convex sphere, spawned as the path
-// tracer spawns them (SpawnOffset, cones, leaves_surface), all escape it. The slabs are thicker
-// than the sphere they bound, so without leaves_surface some of the grazing ones hit the
-// neighbouring voxel's slab at once (6 of 4000 on this smooth sphere; a few percent of the
+// tracer spawns them (SpawnRay: SpawnOffset and leaves_surface; cones), all escape it. The slabs
+// are thicker than the sphere they bound, so without leaves_surface some of the grazing ones hit
+// the neighbouring voxel's slab at once (6 of 4000 on this smooth sphere; a few percent of the
 // bounce rays on a displaced model), and none does with it.
 TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
   const test_support::TempDir dir;
@@ -112,15 +112,15 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
     Vec3 n = hit->n_geom;
     const bool flipped = Dot(n, camera.direction) > 0;
     if (flipped) n = -n;
-    SceneRay bounce;
-    bounce.origin = hit->p + n * SpawnOffset(*hit, flipped, 1e-5f);
+    SceneRay bounce = SpawnRay(*hit, n, flipped, 1e-5f);
+    ASSERT_TRUE(bounce.leaves_surface);  // an SVO hit
     bounce.direction = Normalize(n + unit());
     bounce.width = hit->t * camera.spread;
     bounce.spread = camera.spread + kDiffuseBounceSpread;
     ++rays;
-    hits_without += scene.Intersect(bounce).has_value();
-    bounce.leaves_surface = true;
     hits_with += scene.Intersect(bounce).has_value();
+    bounce.leaves_surface = false;
+    hits_without += scene.Intersect(bounce).has_value();
   }
   ASSERT_GT(rays, 1000);
   std::printf("rays leaving the sphere: %d, hit it again %d without leaves_surface, %d with\n",

@@ -407,7 +407,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // Never at an inner node the ray starts in (entered at tmin): a wide cone stopping there takes
   // that node's one coarse slab for all that lies around its origin, and from inside a concave
   // shape (a room, a box seen from within) leaves through it. A camera inside a baked closed box,
-  // 8 bounces: mean radiance 0.37 with that stop, 0.047 without (triangles 0, no LOD 0.003).
+  // 8 bounces (PathTracer.LittleLightLeaksIntoAClosedSvo): mean radiance 0.28 with that stop,
+  // 0.144 without (triangles 0, no LOD 0.086); inside the rounded example box 0.37 and 0.047.
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
     return std::max(t0, 0.0f) >= stop_t[level] && (t0 > ray.tmin || level == m.depth);
   };
@@ -527,9 +528,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     }
     if (count > 0) {
       const unsigned i = order[0];
-      std::uint64_t cell;
-      e.node = child_of(i, cell);
-      e.cell = cell;
+      e.node = child_of(i, e.cell);  // reads e.cell once, before it writes it
       e.level = child_level;
       e.t0 = c0[i];
       e.t1 = c1[i];

@@ -189,27 +189,25 @@ BENCHMARK(BM_Render)
 // Diffuse secondary rays as the path tracer makes them, made once per scene: camera rays through
 // the pixels of a 640x480 view of the model, tile by tile (16x16, the renderer's order and so its
 // coherence), that hit the scene measured; from each hit, offset by the renderer's rule
-// (runtime::SpawnOffset), one cosine-weighted direction about n_geom. The cone is the
+// (runtime::SpawnRay), one cosine-weighted direction about n_geom. The cone is the
 // renderer's: the pixel's footprint at the hit, widened by kDiffuseBounceSpread for a diffuse
 // bounce or kShadowRaySpread for a shadow ray (runtime/path_tracer.h). Both scenes get the same
 // camera rays and direction samples. kCamera: those camera rays themselves; kSecondBounce: the
 // bounce rays that hit again, scattered once more (cones widened again), which start where paths
 // go on: more of them inside concavities; kCameraMiss: the camera rays that miss the model (most
 // of a render of one model; those through its box cost the SVO a descent near the silhouette).
-// A diffuse ray leaving `hit` of `incoming` as the renderer spawns one: offset by SpawnOffset from
-// the facing n_geom, cosine-weighted about it (n + a uniform unit vector), the cone's width the
+// A diffuse ray leaving `hit` of `incoming` as the renderer spawns one (runtime::SpawnRay about
+// the facing n_geom), cosine-weighted about it (n + a uniform unit vector), the cone's width the
 // footprint at the hit.
 runtime::SceneRay Scatter(const runtime::SceneHit& hit, const runtime::SceneRay& incoming,
                           runtime::Vec3 jitter, float spread, float epsilon) {
   runtime::Vec3 n = hit.n_geom;
   const bool flipped = runtime::Dot(n, incoming.direction) > 0;
   if (flipped) n = -n;
-  runtime::SceneRay r;
-  r.origin = hit.p + n * runtime::SpawnOffset(hit, flipped, epsilon);
+  runtime::SceneRay r = runtime::SpawnRay(hit, n, flipped, epsilon);
   r.direction = runtime::Normalize(n + jitter);
   r.width = incoming.width + hit.t * incoming.spread;
   r.spread = spread;
-  r.leaves_surface = hit.svo;
   return r;
 }
 

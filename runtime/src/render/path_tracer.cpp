@@ -154,6 +154,13 @@ float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon) {
   return (flipped ? 0.0f : std::max(0.0f, hit.exit_offset)) + 0.01f * hit.node_size + epsilon;
 }
 
+SceneRay SpawnRay(const SceneHit& hit, Vec3 n_facing, bool flipped, float epsilon) {
+  SceneRay r;
+  r.origin = hit.p + n_facing * SpawnOffset(hit, flipped, epsilon);
+  r.leaves_surface = hit.svo;
+  return r;
+}
+
 Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees) {
   const Vec3 centre = (lo + hi) * 0.5f;
   const float radius = 0.5f * Length(hi - lo);
@@ -263,17 +270,15 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       if (wo.z <= 0) break;  // a shading normal that faces away from the viewer: no response
       const DisneyMaterial& m = hit->material;
 
-      const Vec3 origin = hit->p + n_geom * SpawnOffset(*hit, flipped, epsilon);
+      const SceneRay leaving = SpawnRay(*hit, n_geom, flipped, epsilon);
       const float footprint = ray.width + hit->t * ray.spread;
 
       auto shadow = [&](Vec3 wi, float tmax = 1e30f) {
-        SceneRay s;
-        s.origin = origin;
+        SceneRay s = leaving;
         s.direction = wi;
         s.tmax = tmax;
         s.width = footprint;
         s.spread = settings.footprint_lod ? kShadowRaySpread : 0;
-        s.leaves_surface = hit->svo;
         ++ray_count;
         return scene.Occluded(s);
       };
@@ -303,7 +308,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       if (sample_emitters) {
         const float u_choice = rng.Uniform();
         const auto ls = scene.SampleEmitter(u_choice, rng.Uniform2());
-        const Vec3 to_light = ls ? ls->p - origin : Vec3{0, 0, 0};
+        const Vec3 to_light = ls ? ls->p - leaving.origin : Vec3{0, 0, 0};
         const float distance = Length(to_light);
         if (ls && distance > 0) {
           const Vec3 wi_world = to_light / distance;
@@ -337,15 +342,14 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       }
       // The bounce ray's cone starts at the footprint here and widens with the lobe: glossy
       // lobes by their roughness, diffuse ones (lobe 0) widely.
-      ray.origin = origin;
+      const float spread = ray.spread;
+      ray = leaving;
       ray.direction = wi_world;
-      ray.tmin = 0;
-      ray.leaves_surface = hit->svo;
       ray.width = settings.footprint_lod ? footprint : 0;
-      ray.spread = settings.footprint_lod
-                       ? ray.spread + kDiffuseBounceSpread *
-                                          (s->lobe == 0 ? 1.0f : m.roughness * m.roughness)
-                       : 0;
+      ray.spread =
+          settings.footprint_lod
+              ? spread + kDiffuseBounceSpread * (s->lobe == 0 ? 1.0f : m.roughness * m.roughness)
+              : 0;
     }
     return radiance;
   };

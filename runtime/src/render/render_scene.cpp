@@ -47,6 +47,11 @@ struct ConeContext {
   RTCIntersectContext context;
   float width, spread;
   bool leaves_surface;
+
+  explicit ConeContext(const SceneRay& ray)
+      : width(ray.width), spread(ray.spread), leaves_surface(ray.leaves_surface) {
+    rtcInitIntersectContext(&context);
+  }
 };
 
 struct SvoInstance {
@@ -466,11 +471,7 @@ void Fill(RTCRay& r, const SceneRay& ray) {
 }  // namespace
 
 std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
-  ConeContext cone;
-  rtcInitIntersectContext(&cone.context);
-  cone.width = ray.width;
-  cone.spread = ray.spread;
-  cone.leaves_surface = ray.leaves_surface;
+  ConeContext cone(ray);
   RTCRayHit rh;
   Fill(rh.ray, ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -578,11 +579,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
 }
 
 bool RenderScene::Occluded(const SceneRay& ray) const {
-  ConeContext cone;
-  rtcInitIntersectContext(&cone.context);
-  cone.width = ray.width;
-  cone.spread = ray.spread;
-  cone.leaves_surface = ray.leaves_surface;
+  ConeContext cone(ray);
   RTCRay r;
   Fill(r, ray);
   rtcOccluded1(impl_->scene, &cone.context, &r);

@@ -93,6 +93,11 @@ struct Image {
 // cannot re-enter the slab it leaves.
 float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon);
 
+// The start of a ray leaving `hit` on the side of n_facing (n_geom turned towards the incoming
+// ray; flipped: it was turned): the origin offset along n_facing by SpawnOffset, and
+// leaves_surface set for an SVO hit. The caller sets the direction, tmax and the cone.
+SceneRay SpawnRay(const SceneHit& hit, Vec3 n_facing, bool flipped, float epsilon);
+
 // Ray cones (footprint LOD): what a scattering event adds to the spread, in radians. A diffuse
 // bounce widens the cone by kDiffuseBounceSpread (glossy lobes by that times roughness^2); a
 // shadow ray to a light gets kShadowRaySpread. A heuristic in the spirit of ray differentials for
