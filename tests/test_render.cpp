@@ -28,6 +28,13 @@ namespace {
 
 const std::filesystem::path kData = SVOLOD_SHARED_DATA;
 
+// The mean of an image's values (all channels).
+double MeanValue(const Image& image) {
+  double sum = 0;
+  for (float v : image.rgb) sum += v;
+  return sum / static_cast<double>(image.rgb.size());
+}
+
 // A unit sphere baked at vres 64 into dir/sphere.svo.
 std::filesystem::path BakedSphere(const test_support::TempDir& dir) {
   return test_support::BakeTriangleMesh(test_support::UvSphere(1, 48, 96), 6, -1.01f, 2.02f,
@@ -126,7 +133,8 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
   std::printf("rays leaving the sphere: %d, hit it again %d without leaves_surface, %d with\n",
               rays, hits_without, hits_with);
   EXPECT_EQ(hits_with, 0);
-  EXPECT_GT(hits_without, 0);  // the acne this rule is for (the test would pass without it)
+  // The acne the rule is for: without this, a rule that did nothing would pass.
+  EXPECT_GT(hits_without, 0);
 }
 
 // Light leaking: a camera inside a closed baked box, the sun and the sky outside; the triangles'
@@ -159,10 +167,7 @@ TEST(PathTracer, LittleLightLeaksIntoAClosedSvo) {
   const Sun sun{{0.3f, 1, 0.5f}, {20, 20, 20}};
   auto mean = [&](bool lod) {
     s.footprint_lod = lod;
-    const Image image = RenderImage(scene, inside, sky, sun, s, nullptr);
-    double sum = 0;
-    for (float v : image.rgb) sum += v;
-    return sum / static_cast<double>(image.rgb.size());
+    return MeanValue(RenderImage(scene, inside, sky, sun, s, nullptr));
   };
   const double with_lod = mean(true), without = mean(false);
   std::printf("inside a closed box: mean radiance %.4f with footprint LOD, %.4f without\n",
@@ -328,13 +333,8 @@ TEST(PathTracer, BakedBunnyMatchesTheTriangleBunnyWithinTheNoiseFloor) {
   // normal distribution and dropping the paths whose normal faces away from the viewer made this
   // bunny 0.91% darker (and wide distributions far more); the visible distribution leaves 0.29%
   // (means over the image, deterministic seeds, so the bound sits between the two).
-  const auto mean = [](const Image& image) {
-    double sum = 0;
-    for (float v : image.rgb) sum += v;
-    return sum / static_cast<double>(image.rgb.size());
-  };
-  std::printf("bunny: mean svo / triangles %.4f\n", mean(lod) / mean(truth));
-  EXPECT_NEAR(mean(lod) / mean(truth), 1.0, 0.0075);
+  std::printf("bunny: mean svo / triangles %.4f\n", MeanValue(lod) / MeanValue(truth));
+  EXPECT_NEAR(MeanValue(lod) / MeanValue(truth), 1.0, 0.0075);
 }
 
 }  // namespace

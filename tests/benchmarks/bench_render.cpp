@@ -186,16 +186,6 @@ BENCHMARK(BM_Render)
     ->Iterations(1)
     ->UseRealTime();
 
-// Diffuse secondary rays as the path tracer makes them, made once per scene: camera rays through
-// the pixels of a 640x480 view of the model, tile by tile (16x16, the renderer's order and so its
-// coherence), that hit the scene measured; from each hit, offset by the renderer's rule
-// (runtime::SpawnRay), one cosine-weighted direction about n_geom. The cone is the
-// renderer's: the pixel's footprint at the hit, widened by kDiffuseBounceSpread for a diffuse
-// bounce or kShadowRaySpread for a shadow ray (runtime/path_tracer.h). Both scenes get the same
-// camera rays and direction samples. kCamera: those camera rays themselves; kSecondBounce: the
-// bounce rays that hit again, scattered once more (cones widened again), which start where paths
-// go on: more of them inside concavities; kCameraMiss: the camera rays that miss the model (most
-// of a render of one model; those through its box cost the SVO a descent near the silhouette).
 // A diffuse ray leaving `hit` of `incoming` as the renderer spawns one (runtime::SpawnRay about
 // the facing n_geom), cosine-weighted about it (n + a uniform unit vector), the cone's width the
 // footprint at the hit.
@@ -211,6 +201,16 @@ runtime::SceneRay Scatter(const runtime::SceneHit& hit, const runtime::SceneRay&
   return r;
 }
 
+// Diffuse secondary rays as the path tracer makes them, made once per scene: camera rays through
+// the pixels of a 640x480 view of the model, tile by tile (16x16, the renderer's order and so its
+// coherence), that hit the scene measured; from each hit, offset by the renderer's rule
+// (runtime::SpawnRay), one cosine-weighted direction about n_geom. The cone is the
+// renderer's: the pixel's footprint at the hit, widened by kDiffuseBounceSpread for a diffuse
+// bounce or kShadowRaySpread for a shadow ray (runtime/path_tracer.h). Both scenes get the same
+// camera rays and direction samples. kCamera: those camera rays themselves; kSecondBounce: the
+// bounce rays that hit again, scattered once more (cones widened again), which start where paths
+// go on: more of them inside concavities; kCameraMiss: the camera rays that miss the model (most
+// of a render of one model; those through its box cost the SVO a descent near the silhouette).
 enum RayKind { kBounce = 0, kShadow = 1, kCamera = 2, kSecondBounce = 3, kCameraMiss = 4 };
 std::vector<runtime::SceneRay> BenchRays(const Scenes& scenes, const runtime::RenderScene& scene,
                                          RayKind kind) {
