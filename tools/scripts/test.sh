@@ -22,5 +22,7 @@ ctest --test-dir "$root/build-fuzz" --output-on-failure
 
 echo "== every test, Release (build/)"
 cmake -S "$root" -B "$root/build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# setup.sh's list must install every file the CMake packages reference, on a fresh machine too.
+bash "$root/tools/scripts/check_imported_files.sh" "$root/build"
 cmake --build "$root/build"
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
