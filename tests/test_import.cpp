@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -562,6 +564,102 @@ TEST(MaterialFile, ApplyByNameAndSingleMaterialToAll) {
       "stray");
 }
 
+// PLY `tristrips` (the classic scan archives): strips with -1 restarts, alternating winding,
+// degenerate triangles skipped. The strip 0 1 2 3 4, restart, 5 6 7 7 gives (0 1 2) (2 1 3)
+// (2 3 4) and (5 6 7), all facing +z like the first.
+std::vector<std::array<std::uint32_t, 3>> Triangles(const PolyMesh& mesh) {
+  std::vector<std::array<std::uint32_t, 3>> t;
+  for (std::size_t f = 0; f < mesh.face_count(); ++f) {
+    EXPECT_EQ(mesh.face_sizes[f], 3u);
+    t.push_back(
+        {mesh.face_vertices[3 * f], mesh.face_vertices[3 * f + 1], mesh.face_vertices[3 * f + 2]});
+  }
+  return t;
+}
+
+const std::vector<std::array<std::uint32_t, 3>> kStripTriangles = {
+    {0, 1, 2}, {2, 1, 3}, {2, 3, 4}, {5, 6, 7}};
+constexpr float kStripVertices[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
+                                        {0, 2, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}};
+const std::vector<int> kStrip = {0, 1, 2, 3, 4, -1, 5, 6, 7, 7};
+
+// Faces' winding against +z: every triangle's normal must point up.
+void ExpectFacingUp(const PolyMesh& mesh) {
+  for (const auto& t : Triangles(mesh)) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const float z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    EXPECT_GT(z, 0) << t[0] << " " << t[1] << " " << t[2];
+  }
+}
+
+TEST(ImportPly, AsciiTristrips) {
+  TempDir dir;
+  std::string text =
+      "ply\nformat ascii 1.0\ncomment strips\nelement vertex 8\nproperty float x\n"
+      "property float y\nproperty float z\nelement tristrips 1\n"
+      "property list int int vertex_indices\nend_header\n";
+  for (const auto& v : kStripVertices)
+    text += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  text += std::to_string(kStrip.size());
+  for (int i : kStrip) text += " " + std::to_string(i);
+  const PolyMesh mesh = ImportMesh(dir.Write("strips.ply", text + "\n"));
+  EXPECT_EQ(mesh.positions.size(), 8u);
+  EXPECT_EQ(Triangles(mesh), kStripTriangles);
+  ExpectFacingUp(mesh);
+}
+
+// Binary in both byte orders, with an element of lists between the vertices and the strips that
+// the walk must step over, and the strips split in two lists (a list ends its strip as -1 does).
+TEST(ImportPly, BinaryTristripsInBothByteOrders) {
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    TempDir dir;
+    std::string data;
+    const auto put = [&](const void* p, std::size_t n) {
+      std::string bytes(static_cast<const char*>(p), n);
+      if (big) std::reverse(bytes.begin(), bytes.end());
+      data += bytes;
+    };
+    for (const auto& v : kStripVertices)
+      for (float c : v) put(&c, 4);
+    for (const unsigned char items : {std::uint8_t{2}, std::uint8_t{0}}) {  // list uchar ushort
+      data += static_cast<char>(items);
+      for (unsigned char k = 0; k < items; ++k) {
+        const std::uint16_t value = 7;
+        put(&value, 2);
+      }
+    }
+    const std::vector<std::vector<int>> strips = {{0, 1, 2, 3, 4}, {5, 6, 7}};
+    for (const auto& strip : strips) {
+      const std::int32_t n = static_cast<std::int32_t>(strip.size());
+      put(&n, 4);
+      for (std::int32_t i : strip) put(&i, 4);
+    }
+    const std::string header = std::string("ply\nformat ") +
+                               (big ? "binary_big_endian" : "binary_little_endian") +
+                               " 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+                               "property float z\nelement extra 2\n"
+                               "property list uchar ushort values\nelement tristrips 2\nproperty "
+                               "list int int vertex_indices\n"
+                               "end_header\n";
+    const PolyMesh mesh = ImportMesh(dir.Write("strips.ply", header + data));
+    ASSERT_EQ(mesh.positions.size(), 8u);
+    EXPECT_EQ(mesh.positions[5][0], 3.0f);
+    EXPECT_EQ(Triangles(mesh), kStripTriangles);
+    ExpectFacingUp(mesh);
+  }
+}
+
+TEST(ImportPly, TristripIndexOutOfRangeIsRefused) {
+  TempDir dir;
+  ExpectMeshError(dir.Write("range.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                            "property float y\nproperty float z\nelement tristrips 1\n"
+                            "property list int int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n"),
+                  "out of range");
+}
+
 // --- bad input ---------------------------------------------------------------------------------
 
 TEST(ImportErrors, MissingFileAndUnknownExtension) {
@@ -589,6 +687,11 @@ TEST(ImportErrors, GarbageFiles) {
   ExpectMeshError(dir.Write("header.ply",
                             "ply\nformat ascii 1.0\nelement vertex 3\n"
                             "property float x\nend_header\n"));
+  // OpenMesh's PLY reader crashed on a header with no element.
+  ExpectMeshError(
+      dir.Write("noelement.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
+      "before any element");
+  ExpectMeshError(dir.Write("nothing.ply", "ply\nformat ascii 1.0\nend_header\n"), "no element");
   // OpenMesh's PLY reader would loop forever on this one.
   ExpectMeshError(dir.Write("unterminated.ply", "ply\nformat ascii 1.0\n"), "end_header");
   ExpectMeshError(dir.Write("draco.drc", "DRACO\x02\x02\x01\x01"));

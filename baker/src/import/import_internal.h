@@ -2,6 +2,7 @@
 // import.cpp.
 #pragma once
 
+#include <array>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
@@ -88,6 +89,16 @@ struct ObjExtras {
 };
 // Scans an OBJ file; an out-of-range face or tag index is an InputError naming the line.
 ObjExtras ScanObjExtras(const std::filesystem::path& path);
+
+// Validates a PLY header before OpenMesh reads the file (ply_tristrips.cpp): a format, at least
+// one element, known property types, end_header. Throws InputError naming the problem.
+void CheckPlyHeader(const std::filesystem::path& path);
+
+// The triangles of a PLY file's `tristrips` element (none without one): each `vertex_indices`
+// list is a strip, -1 restarts it, winding alternates, triangles with a repeated vertex are
+// skipped. An index outside [0, vertex_count) is an InputError.
+std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem::path& path,
+                                                           std::size_t vertex_count);
 
 // Reads the materials of a Wavefront MTL file (the mapping is documented in import.h).
 std::vector<Material> ReadMtlFile(const std::filesystem::path& path);

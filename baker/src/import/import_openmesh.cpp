@@ -203,19 +203,6 @@ class QuietOpenMesh {
   bool was_enabled_;
 };
 
-// OpenMesh 9's PLY reader loops forever on a header without "end_header" (it keeps reporting
-// "Unsupported keyword" at end of file), so the header is checked before it gets the file.
-void CheckPlyHeader(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot open");
-  std::string line;
-  if (!std::getline(in, line) || Trim(line) != "ply") Fail(path, "not a PLY file (no 'ply' line)");
-  // A header is a few dozen lines; a long run without end_header is not a PLY header.
-  for (int lines = 0; lines < 100000 && std::getline(in, line); ++lines)
-    if (Trim(line) == "end_header") return;
-  Fail(path, "PLY header without end_header");
-}
-
 }  // namespace
 
 PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
@@ -240,6 +227,11 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   }
   if (!read)
     Fail(path, "OpenMesh cannot read it as " + ext.substr(1) + " (missing, damaged or empty)");
+  if (ext == ".ply")
+    for (const auto& t : ReadPlyTristrips(path, importer.positions.size()))
+      importer.add_face({OpenMesh::VertexHandle(static_cast<int>(t[0])),
+                         OpenMesh::VertexHandle(static_cast<int>(t[1])),
+                         OpenMesh::VertexHandle(static_cast<int>(t[2]))});
 
   PolyMesh mesh;
   mesh.positions = std::move(importer.positions);

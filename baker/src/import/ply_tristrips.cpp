@@ -1,0 +1,259 @@
+// What OpenMesh's PLY reader does not do: validate the header before it reads (it crashes on a
+// header that declares no element and loops forever on one without end_header), and read the
+// `tristrips` element of the classic scan archives, whose `vertex_indices` lists are strips with
+// -1 restarting a strip. OpenMesh still reads the vertices; this walks the elements only to find
+// the strips.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "import_internal.h"
+
+namespace svolod::baker::import {
+namespace {
+
+enum class PlyEncoding { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
+
+// The scalar types of the PLY header, by their size in bytes (0: unknown).
+int ScalarSize(std::string_view type) {
+  static constexpr std::pair<std::string_view, int> kTypes[] = {
+      {"char", 1},   {"int8", 1},    {"uchar", 1},  {"uint8", 1},  {"short", 2}, {"int16", 2},
+      {"ushort", 2}, {"uint16", 2},  {"int", 4},    {"int32", 4},  {"uint", 4},  {"uint32", 4},
+      {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
+  for (const auto& [name, size] : kTypes)
+    if (name == type) return size;
+  return 0;
+}
+
+bool IsFloatType(std::string_view type) {
+  return type.starts_with("float") || type == "double";
+}
+bool IsSignedType(std::string_view type) {
+  return type == "char" || type == "int8" || type == "short" || type == "int16" || type == "int" ||
+         type == "int32";
+}
+
+struct PlyProperty {
+  std::string name, type;  // type: the item type for a list
+  std::string count_type;  // non-empty for a list
+};
+
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+struct PlyHeader {
+  PlyEncoding encoding = PlyEncoding::kAscii;
+  std::vector<PlyElement> elements;
+  std::size_t data_offset = 0;  // bytes from the file's start to the first element's data
+};
+
+// Reads and validates the header: a format line, elements with known property types, and
+// end_header, within a bounded number of lines.
+PlyHeader ReadPlyHeader(const std::filesystem::path& path, std::istream& in) {
+  std::string line;
+  if (!std::getline(in, line) || Trim(line) != "ply") Fail(path, "not a PLY file (no 'ply' line)");
+  PlyHeader header;
+  bool format = false;
+  // A header is a few dozen lines; a long run without end_header is not a PLY header.
+  for (int lines = 0; lines < 100000 && std::getline(in, line); ++lines) {
+    std::string_view rest = line;
+    const std::string_view keyword = NextToken(rest);
+    if (keyword == "end_header") {
+      if (!format) Fail(path, "PLY header without a format line");
+      if (header.elements.empty()) Fail(path, "PLY header declares no element");
+      header.data_offset = static_cast<std::size_t>(in.tellg());
+      return header;
+    }
+    if (keyword == "format") {
+      const std::string_view name = NextToken(rest);
+      if (name == "ascii")
+        header.encoding = PlyEncoding::kAscii;
+      else if (name == "binary_little_endian")
+        header.encoding = PlyEncoding::kBinaryLittleEndian;
+      else if (name == "binary_big_endian")
+        header.encoding = PlyEncoding::kBinaryBigEndian;
+      else
+        Fail(path, "unknown PLY format '" + std::string(name) + "'");
+      format = true;
+    } else if (keyword == "element") {
+      PlyElement e;
+      e.name = NextToken(rest);
+      if (e.name.empty() || !ParseNumber(NextToken(rest), e.count))
+        Fail(path, "PLY element line '" + std::string(Trim(line)) + "' needs a name and a count");
+      header.elements.push_back(std::move(e));
+    } else if (keyword == "property") {
+      if (header.elements.empty())
+        Fail(path, "PLY property '" + std::string(Trim(line)) + "' before any element");
+      PlyProperty p;
+      std::string_view type = NextToken(rest);
+      if (type == "list") {
+        p.count_type = NextToken(rest);
+        type = NextToken(rest);
+        if (ScalarSize(p.count_type) == 0 || IsFloatType(p.count_type))
+          Fail(path,
+               "PLY list property '" + std::string(Trim(line)) + "' has no integer count type");
+      }
+      p.type = type;
+      p.name = NextToken(rest);
+      if (ScalarSize(p.type) == 0 || p.name.empty())
+        Fail(path, "PLY property '" + std::string(Trim(line)) + "' has an unknown type");
+      header.elements.back().properties.push_back(std::move(p));
+    } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
+      Fail(path, "unknown PLY header keyword '" + std::string(keyword) + "'");
+    }
+  }
+  Fail(path, "PLY header without end_header");
+}
+
+// Reads element data one scalar at a time, in either encoding; every read is bounds-checked.
+class PlyScalarReader {
+ public:
+  PlyScalarReader(const std::filesystem::path& path, PlyEncoding encoding, std::string data)
+      : path_(path), encoding_(encoding), data_(std::move(data)) {}
+
+  // The next scalar of `type` as a double (exact for every integer type).
+  double Next(std::string_view type) {
+    if (encoding_ == PlyEncoding::kAscii) return NextAscii();
+    const int size = ScalarSize(type);
+    if (data_.size() - position_ < static_cast<std::size_t>(size))
+      Fail(path_, "PLY data ends early");
+    std::array<unsigned char, 8> b{};
+    std::memcpy(b.data(), data_.data() + position_, static_cast<std::size_t>(size));
+    position_ += static_cast<std::size_t>(size);
+    const bool swap = (encoding_ == PlyEncoding::kBinaryBigEndian) ==
+                      (std::endian::native == std::endian::little);
+    if (swap) std::reverse(b.begin(), b.begin() + size);
+    if (IsFloatType(type)) {
+      if (size == 4) return static_cast<double>(std::bit_cast<float>(Load<std::uint32_t>(b)));
+      return std::bit_cast<double>(Load<std::uint64_t>(b));
+    }
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, b.data(), static_cast<std::size_t>(size));
+    if (IsSignedType(type) && size < 8 && (bits >> (8 * size - 1)) != 0)
+      return static_cast<double>(bits) - std::ldexp(1.0, 8 * size);
+    return static_cast<double>(bits);
+  }
+
+  // Skips `count` records of fixed `stride` bytes (binary only).
+  void Skip(std::uint64_t count, std::size_t stride) {
+    if (stride != 0 && count > (data_.size() - position_) / stride)
+      Fail(path_, "PLY data ends early");
+    position_ += static_cast<std::size_t>(count) * stride;
+  }
+
+ private:
+  template <typename T>
+  static T Load(const std::array<unsigned char, 8>& b) {
+    T v;
+    std::memcpy(&v, b.data(), sizeof(T));
+    return v;
+  }
+
+  double NextAscii() {
+    while (position_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[position_])))
+      ++position_;
+    const std::size_t start = position_;
+    while (position_ < data_.size() && !std::isspace(static_cast<unsigned char>(data_[position_])))
+      ++position_;
+    double value = 0;
+    if (start == position_) Fail(path_, "PLY data ends early");
+    if (!ParseNumber(std::string_view(data_).substr(start, position_ - start), value))
+      Fail(path_, "PLY data holds '" +
+                      data_.substr(start, std::min<std::size_t>(position_ - start, 32)) +
+                      "', not a number");
+    return value;
+  }
+
+  const std::filesystem::path& path_;
+  PlyEncoding encoding_;
+  std::string data_;
+  std::size_t position_ = 0;
+};
+
+// Appends the triangles of one strip: consecutive triples with alternating winding, so that all
+// face the way the first does; triangles with a repeated vertex (strips join through them) are
+// skipped.
+void AppendStrip(const std::vector<std::uint32_t>& strip,
+                 std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  for (std::size_t i = 0; i + 2 < strip.size(); ++i) {
+    std::array<std::uint32_t, 3> t = {strip[i], strip[i + 1], strip[i + 2]};
+    if (i % 2 == 1) std::swap(t[0], t[1]);
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    triangles.push_back(t);
+  }
+}
+
+}  // namespace
+
+void CheckPlyHeader(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open");
+  ReadPlyHeader(path, in);
+}
+
+std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem::path& path,
+                                                           std::size_t vertex_count) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open");
+  const PlyHeader header = ReadPlyHeader(path, in);
+  const auto strips = std::find_if(header.elements.begin(), header.elements.end(),
+                                   [](const PlyElement& e) { return e.name == "tristrips"; });
+  if (strips == header.elements.end()) return {};
+
+  in.seekg(static_cast<std::streamoff>(header.data_offset));
+  PlyScalarReader reader(path, header.encoding,
+                         std::string(std::istreambuf_iterator<char>(in), {}));
+  // Walk the elements before the strips, record by record (a fixed stride skips binary ones).
+  for (auto e = header.elements.begin(); e != strips; ++e) {
+    const bool fixed = std::none_of(e->properties.begin(), e->properties.end(),
+                                    [](const PlyProperty& p) { return !p.count_type.empty(); });
+    if (fixed && header.encoding != PlyEncoding::kAscii) {
+      std::size_t stride = 0;
+      for (const PlyProperty& p : e->properties)
+        stride += static_cast<std::size_t>(ScalarSize(p.type));
+      reader.Skip(e->count, stride);
+      continue;
+    }
+    for (std::uint64_t r = 0; r < e->count; ++r)
+      for (const PlyProperty& p : e->properties) {
+        const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
+        if (!(n >= 0) || n > 1e9) Fail(path, "PLY list of " + std::to_string(n) + " items");
+        for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k) reader.Next(p.type);
+      }
+  }
+
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::uint32_t> strip;
+  for (std::uint64_t r = 0; r < strips->count; ++r)
+    for (const PlyProperty& p : strips->properties) {
+      const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
+      if (!(n >= 0) || n > 1e9) Fail(path, "PLY list of " + std::to_string(n) + " items");
+      const bool indices = p.name == "vertex_indices" && !p.count_type.empty();
+      strip.clear();
+      for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k) {
+        const double v = reader.Next(p.type);
+        if (!indices) continue;
+        if (v == -1) {
+          AppendStrip(strip, triangles);
+          strip.clear();
+        } else if (v >= 0 && v < static_cast<double>(vertex_count) && v == std::floor(v)) {
+          strip.push_back(static_cast<std::uint32_t>(v));
+        } else {
+          Fail(path, "tristrips vertex index " + std::to_string(static_cast<long long>(v)) +
+                         " is out of range (" + std::to_string(vertex_count) + " vertices)");
+        }
+      }
+      AppendStrip(strip, triangles);
+    }
+  return triangles;
+}
+
+}  // namespace svolod::baker::import
