@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -311,6 +312,158 @@ TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {
            w.find("rendered as triangles") != std::string::npos;
   });
   EXPECT_TRUE(warned);
+}
+
+// A quad from (-1, -1, 0) to (1, 1, 0) facing +z, with glTF UVs (v down: (0, 0) at the top
+// left), in dir/quad.bin; `body` holds the glTF's materials, nodes, cameras and textures (the
+// quad is mesh 0, its primitive uses material 0 when `with_material`).
+std::filesystem::path WriteGltfQuad(const std::filesystem::path& dir, const std::string& name,
+                                    const std::string& body, bool with_material = true) {
+  std::string bin;
+  const auto put = [&](const auto& values) {
+    bin.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(values[0]));
+  };
+  put(std::vector<float>{-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});
+  put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});
+  put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});
+  WriteText(dir / "quad.bin", bin);
+  const std::string gltf = R"({"asset": {"version": "2.0"}, "scene": 0,
+    "buffers": [{"uri": "quad.bin", "byteLength": 92}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                    {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+                    {"buffer": 0, "byteOffset": 80, "byteLength": 12}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                   "min": [-1, -1, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+                  {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
+                                "indices": 2)" +
+                           std::string(with_material ? R"(, "material": 0)" : "") + "}]}],\n" +
+                           body + "}";
+  WriteText(dir / name, gltf);
+  return dir / name;
+}
+
+// Three camera nodes: "inside" first (the default), "front" 5 units in front of the quad, and
+// "side" (camera 2) on +x looking down -x.
+constexpr const char* kThreeCameras = R"(
+    "scenes": [{"nodes": [0, 1, 2, 3]}],
+    "nodes": [{"name": "quad", "mesh": 0},
+              {"name": "inside", "camera": 0, "translation": [0, 0, 0.01]},
+              {"name": "front", "camera": 1, "translation": [0, 0, 5]},
+              {"name": "side", "camera": 2, "translation": [5, 0, 0],
+               "rotation": [0, 0.70710678, 0, 0.70710678]}],
+    "cameras": [{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}},
+                {"name": "hero", "type": "perspective", "perspective": {"yfov": 0.6, "znear": 0.1}},
+                {"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}])";
+
+TEST(SceneGltf, CameraNodesByNameOrIndex) {
+  const TempDir dir;
+  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, false);
+  const scene::Scene s = scene::LoadScene(file);
+  ASSERT_EQ(s.cameras.size(), 3u);
+  EXPECT_EQ(s.cameras[0].node_name, "inside");
+  EXPECT_EQ(s.cameras[1].node_name, "front");
+  EXPECT_EQ(s.cameras[1].camera_name, "hero");
+  EXPECT_EQ(s.cameras[2].node_name, "side");
+  ASSERT_TRUE(s.camera.has_value());
+  EXPECT_FLOAT_EQ(s.camera->camera.eye.z, 0.01f);  // the first is the default
+  const runtime::Camera& front = scene::FindCamera(s, "front").spec.camera;
+  EXPECT_FLOAT_EQ(front.eye.z, 5.0f);
+  EXPECT_NEAR(front.vertical_fov_degrees, 0.6 * 180 / M_PI, 1e-4);
+  const scene::NamedCamera& side = scene::FindCamera(s, "2");  // an index into cameras
+  EXPECT_EQ(side.node_name, "side");
+  EXPECT_NEAR(side.spec.camera.target.x - side.spec.camera.eye.x, -1.0f, 1e-5f);
+  try {
+    scene::FindCamera(s, "nope");
+    ADD_FAILURE() << "no InputError";
+  } catch (const baker::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cameras.gltf"), std::string::npos) << m;
+    EXPECT_NE(m.find("'front' (camera 1)"), std::string::npos) << m;
+  }
+}
+
+TEST(SceneRender, CliPicksTheCameraNodeAndReportsIt) {
+  const TempDir dir;
+  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, false);
+  const auto stats = dir.path() / "stats.json";
+  const std::string base = "render " + Quote(file) + " -o " + Quote(dir.path() / "img.exr") +
+                           " --spp 1 --bounces 0 --width 8 --height 8 --lambda 0 --stats-json " +
+                           Quote(stats);
+  const auto camera_of = [&]() {
+    std::ifstream in(stats);
+    return nlohmann::json::parse(in)["camera"];
+  };
+  CliResult r = test_support::RunCli(SVOLOD_BIN, base, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("3 cameras, rendering the first, 'inside'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'side' (2)"), std::string::npos) << r.err;
+  EXPECT_EQ(camera_of()["source"]["node"], "inside");
+
+  r = test_support::RunCli(SVOLOD_BIN, base + " --camera-node front", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("cameras, rendering the first"), std::string::npos) << r.err;
+  nlohmann::json camera = camera_of();
+  EXPECT_EQ(camera["source"]["node"], "front");
+  EXPECT_EQ(camera["source"]["name"], "hero");
+  EXPECT_FLOAT_EQ(camera["eye"][2].get<float>(), 5.0f);
+
+  r = test_support::RunCli(SVOLOD_BIN, base + " --camera-node 2", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(camera_of()["source"]["node"], "side");
+
+  r = test_support::RunCli(SVOLOD_BIN, base + " --camera-node nope", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cameras.gltf: no camera node named 'nope'"), std::string::npos) << r.err;
+}
+
+// "Model no more than the image needs" for meshes given on the command line: a cage is
+// tessellated to about a pixel at its nearest point, so a small image gets a coarser level than a
+// large one; a mesh already finer renders as it is; --subdiv N overrides.
+TEST(SceneRender, MeshInputsAreTessellatedToThePixel) {
+  const TempDir dir;
+  const auto cube = dir.path() / "cube.obj";
+  WriteText(cube, CubeObj());
+  // A 64 x 64 grid of quads: edges of 1/64, finer than a pixel of a 32-pixel image.
+  std::string grid;
+  for (int j = 0; j <= 64; ++j)
+    for (int i = 0; i <= 64; ++i)
+      grid += "v " + std::to_string(i / 64.0) + " " + std::to_string(j / 64.0) + " 0\n";
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const int a = j * 65 + i + 1;
+      grid += "f " + std::to_string(a) + " " + std::to_string(a + 1) + " " +
+              std::to_string(a + 66) + " " + std::to_string(a + 65) + "\n";
+    }
+  const auto fine = dir.path() / "grid.obj";
+  WriteText(fine, grid);
+  const auto stats = dir.path() / "stats.json";
+  const auto render = [&](const std::filesystem::path& mesh, int size, const std::string& extra) {
+    const CliResult r = test_support::RunCli(
+        SVOLOD_BIN,
+        "render " + Quote(mesh) + " -o " + Quote(dir.path() / "img.exr") +
+            " --spp 1 --bounces 0 --width " + std::to_string(size) + " --height " +
+            std::to_string(size) + " --stats-json " + Quote(stats) + extra,
+        dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(stats);
+    const auto j = nlohmann::json::parse(in);
+    return std::make_pair(j["mesh_subdiv_levels"][0].get<int>(),
+                          j["memory"]["triangle_bytes"].get<std::uint64_t>());
+  };
+  const auto [small_level, small_bytes] = render(cube, 16, "");
+  const auto [large_level, large_bytes] = render(cube, 1024, "");
+  EXPECT_LT(small_level, large_level);
+  EXPECT_LT(small_bytes, large_bytes);
+  EXPECT_GE(small_level, 1);  // a cube cage is coarser than 16 pixels
+  EXPECT_EQ(render(cube, 1024, " --subdiv 1").first, 1);
+  EXPECT_EQ(render(fine, 32, "").first, 0);
+  const CliResult bad = test_support::RunCli(
+      SVOLOD_BIN, "render " + Quote(cube) + " -o " + Quote(dir.path() / "x.exr") + " --subdiv x",
+      dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--subdiv"), std::string::npos) << bad.err;
 }
 
 TEST(SceneRender, CliRendersTheSceneWithGroupsAndStats) {

@@ -38,16 +38,12 @@ double Extent(const baker::Box3& b) {
   return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 
-// "Model no more than the scene needs". As triangles: micro-edges of about one pixel footprint
-// at the instance's nearest point (Eq. 1's ray diameter), in object units. Baked: half a voxel
-// of the group, never finer than a level the asset fixes.
+// "Model no more than the scene needs". As triangles: PixelSubdivLevel. Baked: half a voxel of
+// the group, never finer than a level the asset fixes.
 int TriangleLevel(const MeshAsset& asset, const Instance& inst, const LodView& view) {
   if (asset.subdiv >= 0) return asset.subdiv;
-  const double d =
-      baker::RayDiameter(view.pinhole, baker::DistanceToBox(view.pinhole.eye, inst.world_bounds));
-  const double target = d / UniformScale(inst.to_world);
-  if (!(target > 0) || !std::isfinite(target)) return asset.max_subdiv;  // eye inside: finest
-  return baker::ChooseSubdivLevel(*asset.cage, static_cast<float>(target), asset.max_subdiv);
+  return PixelSubdivLevel(*asset.cage, view, inst.world_bounds, UniformScale(inst.to_world),
+                          asset.max_subdiv);
 }
 
 int BakeLevel(const MeshAsset& asset, const Instance& inst, const LodGroup& group) {
@@ -104,6 +100,19 @@ void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
   if (!uvs) dst.corner_uvs.clear();
   dst.materials.insert(dst.materials.end(), src.materials.begin(), src.materials.end());
 }
+
+}  // namespace
+
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
+                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+  const double d =
+      baker::RayDiameter(view.pinhole, baker::DistanceToBox(view.pinhole.eye, world_bounds));
+  const double target = d / object_to_world_scale;
+  if (!(target > 0) || !std::isfinite(target)) return max_level;  // eye inside: finest
+  return baker::ChooseSubdivLevel(cage, static_cast<float>(target), max_level);
+}
+
+namespace {
 
 void HashCage(ContentHasher& h, const MeshAsset& asset) {
   const baker::PolyMesh& c = *asset.cage;

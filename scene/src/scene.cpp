@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 
 #include "scene_internal.h"
@@ -28,6 +29,24 @@ std::string LowerExtension(const std::filesystem::path& path) {
 bool IsSceneFile(const std::filesystem::path& path) {
   const std::string ext = LowerExtension(path);
   return ext == ".json" || ext == ".gltf" || ext == ".glb";
+}
+
+const NamedCamera& FindCamera(const Scene& scene, const std::string& name_or_index) {
+  for (const NamedCamera& c : scene.cameras)
+    if (c.node_name == name_or_index) return c;
+  int index = -1;
+  const auto [end, error] =
+      std::from_chars(name_or_index.data(), name_or_index.data() + name_or_index.size(), index);
+  if (error == std::errc() && end == name_or_index.data() + name_or_index.size())
+    for (const NamedCamera& c : scene.cameras)
+      if (c.camera == index) return c;
+  std::string list;
+  for (const NamedCamera& c : scene.cameras)
+    list += (list.empty() ? "" : ", ") +
+            ("'" + c.node_name + "' (camera " + std::to_string(c.camera) + ")");
+  throw baker::InputError(scene.source.string() + ": no camera node named '" + name_or_index +
+                          "' and no camera of that index; " +
+                          (list.empty() ? "the scene has no camera nodes" : "it has " + list));
 }
 
 Scene LoadScene(const std::filesystem::path& path) {

@@ -1,6 +1,7 @@
 // glTF 2.0 files as scenes: the node hierarchy (the logical hierarchy of Section 4), each glTF
 // mesh once as an asset that nodes instance, metallic-roughness materials mapped to Disney by the
-// baker's importer (import.h), and the first camera in the default scene.
+// baker's importer (import.h), and the default scene's cameras
+// (the first is the default; --camera-node picks another).
 #include <cmath>
 
 #include "scene_internal.h"
@@ -63,30 +64,36 @@ Scene LoadGltfScene(const std::filesystem::path& path) {
   }
   scene.roots = gltf.roots;
 
-  // The first camera node of the default scene: glTF cameras look down their -Z with +Y up.
-  for (std::size_t root = 0; root < scene.roots.size() && !scene.camera; ++root) {
-    std::vector<std::pair<int, runtime::Transform>> walk = {
-        {scene.roots[root], runtime::Transform::Identity()}};
-    while (!walk.empty() && !scene.camera) {
-      const auto [n, parent] = walk.back();
-      walk.pop_back();
-      const runtime::Transform world =
-          Compose(parent, scene.nodes[static_cast<std::size_t>(n)].local);
-      const int cam = gltf.nodes[static_cast<std::size_t>(n)].camera;
-      if (cam >= 0 && cam < static_cast<int>(gltf.cameras.size()) &&
-          gltf.cameras[static_cast<std::size_t>(cam)].perspective) {
-        CameraSpec c;
-        c.camera.eye = world.Point({0, 0, 0});
-        c.camera.target = c.camera.eye + Normalize(world.Vector({0, 0, -1}));
-        c.camera.up = Normalize(world.Vector({0, 1, 0}));
-        c.camera.vertical_fov_degrees =
-            static_cast<float>(gltf.cameras[static_cast<std::size_t>(cam)].yfov * 180.0 / M_PI);
-        scene.camera = c;
+  // Every camera node of the default scene, in document order (depth first, children in their
+  // order); the first is the default. glTF cameras look down their -Z with +Y up.
+  std::vector<std::pair<int, runtime::Transform>> walk;
+  for (auto r = scene.roots.rbegin(); r != scene.roots.rend(); ++r)
+    walk.push_back({*r, runtime::Transform::Identity()});
+  while (!walk.empty()) {
+    const auto [n, parent] = walk.back();
+    walk.pop_back();
+    const SceneNode& node = scene.nodes[static_cast<std::size_t>(n)];
+    const runtime::Transform world = Compose(parent, node.local);
+    const int cam = gltf.nodes[static_cast<std::size_t>(n)].camera;
+    if (cam >= 0 && cam < static_cast<int>(gltf.cameras.size())) {
+      const baker::GltfCamera& g = gltf.cameras[static_cast<std::size_t>(cam)];
+      if (g.perspective) {
+        NamedCamera named{node.name, n, cam, g.name, {}};
+        runtime::Camera& c = named.spec.camera;
+        c.eye = world.Point({0, 0, 0});
+        c.target = c.eye + Normalize(world.Vector({0, 0, -1}));
+        c.up = Normalize(world.Vector({0, 1, 0}));
+        c.vertical_fov_degrees = static_cast<float>(g.yfov * 180.0 / M_PI);
+        scene.cameras.push_back(std::move(named));
+      } else {
+        scene.warnings.push_back(path.string() + ": camera node '" + node.name +
+                                 "' is orthographic; svolod renders perspective cameras only");
       }
-      for (int child : scene.nodes[static_cast<std::size_t>(n)].children)
-        walk.push_back({child, world});
     }
+    for (auto c = node.children.rbegin(); c != node.children.rend(); ++c)
+      walk.push_back({*c, world});
   }
+  if (!scene.cameras.empty()) scene.camera = scene.cameras.front().spec;
   return scene;
 }
 

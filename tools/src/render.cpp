@@ -59,6 +59,8 @@ struct Options {
   std::vector<std::string> inputs;
   std::string output, camera, env_color, env_map, sun, stats_json, show_groups, cache;
   std::string distribution = "vmf";
+  std::string subdiv = "auto";
+  std::string camera_node;
   std::string sampling = "first-hit";
   float env_intensity = 1, env_rotation = 0;
   std::optional<double> lambda, offscreen_multiplier, vmax, max_svo_fraction;
@@ -78,6 +80,8 @@ struct Loaded {
   std::vector<std::string> warnings;
   json lod = {{"groups", 0}, {"triangles_replaced", 0}};
   double bake_s = 0;
+  std::vector<int> subdiv_levels;  // mesh inputs: the level each was tessellated to
+  json camera_source = "framed";   // where the camera came from, for the stats JSON
 };
 
 // The camera: --camera, else the scene's, else one framing the bounds; the lens from the
@@ -126,8 +130,27 @@ json GroupsJson(const scene::PreparedScene& p) {
 Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
                       runtime::RenderSettings& settings, runtime::Camera& camera,
                       ProgressBar& bar) {
-  const scene::Scene s = scene::LoadScene(o.inputs[0]);
+  scene::Scene s = scene::LoadScene(o.inputs[0]);
   Loaded out;
+  if (!o.camera_node.empty()) {
+    const scene::NamedCamera& c = scene::FindCamera(s, o.camera_node);
+    s.camera = c.spec;
+    out.camera_source = {{"node", c.node_name}, {"camera", c.camera}, {"name", c.camera_name}};
+  } else if (!s.cameras.empty()) {
+    const scene::NamedCamera& c = s.cameras.front();
+    out.camera_source = {{"node", c.node_name}, {"camera", c.camera}, {"name", c.camera_name}};
+    if (s.cameras.size() > 1) {
+      std::string list;
+      for (const scene::NamedCamera& n : s.cameras)
+        list += (list.empty() ? "'" : ", '") + n.node_name + "' (" + std::to_string(n.camera) + ")";
+      s.warnings.push_back(o.inputs[0] + ": " + std::to_string(s.cameras.size()) +
+                           " cameras, rendering the first, '" + c.node_name +
+                           "' (--camera-node NAME|INDEX picks another): " + list);
+    }
+  } else if (s.camera) {
+    out.camera_source = "scene";
+  }
+  if (!cli_camera.empty()) out.camera_source = "--camera";
   out.camera = s.camera;
   out.environment = s.environment;
   out.sun = s.sun;
@@ -206,12 +229,18 @@ Command RegisterRender(CLI::App& app) {
   sub->add_option("-o,--output", o->output,
                   "linear image (.exr); an sRGB .png is written beside it")
       ->required();
+  sub->add_option("--subdiv", o->subdiv,
+                  "mesh inputs: subdivision level, or auto (default): micro-edges of about a "
+                  "pixel at the mesh's nearest point, never finer than the mesh is");
   sub->add_option("--spp", o->settings.spp, "samples per pixel (default 16)");
   sub->add_option("--bounces", o->settings.max_bounces, "indirect bounces (default 8)");
   auto* width = sub->add_option("--width", o->settings.width, "image width (default 640)");
   auto* height = sub->add_option("--height", o->settings.height, "image height (default 480)");
   sub->add_option("--camera", o->camera,
                   "eye,target,up,fov: ten numbers (default: the scene's, or frame the input)");
+  sub->add_option("--camera-node", o->camera_node,
+                  "a glTF scene's camera: a node's name, or an index into its cameras array "
+                  "(default: the first camera node)");
   sub->add_option("--aperture", o->aperture, "thin-lens radius in scene units (0: pinhole)");
   sub->add_option("--focus-distance", o->focus_distance,
                   "distance to the plane in focus (default: eye to target)");
@@ -295,6 +324,27 @@ Command RegisterRender(CLI::App& app) {
           PrintError("a scene file (.json, .gltf, .glb) must be the only input");
           return kExitBadInput;
         }
+        int subdiv_level = -1;
+        if (o->subdiv != "auto") {
+          try {
+            std::size_t used = 0;
+            subdiv_level = std::stoi(o->subdiv, &used);
+            if (used != o->subdiv.size() || subdiv_level < 0 || subdiv_level > 8)
+              throw std::invalid_argument("");
+          } catch (const std::exception&) {
+            PrintError(
+                ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
+            return kExitBadInput;
+          }
+        }
+        if (!is_scene && !o->camera_node.empty()) {
+          PrintError("--camera-node needs a glTF scene input");
+          return kExitBadInput;
+        }
+        if (is_scene && o->subdiv != "auto") {
+          PrintError("--subdiv is for mesh inputs; a scene's meshes say their own \"subdiv\"");
+          return kExitBadInput;
+        }
         if (!is_scene && (o->lambda || o->vmax || o->offscreen_multiplier || !o->cache.empty())) {
           PrintError("--lambda, --vmax, --offscreen-multiplier and --cache need a scene input");
           return kExitBadInput;
@@ -309,12 +359,15 @@ Command RegisterRender(CLI::App& app) {
           } else {
             loaded.scene = std::make_unique<runtime::RenderScene>();
             SceneInputStats inputs;
-            for (const std::string& input : o->inputs) AddInput(input, *loaded.scene, inputs);
+            ReadInputs read = ReadRenderInputs(o->inputs, *loaded.scene, inputs);
+            camera = ChooseCamera(*o, *cam, std::nullopt, read.bounds_min, read.bounds_max);
+            if (!cam->empty()) loaded.camera_source = "--camera";
+            AddRenderMeshes(read, camera, settings.width, settings.height, subdiv_level,
+                            *loaded.scene, inputs);
             loaded.scene->Commit();
             loaded.warnings = std::move(inputs.warnings);
             loaded.lod["groups"] = inputs.svos;
-            camera = ChooseCamera(*o, *cam, std::nullopt, loaded.scene->bounds_min(),
-                                  loaded.scene->bounds_max());
+            loaded.subdiv_levels = std::move(inputs.subdiv_levels);
           }
         } catch (const baker::InputError& e) {
           PrintError(e.what());
@@ -388,6 +441,13 @@ Command RegisterRender(CLI::App& app) {
               {"material_bytes", memory.material_bytes},
               {"peak_rss_bytes", PeakRssBytes()}}},
             {"lod", loaded.lod},
+            {"mesh_subdiv_levels", loaded.subdiv_levels},
+            {"camera",
+             {{"source", loaded.camera_source},
+              {"eye", {camera.eye.x, camera.eye.y, camera.eye.z}},
+              {"target", {camera.target.x, camera.target.y, camera.target.z}},
+              {"up", {camera.up.x, camera.up.y, camera.up.z}},
+              {"vertical_fov_degrees", camera.vertical_fov_degrees}}},
             {"image",
              {{"exr", o->output},
               {"png", png.string()},

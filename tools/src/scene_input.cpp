@@ -12,35 +12,69 @@ namespace svolod::tools {
 
 namespace {
 
-// Triangles fine enough to show a cage's limit surface at any sensible image size: micro-edges
-// of 1/1024 of the mesh's extent, as a bake at vres 512 would tessellate.
-constexpr float kRenderTessellationFraction = 1.0f / 1024;
+// The finest level auto picks for a mesh the eye is inside (no nearest point to size a pixel
+// at): each level quadruples the triangles.
+constexpr int kMaxAutoSubdivLevel = 4;
+
+void Grow(ReadInputs& read, runtime::Vec3 lo, runtime::Vec3 hi) {
+  runtime::Vec3& a = read.bounds_min;
+  runtime::Vec3& b = read.bounds_max;
+  a = {std::min(a.x, lo.x), std::min(a.y, lo.y), std::min(a.z, lo.z)};
+  b = {std::max(b.x, hi.x), std::max(b.y, hi.y), std::max(b.z, hi.z)};
+}
 
 }  // namespace
 
-void AddInput(const std::filesystem::path& path, runtime::RenderScene& scene,
-              SceneInputStats& stats) {
-  if (path.extension() == ".svo") {
-    scene.AddSvo(runtime::SvoObject::Open(path), runtime::Transform::Identity());
-    ++stats.svos;
-    return;
+ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::RenderScene& scene,
+                            SceneInputStats& stats) {
+  ReadInputs read;
+  for (const std::filesystem::path path : inputs) {
+    if (path.extension() == ".svo") {
+      auto svo = runtime::SvoObject::Open(path);
+      const auto b = svo->bounds();
+      Grow(read, {b.min[0], b.min[1], b.min[2]}, {b.max[0], b.max[1], b.max[2]});
+      scene.AddSvo(std::move(svo), runtime::Transform::Identity());
+      ++stats.svos;
+      continue;
+    }
+    baker::PolyMesh cage = baker::ImportMesh(path);
+    stats.warnings.insert(stats.warnings.end(), cage.warnings.begin(), cage.warnings.end());
+    const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+    Grow(read, {b.min[0], b.min[1], b.min[2]}, {b.max[0], b.max[1], b.max[2]});
+    read.mesh_paths.push_back(path);
+    read.cages.push_back(std::move(cage));
   }
-  baker::PolyMesh cage = baker::ImportMesh(path);
-  stats.warnings.insert(stats.warnings.end(), cage.warnings.begin(), cage.warnings.end());
-  const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
-  float extent = 0;
-  for (int a = 0; a < 3; ++a) extent = std::max(extent, b.max[a] - b.min[a]);
-  baker::TessellateOptions tess;
-  tess.target_edge_length = std::max(extent, 1e-6f) * kRenderTessellationFraction;
-  tess.max_level = 4;
-  tess.allow_nonmanifold = true;  // rendering shows what is there
-  baker::TessellateReport report;
-  const baker::TriangleMesh mesh = baker::Tessellate(cage, tess, nullptr, &report);
-  if (!report.warning.empty()) stats.warnings.push_back(path.string() + ": " + report.warning);
-  const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
-  scene.AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
-                     rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
-  ++stats.meshes;
+  return read;
+}
+
+void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
+                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats) {
+  const scene::LodView view = scene::MakeLodView(camera, width, height);
+  for (std::size_t i = 0; i < read.cages.size(); ++i) {
+    baker::PolyMesh& cage = read.cages[i];
+    baker::TessellateOptions tess;
+    tess.allow_nonmanifold = true;  // rendering shows what is there
+    if (subdiv_level >= 0) {
+      tess.level = subdiv_level;
+      tess.max_level = subdiv_level;
+    } else {
+      const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+      baker::Box3 box;
+      for (int a = 0; a < 3; ++a) box.min[a] = b.min[a], box.max[a] = b.max[a];
+      tess.level = scene::PixelSubdivLevel(cage, view, box, 1.0, kMaxAutoSubdivLevel);
+      tess.max_level = tess.level;
+    }
+    baker::TessellateReport report;
+    const baker::TriangleMesh mesh = baker::Tessellate(cage, tess, nullptr, &report);
+    if (!report.warning.empty())
+      stats.warnings.push_back(read.mesh_paths[i].string() + ": " + report.warning);
+    cage = {};  // the cage is no longer needed once tessellated
+    const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
+    scene.AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
+                       rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
+    stats.subdiv_levels.push_back(report.level);
+    ++stats.meshes;
+  }
 }
 
 }  // namespace svolod::tools

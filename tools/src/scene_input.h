@@ -1,11 +1,14 @@
 // Loading `svolod render` inputs into a RenderScene: .svo files as SVOs (memory-mapped), any mesh
-// the baker imports as triangles (tessellated like a bake, so cages show their limit surface).
+// the baker imports as triangles, tessellated like a bake to the detail the image needs.
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "svolod/baker/mesh.h"
+#include "svolod/runtime/path_tracer.h"
 #include "svolod/runtime/render_scene.h"
 
 namespace svolod::tools {
@@ -14,10 +17,26 @@ struct SceneInputStats {
   std::size_t svos = 0;
   std::size_t meshes = 0;
   std::vector<std::string> warnings;
+  std::vector<int> subdiv_levels;  // per mesh, the level it was tessellated to
 };
 
-// Throws baker::InputError / format::FormatError naming the file.
-void AddInput(const std::filesystem::path& path, runtime::RenderScene& scene,
-              SceneInputStats& stats);
+// The inputs after reading, before tessellation: the SVOs are in the scene, the meshes wait for
+// the camera, which needs the bounds of all of them.
+struct ReadInputs {
+  std::vector<std::filesystem::path> mesh_paths;
+  std::vector<baker::PolyMesh> cages;
+  runtime::Vec3 bounds_min{1e30f, 1e30f, 1e30f}, bounds_max{-1e30f, -1e30f, -1e30f};
+};
+
+// Reads every input: adds the .svo files to `scene` and imports the meshes. Throws
+// baker::InputError / format::FormatError naming the file.
+ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::RenderScene& scene,
+                            SceneInputStats& stats);
+
+// Tessellates each mesh and adds it to `scene`. `subdiv_level` < 0 (auto): micro-edges of about
+// one pixel at the mesh's nearest point for this camera and image height, never finer than the
+// mesh is (scene::PixelSubdivLevel, as scenes do); otherwise that uniform level.
+void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
+                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats);
 
 }  // namespace svolod::tools

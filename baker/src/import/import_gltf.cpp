@@ -165,6 +165,7 @@ class GltfImporter {
     }
     for (const tinygltf::Camera& c : model_.cameras) {
       GltfCamera camera;
+      camera.name = c.name;
       camera.perspective = c.type == "perspective";
       if (camera.perspective) {
         camera.yfov = c.perspective.yfov;

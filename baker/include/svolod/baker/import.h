@@ -69,6 +69,7 @@ struct GltfNode {
   std::vector<int> children;
 };
 struct GltfCamera {
+  std::string name;
   bool perspective = true;
   double yfov = 0.8;        // radians
   double aspect_ratio = 0;  // 0: not given

@@ -86,6 +86,14 @@ struct RuntimeMesh {
 RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
                           std::span<const runtime::Vec3> emission = {});
 
+// "Model no more than the image needs", for geometry rendered as triangles: the subdivision
+// level whose micro-edges are about one pixel footprint (Eq. 1's ray diameter) at the point of
+// `world_bounds` nearest the eye, in object units (`object_to_world_scale` converts), never finer
+// (baker::ChooseSubdivLevel, so a cage already finer renders as it is), at most max_level. The
+// eye inside the bounds gets max_level.
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
+                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level);
+
 // The cache key of a group bake: the cages (geometry, UVs, creases), their materials and the
 // bytes of every texture they read, each instance's transform and subdivision level, the bake
 // parameters and the svolod and format versions.

@@ -56,6 +56,15 @@ struct CameraSpec {
   float aperture = 0, focus_distance = 0;
 };
 
+// A camera a scene file holds: glTF nodes that instance a camera, in document order.
+struct NamedCamera {
+  std::string node_name;    // the node's name ("node_<i>" when it has none)
+  int node = -1;            // index into the glTF's nodes
+  int camera = -1;          // index into the glTF's cameras array
+  std::string camera_name;  // the camera's own name, may be empty
+  CameraSpec spec;
+};
+
 // The default of PrepareOptions::max_svo_fraction, and so of a scene's lod.max_svo_fraction.
 inline constexpr double kDefaultMaxSvoFraction = 0.5;
 
@@ -66,7 +75,8 @@ struct LodDefaults {
 
 struct Scene {
   std::filesystem::path source;
-  std::optional<CameraSpec> camera;
+  std::optional<CameraSpec> camera;  // the scene's default: a JSON scene's, a glTF's first
+  std::vector<NamedCamera> cameras;  // every glTF camera node (camera is the first)
   EnvironmentSpec environment;
   std::optional<runtime::Sun> sun;
   LodDefaults lod;
@@ -75,6 +85,10 @@ struct Scene {
   std::vector<int> roots;
   std::vector<std::string> warnings;  // from the importers, "path: what"
 };
+
+// The camera --camera-node names: a node's name first, else an index into the glTF's cameras
+// array (the first node that instances it). Throws InputError listing the cameras otherwise.
+const NamedCamera& FindCamera(const Scene& scene, const std::string& name_or_index);
 
 // True for the files LoadScene reads as scenes: .json, .gltf, .glb.
 bool IsSceneFile(const std::filesystem::path& path);
