@@ -269,6 +269,40 @@ TEST(ImportMtl, PbrKeysAndTextureOptions) {
   EXPECT_EQ(mesh.face_materials, (std::vector<std::uint32_t>{0, 1, 2}));
 }
 
+// Coverage and emission from MTL: d and Tr (stochastic when below 1), map_d (a cut-out mask
+// from the file's first channel), Ke and map_Ke.
+TEST(ImportMtl, CoverageAndEmission) {
+  TempDir dir;
+  dir.Write("leaf.mtl",
+            "newmtl leaf\nKd 0.2 0.6 0.1\nmap_d leaf_mask.png\n"
+            "newmtl glass\nd 0.25\n"
+            "newmtl tinted\nTr 0.6\n"
+            "newmtl lamp\nKe 4 2 0.5\nmap_Ke glow.png\n"
+            "newmtl solid\nd 1\n");
+  const fs::path obj = dir.Write("leaf.obj",
+                                 "mtllib leaf.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                 "usemtl leaf\nf 1 2 3\nusemtl glass\nf 1 2 3\n"
+                                 "usemtl tinted\nf 1 2 3\nusemtl lamp\nf 1 2 3\n"
+                                 "usemtl solid\nf 1 2 3\n");
+  const PolyMesh mesh = ImportMesh(obj);
+  ASSERT_EQ(mesh.materials.size(), 5u);
+  const Material &leaf = mesh.materials[0], &glass = mesh.materials[1], &tinted = mesh.materials[2],
+                 &lamp = mesh.materials[3], &solid = mesh.materials[4];
+  EXPECT_EQ(leaf.alpha_mode, AlphaMode::kMask);
+  EXPECT_EQ(leaf.textures.alpha, (dir.path() / "leaf_mask.png").string());
+  EXPECT_TRUE(leaf.textures.alpha_from_first_channel);
+  EXPECT_FLOAT_EQ(leaf.alpha_cutoff, 0.5f);
+  EXPECT_EQ(glass.alpha_mode, AlphaMode::kBlend);
+  EXPECT_FLOAT_EQ(glass.alpha, 0.25f);
+  EXPECT_EQ(tinted.alpha_mode, AlphaMode::kBlend);
+  EXPECT_FLOAT_EQ(tinted.alpha, 0.4f);
+  EXPECT_FLOAT_EQ(lamp.emission[0], 4.0f);  // radiance: not clamped to 1
+  EXPECT_FLOAT_EQ(lamp.emission[2], 0.5f);
+  EXPECT_EQ(lamp.textures.emission, (dir.path() / "glow.png").string());
+  EXPECT_EQ(lamp.alpha_mode, AlphaMode::kOpaque);
+  EXPECT_EQ(solid.alpha_mode, AlphaMode::kOpaque);
+}
+
 TEST(ImportMtl, MalformedValueNamesTheMtlLine) {
   TempDir dir;
   const fs::path mtl = dir.Write("bad.mtl", "newmtl a\nKd 0.5 oops 0.5\n");
@@ -449,6 +483,51 @@ TEST(ImportGltf, TrsNodeAndFlippedUvs) {
   EXPECT_FLOAT_EQ(mesh.uvs[mesh.face_uvs[2]][1], 0.75f);  // v = 0.25 -> 0.75
   ASSERT_EQ(mesh.materials.size(), 1u);
   EXPECT_EQ(mesh.materials[0].name, "default");
+}
+
+// glTF emissiveFactor, emissiveTexture and KHR_materials_emissive_strength; alphaMode MASK (with
+// alphaCutoff and baseColorTexture's alpha) and BLEND (baseColorFactor's alpha).
+TEST(ImportGltf, EmissionAndAlphaModes) {
+  TempDir dir;
+  const float data[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.25f};
+  std::ofstream(dir.path() / "tri.bin", std::ios::binary)
+      << std::string(reinterpret_cast<const char*>(data), sizeof(data));
+  const fs::path gltf = dir.Write("materials.gltf", R"({
+    "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1, 2]}],
+    "extensionsUsed": ["KHR_materials_emissive_strength"],
+    "nodes": [{"mesh": 0}, {"mesh": 1}, {"mesh": 2}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]},
+               {"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 1}]},
+               {"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 2}]}],
+    "materials": [
+      {"name": "sky", "emissiveFactor": [1, 0.5, 0.25], "emissiveTexture": {"index": 0},
+       "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 8}}},
+      {"name": "leaf", "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": false,
+       "pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}},
+      {"name": "glass", "alphaMode": "BLEND",
+       "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 0.4]}}],
+    "textures": [{"source": 0}, {"source": 1}],
+    "images": [{"uri": "sky.png"}, {"uri": "leaf.png"}],
+    "buffers": [{"uri": "tri.bin", "byteLength": 60}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                    {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                   "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]})");
+  const PolyMesh mesh = ImportMesh(gltf);
+  ASSERT_EQ(mesh.materials.size(), 3u);
+  const Material &sky = mesh.materials[0], &leaf = mesh.materials[1], &glass = mesh.materials[2];
+  EXPECT_FLOAT_EQ(sky.emission[0], 8.0f);
+  EXPECT_FLOAT_EQ(sky.emission[1], 4.0f);
+  EXPECT_FLOAT_EQ(sky.emission[2], 2.0f);
+  EXPECT_EQ(sky.textures.emission, (dir.path() / "sky.png").string());
+  EXPECT_EQ(sky.alpha_mode, AlphaMode::kOpaque);
+  EXPECT_EQ(leaf.alpha_mode, AlphaMode::kMask);
+  EXPECT_FLOAT_EQ(leaf.alpha_cutoff, 0.3f);
+  EXPECT_EQ(leaf.textures.alpha, (dir.path() / "leaf.png").string());
+  EXPECT_FALSE(leaf.textures.alpha_from_first_channel);  // the alpha channel, or opaque
+  EXPECT_EQ(glass.alpha_mode, AlphaMode::kBlend);
+  EXPECT_FLOAT_EQ(glass.alpha, 0.4f);
 }
 
 // --- material files ----------------------------------------------------------------------------

@@ -664,6 +664,139 @@ TEST(PathTracerLights, SameImageOnOneAndTwoThreads) {
   EXPECT_EQ(a.rgb, b.rgb);
 }
 
+// ---- textured emitters and coverage ---------------------------------------------------------
+
+// A quad with corner UVs (0, 0) at `corner` to (1, 1) at the opposite corner, with textures.
+void AddTexturedQuad(RenderScene& scene, Vec3 corner, Vec3 edge_u, Vec3 edge_v,
+                     const DisneyMaterial& m, const DisneyTextures& textures) {
+  const std::vector<Vec3> p = {corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v};
+  const std::vector<std::array<std::uint32_t, 3>> t = {{0, 1, 2}, {0, 2, 3}};
+  const std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  scene.AddTriangles(p, {}, t, {}, {&m, 1}, Transform::Identity(), uv, {&textures, 1});
+}
+
+// An RGBA float EXR, 64 x 64: the left half (u < 0.5) black and transparent, the right half
+// white and opaque.
+std::filesystem::path HalfTexture(const std::filesystem::path& dir) {
+  const auto path = dir / "half.exr";
+  std::vector<float> rgba;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const float v = x >= 32 ? 1.0f : 0.0f;
+      rgba.insert(rgba.end(), {v, v, v, v});
+    }
+  auto out = OIIO::ImageOutput::create(path.string());
+  EXPECT_TRUE(out);
+  const OIIO::ImageSpec spec(64, 64, 4, OIIO::TypeDesc::FLOAT);
+  EXPECT_TRUE(out->open(path.string(), spec));
+  EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgba.data()));
+  EXPECT_TRUE(out->close());
+  return path;
+}
+
+TEST(PathTracerLights, TexturedEmitterIsSeenAndSampledByItsTexture) {
+  const test_support::TempDir dir;
+  DisneyTextures textures;
+  textures.emission = HalfTexture(dir.path()).string();
+  DisneyMaterial lamp;
+  lamp.base_color = {0, 0, 0};
+  lamp.specular = 0;
+  lamp.emission = {3, 3, 3};
+
+  // Seen directly: the texture's dark half emits nothing, its bright half the full emission.
+  {
+    RenderScene scene;
+    AddTexturedQuad(scene, {-10, -10, 0}, {20, 0, 0}, {0, 20, 0}, lamp, textures);
+    scene.Commit();
+    Camera camera;  // at (0, 0, 5) looking at the quad, which fills the view
+    const Image image =
+        RenderImage(scene, camera, Environment::Constant({0, 0, 0}), Sun{}, Small(1, 3));
+    EXPECT_NEAR(image.rgb[3 * (16 * 32 + 2)], 0.0f, 1e-5f);   // left
+    EXPECT_NEAR(image.rgb[3 * (16 * 32 + 29)], 3.0f, 1e-4f);  // right
+  }
+  // A plane lit by the textured lamp alone: emitter sampling (chosen by the texture's power,
+  // drawn with the texture's radiance) must agree with BRDF sampling, which knows nothing of
+  // the light list, within 5 standard errors; a lamp sampled by its factor alone would be biased.
+  PlaneSetup setup(Diffuse(0.5f), 0.5f);
+  AddTexturedQuad(setup.scene, {-0.5f, 1, -0.5f}, {1, 0, 0}, {0, 0, 1}, lamp, textures);
+  setup.scene.Commit();
+  ASSERT_EQ(setup.scene.emitter_count(), 2u);
+  const Environment black = Environment::Constant({0, 0, 0});
+  const Image mis = RenderImage(setup.scene, setup.camera, black, Sun{}, Small(64, 11));
+  RenderSettings brdf_only = Small(1024, 12);
+  brdf_only.light_sampling = false;
+  const Image bsdf = RenderImage(setup.scene, setup.camera, black, Sun{}, brdf_only);
+  const PixelStats a = Stats(mis, 0), b = Stats(bsdf, 0);
+  // The known answer: the view sees the plane about the origin, where by mirror symmetry the
+  // half-lit lamp of emission 3 gives what a uniform lamp of 1.5 does (0.5% slack for the view's
+  // extent).
+  PlaneSetup uniform(Diffuse(0.5f), 0.5f);
+  DisneyMaterial half = lamp;
+  half.emission = {1.5f, 1.5f, 1.5f};
+  AddQuad(uniform.scene, {-0.5f, 1, -0.5f}, {1, 0, 0}, {0, 0, 1}, half);
+  uniform.scene.Commit();
+  const PixelStats c =
+      Stats(RenderImage(uniform.scene, uniform.camera, black, Sun{}, Small(64, 13)), 0);
+  std::printf(
+      "textured lamp: MIS %.5f +- %.5f, BRDF only %.5f +- %.5f; uniform lamp %.5f +- %.5f\n",
+      a.mean, a.se, b.mean, b.se, c.mean, c.se);
+  EXPECT_GT(a.mean, 0.01);
+  EXPECT_NEAR(a.mean, b.mean, 5 * std::hypot(a.se, b.se));
+  EXPECT_NEAR(a.mean, c.mean, 5 * std::hypot(a.se, c.se) + 5e-3 * c.mean);
+}
+
+// glTF MASK / MTL map_d: a masked texel is a hole for every ray, camera and shadow alike, on
+// plain and on instanced triangles.
+TEST(Coverage, MaskedTexelsAreHolesForEveryRay) {
+  const test_support::TempDir dir;
+  DisneyTextures textures;
+  textures.alpha = HalfTexture(dir.path()).string();
+  DisneyMaterial leaf;
+  leaf.alpha_mode = AlphaMode::kMask;
+  leaf.alpha_cutoff = 0.5f;
+  RenderScene scene;
+  AddTexturedQuad(scene, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, leaf, textures);
+  const std::vector<Vec3> p = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  const std::vector<std::array<std::uint32_t, 3>> t = {{0, 1, 2}, {0, 2, 3}};
+  const std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  const int mesh = scene.AddTriangleMesh(p, {}, t, {}, {&leaf, 1}, uv, {&textures, 1});
+  Transform shift;
+  shift.m[1][3] = 10;  // an instance at y = 10
+  scene.AddTriangleInstance(mesh, shift);
+  scene.Commit();
+  for (const float y : {0.0f, 10.0f}) {
+    for (const float x : {-0.6f, -0.2f, 0.2f, 0.6f}) {
+      const SceneRay ray{{x, y, 5}, {0, 0, -1}};
+      EXPECT_EQ(scene.Intersect(ray).has_value(), x > 0) << x << " " << y;
+      EXPECT_EQ(scene.Occluded(ray), x > 0) << x << " " << y;
+    }
+  }
+}
+
+// glTF BLEND / MTL d < 1: stochastic transparency, a ray hits with probability alpha; the same
+// ray always draws the same.
+TEST(Coverage, BlendLetsRaysThroughWithProbabilityOneMinusAlpha) {
+  DisneyMaterial glass;
+  glass.alpha_mode = AlphaMode::kBlend;
+  glass.alpha = 0.3f;
+  RenderScene scene;
+  AddQuad(scene, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, glass);
+  scene.Commit();
+  Rng rng(5);
+  const int n = 20000;
+  int hits = 0, occluded = 0;
+  for (int i = 0; i < n; ++i) {
+    const SceneRay ray{{rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, 5}, {0, 0, -1}};
+    const bool hit = scene.Intersect(ray).has_value();
+    hits += hit;
+    occluded += scene.Occluded(ray);
+    ASSERT_EQ(scene.Intersect(ray).has_value(), hit);
+  }
+  const double sigma = std::sqrt(n * 0.3 * 0.7);
+  EXPECT_NEAR(hits, 0.3 * n, 5 * sigma);
+  EXPECT_NEAR(occluded, 0.3 * n, 5 * sigma);
+}
+
 // ---- the thin lens -------------------------------------------------------------------------
 
 TEST(ThinLens, ApertureZeroIsThePinholeBitForBit) {

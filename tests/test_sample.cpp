@@ -13,6 +13,7 @@
 #include "support/shapes.h"
 #include "svolod/baker/build_svo.h"
 #include "svolod/baker/sample.h"
+#include "svolod/baker/texture_cache.h"
 #include "svolod/format/morton.h"
 #include "svolod/format/writer.h"
 #include "svolod/runtime/svo_object.h"
@@ -217,6 +218,61 @@ std::set<std::uint64_t> Occupied(const TriangleMesh& mesh, SamplingMode mode, st
     cells.insert(format::MortonEncode(c[0], c[1], c[2]));
   }
   return cells;
+}
+
+// Coverage (Material::alpha_mode, glTF MASK and BLEND, MTL map_d and d): where the surface is
+// not there, the six-axis rays pass through it, so a bake sees through cut-out leaves.
+struct HalfCounts {
+  std::size_t left = 0, right = 0;  // samples with x < -0.05 and x > 0.05
+};
+HalfCounts CountHalves(const SampleSet& set) {
+  HalfCounts c;
+  for (const SurfaceSample& s : set.samples) {
+    if (s.p[0] < -0.05f) ++c.left;
+    if (s.p[0] > 0.05f) ++c.right;
+  }
+  return c;
+}
+
+TEST(Stability, MaskedTexelsAreHolesForTheSamplingRays) {
+  const test_support::TempDir dir;
+  const auto mask = dir.path() / "mask.pgm";
+  // The right half of the texture (u >= 0.5, x >= 0) is there, the left half is not.
+  test_support::WriteGreyImage(mask, 64, 64, [](int x, int) { return x >= 32 ? 1.0f : 0.0f; });
+  const TriangleMesh opaque = test_support::Square();
+  TriangleMesh masked = opaque;
+  masked.materials[0].alpha_mode = AlphaMode::kMask;
+  masked.materials[0].textures.alpha = mask.string();
+  masked.materials[0].textures.alpha_from_first_channel = true;
+  TextureCache textures;
+  const SampleOptions o = Options(32, -1.01f, 2.02f);
+  const HalfCounts all = CountHalves(SampleSixAxes(opaque, o, &textures));
+  const HalfCounts cut = CountHalves(SampleSixAxes(masked, o, &textures));
+  EXPECT_GT(all.left, 1000u);
+  EXPECT_EQ(cut.left, 0u);
+  EXPECT_EQ(cut.right, all.right);
+  // In parts (one BVH after another) the filter holds too.
+  SampleOptions parts = o;
+  parts.bvh_parts = 2;
+  EXPECT_EQ(CountHalves(SampleSixAxes(masked, parts, &textures)).left, 0u);
+}
+
+TEST(Stability, BlendCoverageLetsTheSamplingRaysThroughInProportion) {
+  TriangleMesh square = test_support::Square();
+  const SampleOptions o = Options(32, -1.01f, 2.02f);
+  const std::size_t opaque = SampleSixAxes(square, o, nullptr).samples.size();
+  square.materials[0].alpha_mode = AlphaMode::kBlend;
+  square.materials[0].alpha = 0.25f;
+  const auto run = [&](int threads) {
+    oneapi::tbb::global_control c(oneapi::tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+    return SampleSixAxes(square, o, nullptr);
+  };
+  const SampleSet a = run(1), b = run(2);
+  const double n = static_cast<double>(opaque), hits = static_cast<double>(a.samples.size());
+  EXPECT_NEAR(hits, 0.25 * n, 5 * std::sqrt(n * 0.25 * 0.75)) << hits << " of " << n;
+  ASSERT_EQ(a.samples.size(), b.samples.size());  // the draw depends on the ray alone
+  for (std::size_t i = 0; i < a.samples.size(); ++i) ASSERT_EQ(a.samples[i].p, b.samples[i].p);
 }
 
 TEST(Coverage, FirstHitMissesACavityNoAxisSeesAllHitsFindsIt) {

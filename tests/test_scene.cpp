@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+
+#include <OpenImageIO/imageio.h>
 
 #include "support/cli.h"
 #include "svolod/baker/error.h"
@@ -315,10 +318,10 @@ TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {
 }
 
 // A quad from (-1, -1, 0) to (1, 1, 0) facing +z, with glTF UVs (v down: (0, 0) at the top
-// left), in dir/quad.bin; `body` holds the glTF's materials, nodes, cameras and textures (the
-// quad is mesh 0, its primitive uses material 0 when `with_material`).
+// left), in dir/quad.bin; `body` holds the glTF's materials, nodes, cameras and textures. Mesh i
+// is the quad with material i for i < materials; with none, mesh 0 has no material.
 std::filesystem::path WriteGltfQuad(const std::filesystem::path& dir, const std::string& name,
-                                    const std::string& body, bool with_material = true) {
+                                    const std::string& body, int materials) {
   std::string bin;
   const auto put = [&](const auto& values) {
     bin.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(values[0]));
@@ -327,6 +330,11 @@ std::filesystem::path WriteGltfQuad(const std::filesystem::path& dir, const std:
   put(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0});
   put(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3});
   WriteText(dir / "quad.bin", bin);
+  std::string meshes;
+  for (int m = 0; m < std::max(materials, 1); ++m)
+    meshes += std::string(m ? ", " : "") +
+              R"({"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2)" +
+              (materials ? R"(, "material": )" + std::to_string(m) : "") + "}]}";
   const std::string gltf = R"({"asset": {"version": "2.0"}, "scene": 0,
     "buffers": [{"uri": "quad.bin", "byteLength": 92}],
     "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
@@ -336,10 +344,8 @@ std::filesystem::path WriteGltfQuad(const std::filesystem::path& dir, const std:
                    "min": [-1, -1, 0], "max": [1, 1, 0]},
                   {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
                   {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}],
-    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
-                                "indices": 2)" +
-                           std::string(with_material ? R"(, "material": 0)" : "") + "}]}],\n" +
-                           body + "}";
+    "meshes": [)" + meshes +
+                           "],\n" + body + "}";
   WriteText(dir / name, gltf);
   return dir / name;
 }
@@ -359,7 +365,7 @@ constexpr const char* kThreeCameras = R"(
 
 TEST(SceneGltf, CameraNodesByNameOrIndex) {
   const TempDir dir;
-  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, false);
+  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, 0);
   const scene::Scene s = scene::LoadScene(file);
   ASSERT_EQ(s.cameras.size(), 3u);
   EXPECT_EQ(s.cameras[0].node_name, "inside");
@@ -386,7 +392,7 @@ TEST(SceneGltf, CameraNodesByNameOrIndex) {
 
 TEST(SceneRender, CliPicksTheCameraNodeAndReportsIt) {
   const TempDir dir;
-  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, false);
+  const auto file = WriteGltfQuad(dir.path(), "cameras.gltf", kThreeCameras, 0);
   const auto stats = dir.path() / "stats.json";
   const std::string base = "render " + Quote(file) + " -o " + Quote(dir.path() / "img.exr") +
                            " --spp 1 --bounces 0 --width 8 --height 8 --lambda 0 --stats-json " +
@@ -416,6 +422,76 @@ TEST(SceneRender, CliPicksTheCameraNodeAndReportsIt) {
   r = test_support::RunCli(SVOLOD_BIN, base + " --camera-node nope", dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("cameras.gltf: no camera node named 'nope'"), std::string::npos) << r.err;
+}
+
+// The linear RGB of pixel (x, y) of an EXR.
+std::array<float, 3> Pixel(const std::filesystem::path& exr, int x, int y) {
+  auto in = OIIO::ImageInput::open(exr.string());
+  EXPECT_TRUE(in) << exr;
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> rgb(static_cast<std::size_t>(spec.width * spec.height * spec.nchannels));
+  EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, rgb.data()));
+  const std::size_t i = static_cast<std::size_t>((y * spec.width + x) * spec.nchannels);
+  return {rgb[i], rgb[i + 1], rgb[i + 2]};
+}
+
+// glTF emission lights a scene (a sky box that emits no longer renders black), from behind too
+// when the material is single-sided; a MASK leaf in front of it is a hole where its texture's
+// alpha is below the cutoff.
+TEST(SceneRender, GltfEmissionAndMaskedLeaves) {
+  const TempDir dir;
+  // The leaf's texture: RGBA, alpha 0 on the left half (u < 0.5), 1 on the right.
+  {
+    std::vector<unsigned char> rgba;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x)
+        rgba.insert(rgba.end(), {20, 20, 20, static_cast<unsigned char>(x < 8 ? 0 : 255)});
+    auto out = OIIO::ImageOutput::create((dir.path() / "leaf.png").string());
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open((dir.path() / "leaf.png").string(),
+                          OIIO::ImageSpec(16, 16, 4, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rgba.data()));
+    ASSERT_TRUE(out->close());
+  }
+  const auto file = WriteGltfQuad(dir.path(), "sky.gltf", R"(
+    "extensionsUsed": ["KHR_materials_emissive_strength"],
+    "materials": [
+      {"name": "sky", "doubleSided": false, "emissiveFactor": [1, 0.5, 0.25],
+       "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}},
+       "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1]}},
+      {"name": "leaf", "alphaMode": "MASK", "alphaCutoff": 0.5,
+       "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+    "textures": [{"source": 0}], "images": [{"uri": "leaf.png"}],
+    "scenes": [{"nodes": [0, 1, 2, 3]}],
+    "nodes": [{"name": "sky", "mesh": 0, "scale": [10, 10, 1]},
+              {"name": "leaf", "mesh": 1, "translation": [0, 0, 1]},
+              {"name": "front", "camera": 0, "translation": [0, 0, 3]},
+              {"name": "back", "camera": 0, "translation": [0, 0, -3],
+               "rotation": [0, 1, 0, 0]}],
+    "cameras": [{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}}])",
+                                  2);
+  const auto render = [&](const std::string& camera, const std::string& name) {
+    const auto out = dir.path() / name;
+    const CliResult r = test_support::RunCli(
+        SVOLOD_BIN,
+        "render " + Quote(file) + " -o " + Quote(out) + " --camera-node " + camera +
+            " --width 16 --height 16 --spp 4 --bounces 0 --lambda 0 --env-color 0,0,0",
+        dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return out;
+  };
+  // From the front, through the leaf: its left half is a hole onto the sky, its right half
+  // (lit from behind only) is dark.
+  const auto front = render("front", "front.exr");
+  const auto left = Pixel(front, 4, 8), right = Pixel(front, 11, 8);
+  EXPECT_NEAR(left[0], 4.0f, 1e-3f);
+  EXPECT_NEAR(left[1], 2.0f, 1e-3f);
+  EXPECT_NEAR(left[2], 1.0f, 1e-3f);
+  EXPECT_LT(right[0], 0.05f);
+  // From behind: the single-sided sky is not culled, and emits both ways.
+  const auto back = Pixel(render("back", "back.exr"), 8, 8);
+  EXPECT_NEAR(back[0], 4.0f, 1e-3f);
 }
 
 // "Model no more than the image needs" for meshes given on the command line: a cage is

@@ -58,7 +58,7 @@ void RequireTextures(const std::string& source, const std::vector<Material>& mat
   for (const Material& m : materials) {
     const MaterialTextures& t = m.textures;
     for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
-                                    &t.normal, &t.displacement}) {
+                                    &t.normal, &t.displacement, &t.alpha}) {
       if (path->empty()) continue;
       try {
         textures.Require(*path);

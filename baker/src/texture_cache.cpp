@@ -22,22 +22,27 @@ float SrgbToLinear(float c) {
 struct TextureCache::Impl {
   OIIO::TextureSystem* system = nullptr;
   std::mutex mutex;
-  std::unordered_map<std::string, bool> integer_format;  // known-readable files
+  struct Format {
+    bool integer = false;    // integer pixel format: sRGB encoded
+    int alpha_channel = -1;  // the spec's, -1 without one
+  };
+  std::unordered_map<std::string, Format> formats;  // known-readable files
 
-  bool IsInteger(const std::string& path) {
+  Format Describe(const std::string& path) {
     std::lock_guard<std::mutex> lock(mutex);
-    auto it = integer_format.find(path);
-    if (it != integer_format.end()) return it->second;
+    auto it = formats.find(path);
+    if (it != formats.end()) return it->second;
     const OIIO::ImageSpec* spec = system->imagespec(OIIO::ustring(path));
     if (!spec) {
       const std::string why = system->geterror();
       throw InputError(path + ": cannot read texture" +
                        (why.empty() ? "" : ": " + format::OneLine(why)));
     }
-    const bool integer = !spec->format.is_floating_point();
-    integer_format.emplace(path, integer);
-    return integer;
+    const Format f{!spec->format.is_floating_point(), spec->alpha_channel};
+    formats.emplace(path, f);
+    return f;
   }
+  bool IsInteger(const std::string& path) { return Describe(path).integer; }
 };
 
 TextureCache::TextureCache() : impl_(std::make_unique<Impl>()) {
@@ -71,6 +76,24 @@ void TextureCache::Lookup(const std::string& path, float u, float v, float width
   }
   if (srgb_to_linear && integer)
     for (int c = 0; c < channels && c < 3; ++c) out[c] = SrgbToLinear(out[c]);
+}
+
+float TextureCache::LookupAlpha(const std::string& path, float u, float v, float width,
+                                bool from_first_channel) {
+  const Impl::Format f = impl_->Describe(path);
+  const int channel = f.alpha_channel >= 0 ? f.alpha_channel : (from_first_channel ? 0 : -1);
+  if (channel < 0) return 1;  // no alpha channel: opaque
+  OIIO::TextureOpt opt;
+  opt.swrap = opt.twrap = OIIO::TextureOpt::WrapPeriodic;
+  opt.firstchannel = channel;
+  float alpha = 1;
+  if (!impl_->system->texture(OIIO::ustring(path), opt, u, 1.0f - v, width, 0, 0, width, 1,
+                              &alpha)) {
+    const std::string why = impl_->system->geterror();
+    throw InputError(path + ": texture lookup failed" +
+                     (why.empty() ? "" : ": " + format::OneLine(why)));
+  }
+  return alpha;
 }
 
 }  // namespace svolod::baker

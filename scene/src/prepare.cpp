@@ -133,14 +133,17 @@ void HashCage(ContentHasher& h, const MeshAsset& asset) {
   h.Integer(c.materials.size());
   for (const baker::Material& m : c.materials) {
     const baker::DisneyParams& p = m.params;
-    for (float x : {p.base_color[0], p.base_color[1], p.base_color[2], p.metallic, p.subsurface,
-                    p.specular, p.specular_tint, p.roughness, p.anisotropic, p.sheen, p.sheen_tint,
-                    p.clearcoat, p.clearcoat_gloss, m.displacement.scale, m.displacement.bias})
+    for (float x :
+         {p.base_color[0], p.base_color[1], p.base_color[2], p.metallic, p.subsurface, p.specular,
+          p.specular_tint, p.roughness, p.anisotropic, p.sheen, p.sheen_tint, p.clearcoat,
+          p.clearcoat_gloss, m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
       h.Number(x);
+    h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
     const baker::MaterialTextures& t = m.textures;
     for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
-                                    &t.normal, &t.displacement})
+                                    &t.normal, &t.displacement, &t.alpha})
       h.Text(path->empty() ? "" : FileContentHash(*path));
+    h.Integer(t.alpha_from_first_channel);
   }
 }
 
@@ -183,6 +186,9 @@ runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime
   m.clearcoat = p.clearcoat;
   m.clearcoat_gloss = p.clearcoat_gloss;
   m.emission = emission;
+  m.alpha_mode = static_cast<runtime::AlphaMode>(material.alpha_mode);
+  m.alpha = material.alpha;
+  m.alpha_cutoff = material.alpha_cutoff;
   return m;
 }
 
@@ -194,10 +200,13 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
   for (const auto& uv : mesh.corner_uvs) rm.corner_uvs.push_back({uv[0], uv[1]});
   for (std::size_t m = 0; m < mesh.materials.size(); ++m) {
     const baker::Material& mat = mesh.materials[m];
-    rm.materials.push_back(
-        RuntimeMaterial(mat, m < emission.size() ? emission[m] : runtime::Vec3{0, 0, 0}));
+    rm.materials.push_back(RuntimeMaterial(
+        mat, m < emission.size()
+                 ? emission[m]
+                 : runtime::Vec3{mat.emission[0], mat.emission[1], mat.emission[2]}));
     const baker::MaterialTextures& t = mat.textures;
-    rm.textures.push_back({t.base_color, t.roughness, t.metallic, t.metallic_roughness});
+    rm.textures.push_back({t.base_color, t.roughness, t.metallic, t.metallic_roughness, t.emission,
+                           t.alpha, t.alpha_from_first_channel});
   }
   return rm;
 }

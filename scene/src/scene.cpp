@@ -61,7 +61,9 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
   asset.name = name;
   asset.subdiv = o.subdiv;
   asset.max_subdiv = o.max_subdiv;
-  asset.emission.assign(cage.materials.size(), runtime::Vec3{0, 0, 0});
+  // The importers' emission (glTF emissiveFactor, MTL Ke); the scene's materials override it.
+  for (const baker::Material& m : cage.materials)
+    asset.emission.push_back({m.emission[0], m.emission[1], m.emission[2]});
   if (o.all_faces) {
     cage.materials = {o.all_faces->material};
     cage.face_materials.clear();

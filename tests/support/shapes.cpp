@@ -1,6 +1,8 @@
 #include "shapes.h"
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "svolod/baker/build_svo.h"
 #include "svolod/format/writer.h"
@@ -26,6 +28,24 @@ TriangleMesh Box(Vec3 lo, Vec3 hi, bool inward) {
     for (auto& t : m.triangles) std::swap(t[1], t[2]);
   m.materials.resize(1);
   return m;
+}
+
+TriangleMesh Square() {
+  TriangleMesh m;
+  m.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  m.corner_uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  m.materials.resize(1);
+  return m;
+}
+
+void WriteGreyImage(const std::filesystem::path& path, int width, int height,
+                    const std::function<float(int, int)>& value) {
+  std::ofstream out(path, std::ios::binary);
+  out << "P5\n" << width << " " << height << "\n255\n";
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      out.put(static_cast<char>(std::lround(std::clamp(value(x, y), 0.0f, 1.0f) * 255)));
 }
 
 TriangleMesh UvSphere(float radius, int rings, int segments) {

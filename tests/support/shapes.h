@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 
 #include "svolod/baker/mesh.h"
 #include "svolod/baker/sample.h"
@@ -12,6 +13,12 @@ namespace svolod::test_support {
 baker::TriangleMesh Box(baker::Vec3 lo, baker::Vec3 hi, bool inward = false);
 // A UV sphere of `rings` x `segments` quads (split into triangles) with smooth normals and UVs.
 baker::TriangleMesh UvSphere(float radius, int rings, int segments);
+// The square [-1, 1]^2 in the plane z = 0, facing +z: two triangles with UVs from (0, 0) at
+// (-1, -1) to (1, 1) at (1, 1), one material.
+baker::TriangleMesh Square();
+// An 8-bit greyscale PGM of width x height texels, value(x, y) in [0, 1] with y = 0 the top row.
+void WriteGreyImage(const std::filesystem::path& path, int width, int height,
+                    const std::function<float(int, int)>& value);
 // Appends b to a (materials of b are appended too).
 void Append(baker::TriangleMesh& a, const baker::TriangleMesh& b);
 

@@ -455,6 +455,26 @@ class GltfImporter {
                     "metallicRoughnessTexture");
     m.textures.normal =
         TexturePath(g.normalTexture.index, g.normalTexture.texCoord, "normalTexture");
+    double strength = 1;
+    if (const auto ext = g.extensions.find("KHR_materials_emissive_strength");
+        ext != g.extensions.end() && ext->second.Has("emissiveStrength") &&
+        ext->second.Get("emissiveStrength").IsNumber())
+      strength = ext->second.Get("emissiveStrength").GetNumberAsDouble();
+    for (std::size_t c = 0; c < 3 && c < g.emissiveFactor.size(); ++c) {
+      const double e = g.emissiveFactor[c] * strength;
+      m.emission[c] = std::isfinite(e) && e > 0 ? static_cast<float>(e) : 0.0f;
+    }
+    m.textures.emission =
+        TexturePath(g.emissiveTexture.index, g.emissiveTexture.texCoord, "emissiveTexture");
+    if (g.alphaMode == "MASK" || g.alphaMode == "BLEND") {
+      m.alpha_mode = g.alphaMode == "MASK" ? AlphaMode::kMask : AlphaMode::kBlend;
+      m.alpha = pbr.baseColorFactor.size() == 4 ? unit(pbr.baseColorFactor[3]) : 1.0f;
+      m.alpha_cutoff = unit(g.alphaCutoff);
+      m.textures.alpha = m.textures.base_color;
+    } else if (!g.alphaMode.empty() && g.alphaMode != "OPAQUE") {
+      Note(path_, "material '" + m.name + "' has alphaMode '" + g.alphaMode +
+                      "', which glTF does not define; rendered opaque");
+    }
     return m;
   }
 

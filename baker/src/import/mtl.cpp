@@ -70,13 +70,17 @@ class MtlReader {
   }
 
   // "Kd r g b"; a single value means grey. The "spectral" and "xyz" forms are not supported.
-  void Color(std::string_view rest, const std::string& key, float out[3]) const {
+  // Clamped to [0, 1], or with clamp = false (radiance) only to >= 0.
+  void Color(std::string_view rest, const std::string& key, float out[3], bool clamp = true) const {
     float rgb[3];
     int n = 0;
     for (std::string_view t = NextToken(rest); !t.empty() && n < 3; t = NextToken(rest), ++n)
       if (!ParseFloat(t, rgb[n])) FailHere("malformed '" + key + "' (only r g b is supported)");
     if (n == 0) FailHere("malformed '" + key + "'");
-    for (int c = 0; c < 3; ++c) out[c] = Clamp01(rgb[n == 3 ? c : 0]);
+    for (int c = 0; c < 3; ++c) {
+      const float x = rgb[n == 3 ? c : 0];
+      out[c] = clamp ? Clamp01(x) : std::max(0.0f, std::isfinite(x) ? x : 0.0f);
+    }
   }
 
   TextureStatement Texture(std::string_view rest, const std::string& key) const {
@@ -130,7 +134,16 @@ class MtlReader {
       ns_ = std::max(0.0f, Scalar(rest, key));
       has_ns_ = true;
     } else if (key == "d") {
-      Scalar(rest, key);  // checked, but DisneyParams has no opacity
+      current_.alpha = Clamp01(Scalar(rest, key));
+    } else if (key == "tr") {
+      current_.alpha = 1.0f - Clamp01(Scalar(rest, key));
+    } else if (key == "map_d") {
+      tex.alpha = Texture(rest, key).file;
+      tex.alpha_from_first_channel = true;
+    } else if (key == "ke") {
+      Color(rest, key, current_.emission, /*clamp=*/false);
+    } else if (key == "map_ke") {
+      tex.emission = Texture(rest, key).file;
     } else if (key == "pr") {
       p.roughness = Clamp01(Scalar(rest, key));
       has_pr_ = true;
@@ -167,6 +180,12 @@ class MtlReader {
       const float alpha = std::sqrt(2.0f / (ns_ + 2.0f));
       current_.params.roughness = Clamp01(std::sqrt(alpha));
     }
+    // Coverage: a map_d is a cut-out mask (foliage cards), a constant d < 1 a partly transparent
+    // surface, drawn stochastically.
+    if (!current_.textures.alpha.empty())
+      current_.alpha_mode = AlphaMode::kMask;
+    else if (current_.alpha < 1)
+      current_.alpha_mode = AlphaMode::kBlend;
     // A true displacement map wins over a bump map; both are heights.
     const TextureStatement& height = !disp_.file.empty() ? disp_ : bump_;
     if (!height.file.empty()) {

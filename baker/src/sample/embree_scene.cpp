@@ -1,15 +1,56 @@
 #include "embree_scene.h"
 
 #include "../release_freed_memory.h"
+#include "svolod/format/split_mix.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace svolod::baker {
 
-EmbreeScene::EmbreeScene(const TriangleMesh& mesh, std::size_t first, std::size_t count)
-    : mesh_(mesh) {
+void EmbreeScene::CoverageFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* self = static_cast<const EmbreeScene*>(args->geometryUserPtr);
+  const TriangleMesh& mesh = self->mesh_;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const std::size_t tri = self->first_ + RTCHitN_primID(args->hit, args->N, i);
+    const Material& m =
+        mesh.materials[mesh.triangle_materials.empty() ? 0 : mesh.triangle_materials[tri]];
+    if (!HasCoverage(m)) continue;
+    float alpha = m.alpha;
+    if (!m.textures.alpha.empty() && self->textures_ && !mesh.corner_uvs.empty()) {
+      const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+      const float w = 1 - u - v;
+      const Vec2 &a = mesh.corner_uvs[3 * tri], &b = mesh.corner_uvs[3 * tri + 1],
+                 &c = mesh.corner_uvs[3 * tri + 2];
+      try {
+        alpha *= self->textures_->LookupAlpha(m.textures.alpha, w * a[0] + u * b[0] + v * c[0],
+                                              w * a[1] + u * b[1] + v * c[1], 0,
+                                              m.textures.alpha_from_first_channel);
+      } catch (const std::exception&) {
+        // Checked before the bake (RequireTextures); a lookup failing here keeps the surface.
+      }
+    }
+    bool covered = alpha >= m.alpha_cutoff;
+    if (m.alpha_mode == AlphaMode::kBlend) {
+      RTCRayN* r = args->ray;
+      const unsigned n = args->N;
+      const float ray[6] = {RTCRayN_org_x(r, n, i), RTCRayN_org_y(r, n, i), RTCRayN_org_z(r, n, i),
+                            RTCRayN_dir_x(r, n, i), RTCRayN_dir_y(r, n, i), RTCRayN_dir_z(r, n, i)};
+      covered = format::CoverageDraw(static_cast<std::uint32_t>(tri), ray) < alpha;
+    }
+    if (!covered) args->valid[i] = 0;
+  }
+}
+
+EmbreeScene::EmbreeScene(const TriangleMesh& mesh, TextureCache* textures, std::size_t first,
+                         std::size_t count)
+    : mesh_(mesh),
+      textures_(textures),
+      coverage_(std::any_of(mesh.materials.begin(), mesh.materials.end(), HasCoverage)) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("cannot create an Embree device");
   Rebuild(first, count);
@@ -18,6 +59,7 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh, std::size_t first, std::size_
 void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
   if (scene_) rtcReleaseScene(scene_);
   scene_ = nullptr;
+  first_ = first;
   ReleaseFreedMemory();  // the previous BVH's pages, before the next one is built
   const TriangleMesh& mesh = mesh_;
   scene_ = rtcNewScene(device_);
@@ -52,6 +94,11 @@ void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                              mesh.triangles.data(), first * sizeof(mesh.triangles[0]),
                              sizeof(mesh.triangles[0]), count);
+  if (coverage_) {
+    rtcSetGeometryUserData(geometry, this);
+    rtcSetGeometryIntersectFilterFunction(geometry, CoverageFilter);
+    rtcSetGeometryOccludedFilterFunction(geometry, CoverageFilter);
+  }
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene_, geometry);
   rtcReleaseGeometry(geometry);

@@ -15,6 +15,7 @@
 #include "embree_scene.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
+#include "svolod/format/split_mix.h"
 
 namespace svolod::baker {
 
@@ -36,16 +37,9 @@ Vec3 Normalize(const Vec3& v, const Vec3& fallback) {
   return {v[0] * inv, v[1] * inv, v[2] * inv};
 }
 
-// SplitMix64 finalizer: a stateless hash, so each ray's jitter depends only on its grid index.
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-float UnitFloat(std::uint64_t bits) {
-  return static_cast<float>(bits >> 40) * 0x1p-24f;
-}
+// Stateless hashes: each ray's jitter depends only on its grid index.
+using format::SplitMix64;
+using format::UnitFloat;
 
 // Everything about a hit that depends on the triangle and the barycentrics (u, v) of Embree:
 // p = (1 - u - v) p0 + u p1 + v p2.
@@ -256,12 +250,13 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     for (int k = 0; k < 16; ++k) {
       const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
       packet.valid[k] = j <= hi[c] ? -1 : 0;
-      const std::uint64_t id = Mix(options.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
-                                   (std::uint64_t(row.i) << 29) ^ j);
+      const std::uint64_t id =
+          SplitMix64(options.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
+                     (std::uint64_t(row.i) << 29) ^ j);
       packet.origin_b[k] =
           options.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * spacing;
       packet.origin_c[k] =
-          options.root_min[c] + (static_cast<float>(j) + UnitFloat(Mix(id))) * spacing;
+          options.root_min[c] + (static_cast<float>(j) + UnitFloat(SplitMix64(id))) * spacing;
       RTCRay16& ray = packet.rays.ray;
       float* org[3] = {ray.org_x, ray.org_y, ray.org_z};
       float* dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
@@ -300,7 +295,7 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     if (scene)
       scene->Rebuild(first, count);
     else
-      scene = std::make_unique<EmbreeScene>(mesh, first, count);
+      scene = std::make_unique<EmbreeScene>(mesh, textures, first, count);
     bvh_seconds += std::chrono::duration<double>(Clock::now() - start).count();
   };
   if (parts == 1) {

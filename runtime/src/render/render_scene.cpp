@@ -1,6 +1,7 @@
 #include "svolod/runtime/render_scene.h"
 
 #include "alias_table.h"
+#include "svolod/format/split_mix.h"
 #include "texture_lookup.h"
 
 #include <embree3/rtcore.h>
@@ -62,6 +63,17 @@ struct SvoInstance {
   RTCScene scene = nullptr;
 };
 
+// A material's TextureLookup ids (-1: none), DisneyTextures' files.
+struct MaterialTextureIds {
+  int base_color = -1, roughness = -1, metallic = -1, metallic_roughness = -1, emission = -1,
+      alpha = -1;
+  bool alpha_from_first_channel = false;
+  bool any() const {
+    return base_color >= 0 || roughness >= 0 || metallic >= 0 || metallic_roughness >= 0 ||
+           emission >= 0 || alpha >= 0;
+  }
+};
+
 struct TriangleGeometry {
   std::vector<Vec3> normals;  // world space, may be empty
   std::vector<std::array<std::uint32_t, 3>> triangles;
@@ -69,11 +81,36 @@ struct TriangleGeometry {
   std::vector<DisneyMaterial> materials;
   std::vector<int> emitter;  // per triangle: index into the light list or -1; empty: no emitters
   // Textured geometries only (else empty): 3 UVs per triangle, per triangle the UV width of a
-  // unit world width (sqrt(uv area / world area)), per material the TextureLookup ids of
-  // base_color, roughness, metallic, metallic_roughness (-1: none).
+  // unit world width (sqrt(uv area / world area)), per material its texture ids.
   std::vector<Vec2> corner_uvs;
   std::vector<float> uv_per_world;
-  std::vector<std::array<int, 4>> material_textures;
+  std::vector<MaterialTextureIds> material_textures;
+
+  std::size_t MaterialOf(std::uint32_t triangle) const {
+    const std::uint32_t m = triangle_materials.empty() ? 0 : triangle_materials[triangle];
+    return m < materials.size() ? m : 0;
+  }
+  // The UV at Embree's barycentrics (p = (1 - u - v) p0 + u p1 + v p2); textured only.
+  Vec2 Uv(std::uint32_t triangle, float u, float v) const {
+    const Vec2* c = &corner_uvs[3 * static_cast<std::size_t>(triangle)];
+    const float w = 1 - u - v;
+    return {w * c[0].x + u * c[1].x + v * c[2].x, w * c[0].y + u * c[1].y + v * c[2].y};
+  }
+  // Coverage (DisneyMaterial::alpha_mode) at a point of a triangle; xi in [0, 1) draws BLEND.
+  // The alpha texture is read at its finest level, so a cut-out keeps its edges at any distance.
+  bool Covers(const TextureLookup& textures, std::uint32_t triangle, float u, float v,
+              float xi) const {
+    const std::size_t m = MaterialOf(triangle);
+    const DisneyMaterial& material = materials[m];
+    if (material.alpha_mode == AlphaMode::kOpaque) return true;
+    float alpha = material.alpha;
+    if (!corner_uvs.empty() && material_textures[m].alpha >= 0) {
+      const Vec2 uv = Uv(triangle, u, v);
+      alpha *= textures.LookupAlpha(material_textures[m].alpha, uv.x, uv.y, 0,
+                                    material_textures[m].alpha_from_first_channel);
+    }
+    return material.alpha_mode == AlphaMode::kMask ? alpha >= material.alpha_cutoff : xi < alpha;
+  }
 };
 
 // A mesh that several instances share (AddTriangleMesh): its geometry in object space (its
@@ -104,7 +141,44 @@ struct Emitter {
   Vec3 n;  // unit geometric normal
   Vec3 emission;
   float area = 0;
+  // A textured emitter: emission times its texture at the UV of the point, and the radiance its
+  // power is taken from, the emission times the texture's mean over the triangle.
+  int texture = -1;
+  Vec2 uv0, uv1, uv2;
+  Vec3 mean_emission;
 };
+
+// What the coverage filter of a triangle geometry reads: the scene's geometry tables (stable
+// once committed, unlike their elements' addresses while geometries are added) and the textures.
+struct CoverageTarget {
+  const std::vector<TriangleGeometry>* plain;
+  const std::vector<SharedMesh>* shared;
+  bool is_shared;
+  std::size_t index;
+  const TextureLookup* textures;
+  const TriangleGeometry& geometry() const {
+    return is_shared ? (*shared)[index].geometry : (*plain)[index];
+  }
+};
+
+// Embree's intersect and occluded filter for geometries with coverage: a candidate hit where
+// the surface is not there is rejected, and the ray goes on to the next.
+void CoverageFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* target = static_cast<const CoverageTarget*>(args->geometryUserPtr);
+  const TriangleGeometry& g = target->geometry();
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    RTCRayN* r = args->ray;
+    const unsigned n = args->N;
+    const float ray[6] = {RTCRayN_org_x(r, n, i), RTCRayN_org_y(r, n, i), RTCRayN_org_z(r, n, i),
+                          RTCRayN_dir_x(r, n, i), RTCRayN_dir_y(r, n, i), RTCRayN_dir_z(r, n, i)};
+    const float xi = format::CoverageDraw(prim, ray);
+    if (!g.Covers(*target->textures, prim, RTCHitN_u(args->hit, args->N, i),
+                  RTCHitN_v(args->hit, args->N, i), xi))
+      args->valid[i] = 0;
+  }
+}
 
 // Node index: primID holds the low 32 bits, u the bits of (high 8 bits | level << 24); v holds
 // the exit offset (object units).
@@ -191,6 +265,7 @@ struct RenderScene::Impl {
   std::vector<TriangleInstance> triangle_instances;
   std::vector<Emitter> emitters;
   TextureLookup textures;
+  std::vector<std::unique_ptr<CoverageTarget>> coverage_targets;
   // The light list's discrete distribution (built by Commit): an alias table over emitters and
   // each emitter's density per area, P(i) / area_i.
   AliasTable emitter_table;
@@ -201,6 +276,17 @@ struct RenderScene::Impl {
   void Grow(Vec3 p) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  // The coverage filter's target for the next plain (or shared) geometry, or null when none of
+  // its materials lets rays through.
+  const CoverageTarget* NextCoverage(std::span<const DisneyMaterial> materials, bool is_shared) {
+    if (std::none_of(materials.begin(), materials.end(),
+                     [](const DisneyMaterial& m) { return m.alpha_mode != AlphaMode::kOpaque; }))
+      return nullptr;
+    coverage_targets.push_back(std::make_unique<CoverageTarget>(
+        CoverageTarget{&triangle_geometries, &shared_meshes, is_shared,
+                       is_shared ? shared_meshes.size() : triangle_geometries.size(), &textures}));
+    return coverage_targets.back().get();
   }
   void Register(unsigned id, int kind, int index) {
     if (geometry_kind.size() <= id) geometry_kind.resize(id + 1), geometry_index.resize(id + 1);
@@ -249,13 +335,15 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
   if (corner_uvs.size() == 3 * tris.size() && !texture_files.empty()) {
     bool any = false;
     for (std::size_t m = 0; m < t.materials.size(); ++m) {
-      std::array<int, 4> ids{-1, -1, -1, -1};
+      MaterialTextureIds ids;
       if (m < texture_files.size()) {
         const DisneyTextures& x = texture_files[m];
         ids = {textures.Register(x.base_color), textures.Register(x.roughness),
-               textures.Register(x.metallic), textures.Register(x.metallic_roughness)};
+               textures.Register(x.metallic),   textures.Register(x.metallic_roughness),
+               textures.Register(x.emission),   textures.Register(x.alpha),
+               x.alpha_from_first_channel};
       }
-      any = any || ids[0] >= 0 || ids[1] >= 0 || ids[2] >= 0 || ids[3] >= 0;
+      any = any || ids.any();
       t.material_textures.push_back(ids);
     }
     if (any) {
@@ -276,8 +364,8 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
   }
   // Emissive triangles join the light list, in world space.
   for (std::size_t i = 0; with_emitters && i < t.triangles.size(); ++i) {
-    const std::uint32_t mi = t.triangle_materials.empty() ? 0 : t.triangle_materials[i];
-    const Vec3 emission = t.materials[mi < t.materials.size() ? mi : 0].emission;
+    const std::size_t mi = t.MaterialOf(static_cast<std::uint32_t>(i));
+    const Vec3 emission = t.materials[mi].emission;
     if (!(Luminance(emission) > 0)) continue;
     Emitter e;
     const auto& tri = t.triangles[i];
@@ -289,6 +377,21 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
     if (!(e.area > 0)) continue;  // degenerate: no power, and rays cannot hit it
     e.n = Normalize(c);
     e.emission = emission;
+    e.mean_emission = emission;
+    if (!t.corner_uvs.empty() && t.material_textures[mi].emission >= 0) {
+      // The texture's mean over the triangle: one lookup at the UV centroid, filtered over a
+      // square of the triangle's UV area.
+      e.texture = t.material_textures[mi].emission;
+      e.uv0 = t.corner_uvs[3 * i], e.uv1 = t.corner_uvs[3 * i + 1], e.uv2 = t.corner_uvs[3 * i + 2];
+      const float uv_area = 0.5f * std::abs((e.uv1.x - e.uv0.x) * (e.uv2.y - e.uv0.y) -
+                                            (e.uv1.y - e.uv0.y) * (e.uv2.x - e.uv0.x));
+      float mean[3] = {0, 0, 0};
+      (void)textures.Lookup(e.texture, (e.uv0.x + e.uv1.x + e.uv2.x) / 3,
+                            (e.uv0.y + e.uv1.y + e.uv2.y) / 3, std::sqrt(uv_area), 3, mean,
+                            /*srgb_to_linear=*/true);
+      e.mean_emission = {emission.x * mean[0], emission.y * mean[1], emission.z * mean[2]};
+      if (!(Luminance(e.mean_emission) > 0)) continue;  // dark here: never chosen, MIS weight 1
+    }
     if (t.emitter.empty()) t.emitter.assign(t.triangles.size(), -1);
     t.emitter[i] = static_cast<int>(emitters.size());
     emitters.push_back(e);
@@ -304,11 +407,18 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
 
 namespace {
 
-// A committed triangle geometry of positions through to_world; returns Embree's vertex buffer.
+// A committed triangle geometry of positions through to_world, with the coverage filter when
+// `coverage` is not null; returns Embree's vertex buffer.
 const float* NewTriangleGeometry(RTCDevice device, RTCScene scene, std::span<const Vec3> positions,
                                  std::span<const std::array<std::uint32_t, 3>> triangles,
-                                 const Transform& to_world, unsigned* id) {
+                                 const Transform& to_world, const CoverageTarget* coverage,
+                                 unsigned* id) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (coverage) {
+    rtcSetGeometryUserData(g, const_cast<CoverageTarget*>(coverage));
+    rtcSetGeometryIntersectFilterFunction(g, CoverageFilter);
+    rtcSetGeometryOccludedFilterFunction(g, CoverageFilter);
+  }
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
       g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
   for (std::size_t i = 0; i < positions.size(); ++i) {
@@ -333,8 +443,8 @@ void RenderScene::AddTriangles(std::span<const Vec3> positions, std::span<const 
                                std::span<const Vec2> corner_uvs,
                                std::span<const DisneyTextures> textures) {
   unsigned id = 0;
-  const float* v =
-      NewTriangleGeometry(impl_->device, impl_->scene, positions, triangles, to_world, &id);
+  const float* v = NewTriangleGeometry(impl_->device, impl_->scene, positions, triangles, to_world,
+                                       impl_->NextCoverage(materials, false), &id);
   for (std::size_t i = 0; i < positions.size(); ++i)
     impl_->Grow({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
   TriangleGeometry t =
@@ -355,8 +465,9 @@ int RenderScene::AddTriangleMesh(std::span<const Vec3> positions, std::span<cons
   mesh.scene = rtcNewScene(impl_->device);
   rtcSetSceneFlags(mesh.scene, RTC_SCENE_FLAG_ROBUST);
   unsigned id = 0;
-  mesh.vertices = NewTriangleGeometry(impl_->device, mesh.scene, positions, triangles,
-                                      Transform::Identity(), &id);
+  mesh.vertices =
+      NewTriangleGeometry(impl_->device, mesh.scene, positions, triangles, Transform::Identity(),
+                          impl_->NextCoverage(materials, true), &id);
   mesh.vertex_count = positions.size();
   rtcCommitScene(mesh.scene);
   mesh.geometry =
@@ -442,13 +553,14 @@ void RenderScene::Commit() {
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Emitter& e = impl_->emitters[i];
-    power[i] = static_cast<double>(e.area) * Luminance(e.emission);
+    power[i] = static_cast<double>(e.area) * Luminance(e.mean_emission);
     total += power[i];
   }
   impl_->emitter_table = AliasTable(power);
   impl_->emitter_pdf_area.assign(n, 0.0f);
   for (std::size_t i = 0; i < n; ++i)
-    impl_->emitter_pdf_area[i] = static_cast<float>(Luminance(impl_->emitters[i].emission) / total);
+    impl_->emitter_pdf_area[i] =
+        static_cast<float>(Luminance(impl_->emitters[i].mean_emission) / total);
   rtcCommitScene(impl_->scene);
   if (const RTCError e = rtcGetDeviceError(impl_->device); e != RTC_ERROR_NONE)
     throw std::runtime_error("Embree failed to build the scene (error " +
@@ -541,18 +653,15 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
     const Vec3 n = normal(tri[0]) * w + normal(tri[1]) * u + normal(tri[2]) * v;
     if (Dot(n, n) > 0) h.n_shade = Normalize(n);
   }
-  const std::uint32_t mi = g.triangle_materials.empty() ? 0 : g.triangle_materials[rh.hit.primID];
-  const std::size_t material = mi < g.materials.size() ? mi : 0;
+  const std::size_t material = g.MaterialOf(rh.hit.primID);
   h.material = g.materials[material];
   if (!g.corner_uvs.empty()) {
-    const std::array<int, 4>& ids = g.material_textures[material];
-    if (ids[0] >= 0 || ids[1] >= 0 || ids[2] >= 0 || ids[3] >= 0) {
-      // The barycentric UV (Embree: p = (1 - u - v) p0 + u p1 + v p2) and the footprint's width
-      // in UV units, as the baker filters (sample_six_axes.cpp: sqrt(uv area / area) x width).
-      const float u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;
-      const Vec2* c = &g.corner_uvs[3 * static_cast<std::size_t>(rh.hit.primID)];
-      const float s = w * c[0].x + u * c[1].x + v * c[2].x;
-      const float r = w * c[0].y + u * c[1].y + v * c[2].y;
+    const MaterialTextureIds& ids = g.material_textures[material];
+    if (ids.any()) {
+      // The barycentric UV and the footprint's width in UV units, as the baker filters
+      // (sample_six_axes.cpp: sqrt(uv area / area) x width).
+      const Vec2 uv = g.Uv(rh.hit.primID, rh.hit.u, rh.hit.v);
+      const float s = uv.x, r = uv.y;
       // A shared mesh's UV per object unit, over the square root of the instance's area scale.
       const float area_scale = shared ? Length(ng_world) : 1.0f;
       const float uv_per_world =
@@ -560,14 +669,19 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
       const float width = std::max(0.0f, (ray.width + h.t * ray.spread) * uv_per_world);
       DisneyMaterial& m = h.material;
       float rgb[3];
-      if (impl_->textures.Lookup(ids[0], s, r, width, 3, rgb, /*srgb_to_linear=*/true))
+      if (impl_->textures.Lookup(ids.base_color, s, r, width, 3, rgb, /*srgb_to_linear=*/true))
         m.base_color = {m.base_color.x * rgb[0], m.base_color.y * rgb[1], m.base_color.z * rgb[2]};
-      if (impl_->textures.Lookup(ids[3], s, r, width, 3, rgb, /*srgb_to_linear=*/false)) {
+      if (impl_->textures.Lookup(ids.metallic_roughness, s, r, width, 3, rgb, false)) {
         m.roughness *= rgb[1];
         m.metallic *= rgb[2];
       }
-      (void)impl_->textures.Lookup(ids[1], s, r, width, 1, &m.roughness, false);
-      (void)impl_->textures.Lookup(ids[2], s, r, width, 1, &m.metallic, false);
+      (void)impl_->textures.Lookup(ids.roughness, s, r, width, 1, &m.roughness, false);
+      (void)impl_->textures.Lookup(ids.metallic, s, r, width, 1, &m.metallic, false);
+      // Emission unfiltered, as SampleEmitter draws it: with the cone's blur here and point
+      // values there, MIS would weigh two different lights (measured: 1.4% too bright under
+      // a half-lit lamp).
+      if (impl_->textures.Lookup(ids.emission, s, r, 0, 3, rgb, /*srgb_to_linear=*/true))
+        m.emission = {m.emission.x * rgb[0], m.emission.y * rgb[1], m.emission.z * rgb[2]};
       auto unit = [](float x) { return std::clamp(x, 0.0f, 1.0f); };
       m.base_color = {unit(m.base_color.x), unit(m.base_color.y), unit(m.base_color.z)};
       m.roughness = unit(m.roughness);
@@ -610,6 +724,12 @@ std::optional<EmitterSample> RenderScene::SampleEmitter(float u_choice, Vec2 u) 
   s.p = e.p0 * b0 + e.p1 * b1 + e.p2 * (1 - b0 - b1);
   s.n = e.n;
   s.emission = e.emission;
+  float rgb[3];
+  const float b2 = 1 - b0 - b1;
+  const Vec2 uv = {e.uv0.x * b0 + e.uv1.x * b1 + e.uv2.x * b2,
+                   e.uv0.y * b0 + e.uv1.y * b1 + e.uv2.y * b2};
+  if (e.texture >= 0 && impl_->textures.Lookup(e.texture, uv.x, uv.y, 0, 3, rgb, true))
+    s.emission = {s.emission.x * rgb[0], s.emission.y * rgb[1], s.emission.z * rgb[2]};
   s.pdf_area = impl_->emitter_pdf_area[i];
   return s;
 }

@@ -21,7 +21,8 @@ struct TextureLookup::Impl {
   OIIO::TextureSystem* system = nullptr;  // created on the first Register
   struct File {
     OIIO::TextureSystem::TextureHandle* handle = nullptr;
-    bool integer = false;  // integer pixel format: sRGB encoded
+    bool integer = false;    // integer pixel format: sRGB encoded
+    int alpha_channel = -1;  // the spec's, -1 without one
   };
   std::vector<File> files;
   std::unordered_map<std::string, int> ids;
@@ -49,7 +50,7 @@ int TextureLookup::Register(const std::string& path) {
       spec ? impl_->system->get_texture_handle(name) : nullptr;
   if (handle && impl_->system->good(handle)) {
     id = static_cast<int>(impl_->files.size());
-    impl_->files.push_back({handle, !spec->format.is_floating_point()});
+    impl_->files.push_back({handle, !spec->format.is_floating_point(), spec->alpha_channel});
   } else {
     (void)impl_->system->geterror();  // unreadable: fall back to the constant, drop the message
   }
@@ -75,6 +76,24 @@ bool TextureLookup::Lookup(int id, float u, float v, float width, int channels, 
     for (int c = 0; c < channels && c < 3; ++c) result[c] = SrgbToLinear(result[c]);
   for (int c = 0; c < channels; ++c) out[c] = result[c];
   return true;
+}
+
+float TextureLookup::LookupAlpha(int id, float u, float v, float width,
+                                 bool from_first_channel) const {
+  if (id < 0 || static_cast<std::size_t>(id) >= impl_->files.size()) return 1;
+  const Impl::File& f = impl_->files[static_cast<std::size_t>(id)];
+  const int channel = f.alpha_channel >= 0 ? f.alpha_channel : (from_first_channel ? 0 : -1);
+  if (channel < 0) return 1;
+  OIIO::TextureOpt opt;
+  opt.swrap = opt.twrap = OIIO::TextureOpt::WrapPeriodic;
+  opt.firstchannel = channel;
+  float alpha = 1;
+  OIIO::TextureSystem::Perthread* thread = impl_->system->get_perthread_info();
+  if (!impl_->system->texture(f.handle, thread, opt, u, 1.0f - v, width, 0, 0, width, 1, &alpha)) {
+    (void)impl_->system->geterror();
+    return 1;
+  }
+  return alpha;
 }
 
 }  // namespace svolod::runtime

@@ -27,6 +27,11 @@ class TextureLookup {
   bool Lookup(int id, float u, float v, float width, int channels, float* out,
               bool srgb_to_linear) const;
 
+  // Thread safe. Coverage at (u, v): the file's alpha channel, linear; a file without one gives
+  // 1, or its first channel when `from_first_channel`. 1 when the id is invalid or the lookup
+  // fails.
+  float LookupAlpha(int id, float u, float v, float width, bool from_first_channel) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -44,18 +44,25 @@ namespace svolod::baker {
 //                                 2007): alpha = sqrt(2 / (Ns + 2)), and Disney's alpha = r^2 gives
 //                                 roughness = sqrt(alpha)
 //   Pm -> metallic   Ps -> sheen   Pc -> clearcoat   Pcr -> clearcoat_gloss = 1 - Pcr
-//   aniso -> anisotropic           d is read but unused: DisneyParams has no opacity
+//   aniso -> anisotropic           Ke -> emission (radiance), map_Ke -> textures.emission
+//   d -> alpha, Tr -> alpha = 1 - Tr: d < 1 draws the surface stochastically (AlphaMode kBlend)
+//   map_d -> textures.alpha (its alpha channel, else its first), a cut-out mask at 0.5 (kMask)
 //   map_Kd -> textures.base_color  map_Pr -> textures.roughness  map_Pm -> textures.metallic
 //   norm / map_Kn -> textures.normal
 //   disp, else map_Bump / bump -> textures.displacement (height), `-bm s` -> displacement.scale
-// Values are clamped to [0, 1]; other keys (Ka, Ke, Ni, illum, ...) are ignored. A material named
-// by `usemtl` but missing from the MTL files becomes a default material of that name, so a
-// material file (LoadMaterialFile) can still supply it.
+// Values are clamped to [0, 1] (Ke to >= 0); other keys (Ka, Ni, illum, ...) are ignored. A
+// material named by `usemtl` but missing from the MTL files becomes a default material of that
+// name, so a material file (LoadMaterialFile) can still supply it.
 //
 // glTF metallic-roughness to Disney: baseColorFactor (linear RGB) -> base_color, metallicFactor ->
 // metallic, roughnessFactor -> roughness, specular 0.5 (glTF's fixed F0 of 4%);
 // baseColorTexture -> textures.base_color, metallicRoughnessTexture -> textures.metallic_roughness
-// (G = roughness, B = metallic), normalTexture -> textures.normal.
+// (G = roughness, B = metallic), normalTexture -> textures.normal; emissiveFactor times
+// KHR_materials_emissive_strength -> emission, emissiveTexture -> textures.emission;
+// alphaMode MASK (alphaCutoff) and BLEND -> alpha_mode, baseColorFactor's alpha -> alpha, the
+// baseColorTexture's alpha channel -> textures.alpha. doubleSided is not needed: svolod shades
+// and intersects both sides of every surface (a single-sided sheet seen from behind is not
+// culled, and a single-sided wall does not let light through).
 PolyMesh ImportMesh(const std::filesystem::path& path);
 
 // A glTF 2.0 file as a scene rather than one mesh: every glTF mesh as its own cage in its own

@@ -23,6 +23,11 @@ class TextureCache {
   void Lookup(const std::string& path, float u, float v, float width, int channels, float* out,
               bool srgb_to_linear = false);
 
+  // Coverage at (u, v) (MaterialTextures::alpha): the image's alpha channel, linear; an image
+  // without one gives 1, or its first channel when `from_first_channel`.
+  float LookupAlpha(const std::string& path, float u, float v, float width,
+                    bool from_first_channel);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -30,6 +30,7 @@
 // (tests/test_disney_brdf.cpp measures the white-furnace albedo).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -37,10 +38,19 @@
 
 namespace svolod::runtime {
 
+// How much of a surface is there (baker::AlphaMode, from glTF alphaMode and MTL d / map_d):
+// where a triangle has no coverage, RenderScene's rays pass through it (an Embree filter).
+enum class AlphaMode : std::uint8_t {
+  kOpaque,  // every ray hits
+  kMask,    // a ray hits where alpha >= alpha_cutoff
+  kBlend,   // stochastic transparency: a ray hits with probability alpha
+};
+
 // The ten parameters of Burley 2012; all in [0, 1], base_color linear RGB. `emission` is not a
 // BRDF parameter: the radiance the surface emits (linear RGB, >= 0), the same in every direction
 // and on both sides (a two-sided diffuse emitter, like the path tracer's two-sided shading). The
-// BRDF functions below ignore it; RenderScene makes emissive triangles lights.
+// BRDF functions below ignore it; RenderScene makes emissive triangles lights. Neither is the
+// coverage (alpha_mode, alpha, alpha_cutoff), which decides whether a ray meets the surface.
 struct DisneyMaterial {
   Vec3 base_color{0.8f, 0.8f, 0.8f};
   float metallic = 0;
@@ -54,6 +64,9 @@ struct DisneyMaterial {
   float clearcoat = 0;
   float clearcoat_gloss = 1;
   Vec3 emission{0, 0, 0};
+  AlphaMode alpha_mode = AlphaMode::kOpaque;
+  float alpha = 1;
+  float alpha_cutoff = 0.5f;
 };
 
 // Texture files that modulate a DisneyMaterial on textured triangles (RenderScene::AddTriangles
@@ -66,6 +79,11 @@ struct DisneyTextures {
   std::string metallic;    // first channel replaces metallic
   // glTF packs both in one texture: green multiplies roughness, blue multiplies metallic.
   std::string metallic_roughness;
+  std::string emission;  // RGB, multiplies emission; a textured emitter is sampled by its power
+  // Coverage, multiplies alpha: the file's alpha channel (none: opaque), or with
+  // alpha_from_first_channel its first channel when it has no alpha channel.
+  std::string alpha;
+  bool alpha_from_first_channel = false;
 };
 
 // The lobes DisneySample chooses between (DisneySample::lobe).

@@ -76,7 +76,7 @@ runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime
 // A tessellated mesh as RenderScene::AddTriangles and AddTriangleMesh take it (the triangles and
 // triangle_materials arrays are the TriangleMesh's own): positions, normals and corner UVs in the
 // runtime's types, and per material its DisneyMaterial with emission[i] (materials beyond
-// emission.size() emit nothing) and its texture paths.
+// emission.size() emit their own baker::Material::emission) and its texture paths.
 struct RuntimeMesh {
   std::vector<runtime::Vec3> positions, normals;
   std::vector<runtime::Vec2> corner_uvs;
