@@ -27,6 +27,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SvolodWarnings)
+include(GNUInstallDirs)  # the libraries' install include directory (cmake/SvolodInstall.cmake)
 
 if(SVOLOD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -53,6 +54,10 @@ if(NOT SVOLOD_FORMAT_ONLY)
   add_subdirectory(scene)
   add_subdirectory(tools)
   add_subdirectory(pipeline_examples)
+endif()
+
+if(NOT SVOLOD_FUZZ)
+  include(SvolodInstall)
 endif()
 
 if(SVOLOD_BUILD_TESTS OR SVOLOD_FUZZ)

@@ -17,7 +17,8 @@ add_library(svolod_baker
   src/resolution.cpp
   src/texture_cache.cpp)
 add_library(svolod::baker ALIAS svolod_baker)
-target_include_directories(svolod_baker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(svolod_baker PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # TinyGLTF must come before draco: Debian's libdraco.so.7 (Draco 1.5.5) exports a private, older
 # copy of tinygltf with a different layout, and the dynamic linker binds tinygltf::TinyGLTF::* to
 # whichever library comes first in DT_NEEDED (with draco first every glTF load fails with "one

@@ -16,7 +16,8 @@ add_library(svolod_format
   src/verify.cpp
   src/writer.cpp)
 add_library(svolod::format ALIAS svolod_format)
-target_include_directories(svolod_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(svolod_format PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(svolod_format PUBLIC Imath::Imath PRIVATE XXHash::xxhash)
 set_target_properties(svolod_format PROPERTIES POSITION_INDEPENDENT_CODE ON)
 svolod_target_warnings(svolod_format)

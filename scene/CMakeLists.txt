@@ -14,7 +14,8 @@ add_library(svolod_scene
   src/scene_json.cpp
   ${svolod_scene_example_sources})
 add_library(svolod::scene ALIAS svolod_scene)
-target_include_directories(svolod_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(svolod_scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(svolod_scene
   PUBLIC svolod::baker svolod::runtime svolod::format
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json XXHash::xxhash OpenImageIO::OpenImageIO)

@@ -77,6 +77,13 @@ if(NOT SVOLOD_FORMAT_ONLY)
     COMMAND ${CMAKE_COMMAND} -DWRITER=$<TARGET_FILE:write_sphere_svo> -DSVOLOD=$<TARGET_FILE:svolod>
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sphere.svo -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(pipeline_example_sphere PROPERTIES LABELS cli TIMEOUT 300)
+  # The runtime installed and linked by a renderer's own CMake project.
+  add_test(NAME pipeline_embed_runtime
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/embed_runtime -DGENERATOR=${CMAKE_GENERATOR}
+            -DCXX=${CMAKE_CXX_COMPILER} -DWRITER=$<TARGET_FILE:write_sphere_svo>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_runtime.cmake)
+  set_tests_properties(pipeline_embed_runtime PROPERTIES LABELS cli TIMEOUT 600)
   # The lambda sweep (README, the evaluation suite's tables) on a scene of its own.
   add_test(NAME pipeline_lambda_sweep
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lambda_sweep_smoke.sh $<TARGET_FILE_DIR:svolod>

@@ -610,20 +610,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
     h.node_size = inst.scale * inst.svo->root_size() / static_cast<float>(1u << level);
     h.exit_offset = inst.scale * rh.hit.v;
     if (shading) {
-      // The three Disney parameters the file does not store take the format's defaults.
-      const format::BrdfParams& b = shading->brdf;
-      DisneyMaterial& m = h.material;
-      m.base_color = {b.base_color[0], b.base_color[1], b.base_color[2]};
-      m.metallic = b.metallic;
-      m.subsurface = b.subsurface;
-      m.specular = b.specular;
-      m.roughness = b.roughness;
-      m.sheen = b.sheen;
-      m.clearcoat = b.clearcoat;
-      m.clearcoat_gloss = b.clearcoat_gloss;
-      m.anisotropic = format::kDefaultAnisotropic;
-      m.specular_tint = format::kDefaultSpecularTint;
-      m.sheen_tint = format::kDefaultSheenTint;
+      h.material = MaterialFromBrdf(shading->brdf);
       h.distribution = shading->distribution;
       h.normal_params = shading->normal_params;
     }

@@ -164,4 +164,20 @@ std::optional<DisneySampleRecord> DisneySample(const DisneyMaterial& m, Vec3 wo,
   return s;
 }
 
+DisneyMaterial MaterialFromBrdf(const format::BrdfParams& b) {
+  DisneyMaterial m;
+  m.base_color = {b.base_color[0], b.base_color[1], b.base_color[2]};
+  m.metallic = b.metallic;
+  m.subsurface = b.subsurface;
+  m.specular = b.specular;
+  m.roughness = b.roughness;
+  m.sheen = b.sheen;
+  m.clearcoat = b.clearcoat;
+  m.clearcoat_gloss = b.clearcoat_gloss;
+  m.anisotropic = format::kDefaultAnisotropic;
+  m.specular_tint = format::kDefaultSpecularTint;
+  m.sheen_tint = format::kDefaultSheenTint;
+  return m;
+}
+
 }  // namespace svolod::runtime

@@ -34,6 +34,7 @@
 #include <optional>
 #include <string>
 
+#include "svolod/format/records.h"
 #include "svolod/runtime/math.h"
 
 namespace svolod::runtime {
@@ -68,6 +69,10 @@ struct DisneyMaterial {
   float alpha = 1;
   float alpha_cutoff = 0.5f;
 };
+
+// The material of an SVO hit (SvoObject::ShadingAt's filtered parameters): the ten stored
+// parameters, the three the file does not store at the format's defaults (format/SPEC.md).
+DisneyMaterial MaterialFromBrdf(const format::BrdfParams& b);
 
 // Texture files that modulate a DisneyMaterial on textured triangles (RenderScene::AddTriangles
 // with corner UVs), with the baker's conventions (baker/include/svolod/baker/material.h): empty
