@@ -36,14 +36,52 @@ std::filesystem::path BakeCache::PathFor(const std::string& key) const {
   return dir_ / (key + ".svo");
 }
 
-std::optional<std::filesystem::path> BakeCache::Find(const std::string& key) const {
+namespace {
+
+// What identifies a verified entry: its size, modification time and section checksums. A change
+// to any byte changes a checksum or (written in place) the time.
+std::string VerifiedIdentity(const std::filesystem::path& path, const format::SvoFile& file) {
+  std::error_code error;
+  const auto mtime = std::filesystem::last_write_time(path, error);
+  std::string id = "svolod verified 1 size " + std::to_string(file.header().file_size) + " mtime " +
+                   std::to_string(mtime.time_since_epoch().count()) + " sections";
+  for (const format::SectionInfo& s : file.sections())
+    id += " " + std::to_string(s.kind) + ":" + std::to_string(s.checksum);
+  return id + "\n";
+}
+
+std::string ReadSmallFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text(4096, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text;
+}
+
+}  // namespace
+
+std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
+                                                     std::string* warning) const {
   const std::filesystem::path path = PathFor(key);
+  std::filesystem::path record = path;
+  record.replace_extension(".verified");
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) return std::nullopt;
   try {
-    format::SvoFile::Open(path);  // header, table, levels and metadata checksums
+    const format::SvoFile file = format::SvoFile::Open(path);
+    const std::string identity = VerifiedIdentity(path, file);
+    if (ReadSmallFile(record) == identity) return path;
+    file.Verify();
+    try {
+      format::WriteFileAtomically(
+          record, {reinterpret_cast<const std::byte*>(identity.data()), identity.size()});
+    } catch (const format::IoError&) {
+      // A read-only cache still serves verified hits; they are verified again next time.
+    }
     return path;
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    std::filesystem::remove(record, error);
+    if (warning) *warning = "bake cache: " + std::string(e.what()) + "; the group is baked again";
     return std::nullopt;
   }
 }

@@ -291,9 +291,12 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     baker::MeshBakeOptions bake = options.bake;
     bake.vres = group.bake_vres;
     r.key = GroupKey(scene, instances, group.items, group_levels[g], bake);
-    if (const auto hit = cache->Find(r.key)) {
+    std::string corrupt;
+    if (const auto hit = cache->Find(r.key, &corrupt)) {
       r.file = *hit;
       r.cache_hit = true;
+    } else if (!corrupt.empty()) {
+      out.warnings.push_back(corrupt);
     }
   }
   std::vector<std::size_t> misses;

@@ -25,9 +25,13 @@ class BakeCache {
   explicit BakeCache(std::filesystem::path dir);
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path PathFor(const std::string& key) const;
-  // The file for `key` when it is there and its header and section table check out (a
-  // truncated or foreign file counts as a miss and is baked again).
-  std::optional<std::filesystem::path> Find(const std::string& key) const;
+  // The file for `key` when it is there and verified: every checksum, link and record value
+  // (format::SvoFile::Verify), so a corrupt entry is never rendered. Verification is recorded
+  // beside the entry (<key>.verified: its size, modification time and section checksums), and a
+  // hit whose record still matches is not verified again. A corrupt entry counts as a miss, is
+  // baked again and replaced; `warning` (when given) then says so.
+  std::optional<std::filesystem::path> Find(const std::string& key,
+                                            std::string* warning = nullptr) const;
   // Writes atomically; returns the path.
   std::filesystem::path Store(const std::string& key, std::span<const std::byte> bytes) const;
 
