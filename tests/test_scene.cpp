@@ -16,6 +16,7 @@
 #include "support/cli.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/tessellate.h"
+#include "svolod/format/reader.h"
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/prepare.h"
 #include "svolod/scene/scene.h"
@@ -242,6 +243,31 @@ TEST(ScenePrepare, BakesGroupsOnceAndRebakesOnlyWhatChanged) {
   std::filesystem::resize_file(third.groups[0].file, 100);
   scene::PreparedScene fourth = scene::PrepareScene(s, StreetOptions(s, cache));
   EXPECT_EQ(fourth.cache_misses, 1u);
+
+  // So is one byte flipped inside an entry (its size unchanged): a hit is verified, checksums
+  // and all, and a corrupt one is baked again and replaced, with a warning. Verified entries
+  // are recorded beside the file and not verified again while unchanged.
+  const std::filesystem::path victim = fourth.groups[1].file;
+  EXPECT_TRUE(
+      std::filesystem::exists(std::filesystem::path(victim).replace_extension(".verified")));
+  {
+    std::fstream f(victim, std::ios::in | std::ios::out | std::ios::binary);
+    const auto middle = static_cast<std::streamoff>(std::filesystem::file_size(victim) / 2);
+    f.seekg(middle);
+    const char c = static_cast<char>(f.get());
+    f.seekp(middle);
+    f.put(static_cast<char>(c ^ 0x10));
+  }
+  scene::PreparedScene fifth = scene::PrepareScene(s, StreetOptions(s, cache));
+  EXPECT_EQ(fifth.cache_misses, 1u);
+  EXPECT_FALSE(fifth.groups[1].cache_hit);
+  const bool warned = std::any_of(fifth.warnings.begin(), fifth.warnings.end(), [&](const auto& w) {
+    return w.find(victim.filename().string()) != std::string::npos &&
+           w.find("baked again") != std::string::npos;
+  });
+  EXPECT_TRUE(warned);
+  EXPECT_NO_THROW(format::SvoFile::Open(victim).Verify());
+  EXPECT_EQ(scene::PrepareScene(s, StreetOptions(s, cache)).cache_misses, 0u);
 
   // Bake parameters are part of the key.
   scene::PrepareOptions ellipse = StreetOptions(s, cache);
