@@ -3,10 +3,15 @@
 // from two formats, creased subdivision cages, and every kind of bad input with its exit code.
 #include <gtest/gtest.h>
 
+#include <OpenImageIO/imageio.h>
+#include <algorithm>
+
 #include <bit>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -208,6 +213,70 @@ TEST(BakeCli, BadInputIsRefusedCleanly) {
       2, "none.json", out, dir);
 }
 
+// Values float rays cannot resolve, which Embree asserted on (the process aborted): refused
+// with exit 2 and one line naming where the value is.
+TEST(HostileInput, ValuesFloatRaysCannotResolveAreRefused) {
+  const test_support::TempDir dir;
+  const auto out = dir.path() / "out" / "x.exr";
+  std::filesystem::create_directories(out.parent_path());
+  const auto svo_out = dir.path() / "out" / "x.svo";
+  for (const char* coordinate : {"1e19", "1e30", "3e38", "-1e16"}) {
+    const auto far = dir.path() / "far.obj";
+    std::ofstream(far) << "v " << coordinate << " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    ExpectRefused("bake " + Quote(far) + " -o " + Quote(svo_out) + " --vres 32", 2,
+                  "far.obj: vertex 0", svo_out, dir);
+    ExpectRefused("render " + Quote(far) + " -o " + Quote(out), 2, "far.obj: vertex 0", out, dir);
+  }
+  const auto tri = dir.path() / "tri.obj";
+  std::ofstream(tri) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const auto scene = [&](const std::string& node) {
+    const auto path = dir.path() / "scene.json";
+    std::ofstream(path) << R"({"svolod_scene": 1, "meshes": [{"name": "t", "path": "tri.obj"}],
+      "nodes": [{"name": "n", "mesh": "t", )"
+                        << node << "}]}";
+    return path;
+  };
+  ExpectRefused("render " + Quote(scene(R"("translate": [1e30, 0, 0])")) + " -o " + Quote(out), 2,
+                "node 'n'", out, dir);
+  ExpectRefused("render " + Quote(scene(R"("scale": [1e20, 1e20, 1e20])")) + " -o " + Quote(out), 2,
+                "node 'n'", out, dir);
+  ExpectRefused("render " + Quote(scene(R"("scale": [0, 0, 0])")) + " -o " + Quote(out), 2,
+                "singular", out, dir);
+  const std::string mesh_render = "render " + Quote(tri) + " -o " + Quote(out) + " --spp 1 ";
+  for (const char* camera :
+       {"nan,0,5,0,0,0,0,1,0,40", "0,0,0,0,0,0,0,1,0,40", "0,0,5,0,0,0,0,0,0,40",
+        "0,0,5,0,0,0,0,0,1,40", "0,0,5,0,0,0,0,1,0,inf", "0,0,5,0,0,0,0,1,0,0"})
+    ExpectRefused(mesh_render + "--camera " + camera, 2, "--camera: ", out, dir);
+  ExpectRefused(mesh_render + "--aperture 1e30", 2, "aperture", out, dir);
+  for (const char* bad :
+       {"--env-color nan,1,1", "--env-color -1,-1,-1", "--sun 0,0,0,1,1,1", "--sun 0,1,0,inf,1,1"})
+    ExpectRefused(mesh_render + bad, 2, bad[2] == 'e' ? "--env-color" : "--sun", out, dir);
+  ExpectRefused(
+      "render " + Quote(scene("\"translate\": [0, 0, 0]")) + " -o " + Quote(out) + " --vmax 1e12",
+      2, "--vmax", out, dir);
+}
+
+// compare: an image with NaN or infinite pixels has no error to report.
+TEST(HostileInput, CompareRefusesNonFinitePixels) {
+  const test_support::TempDir dir;
+  const auto write = [&](const std::string& name, float value) {
+    const auto path = dir.path() / name;
+    auto image = OIIO::ImageOutput::create(path.string());
+    const std::vector<float> rgb(4 * 4 * 3, value);
+    EXPECT_TRUE(image->open(path.string(), OIIO::ImageSpec(4, 4, 3, OIIO::TypeDesc::FLOAT)));
+    EXPECT_TRUE(image->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
+    EXPECT_TRUE(image->close());
+    return path;
+  };
+  const auto good = write("good.exr", 0.5f);
+  for (const float bad : {std::numeric_limits<float>::infinity(), std::nanf("")}) {
+    const auto path = write("bad.exr", bad);
+    const CliResult r = Svolod("compare " + Quote(path) + " " + Quote(good), dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("bad.exr: holds NaN or infinite pixels"), std::string::npos) << r.err;
+  }
+}
+
 TEST(RenderCli, WritesExrPngAndStatsAndRefusesBadInput) {
   const auto cage =
       std::filesystem::path(SVOLOD_SOURCE_DIR) / "pipeline_examples/assets/rounded_box.obj";
@@ -246,6 +315,52 @@ TEST(RenderCli, WritesExrPngAndStatsAndRefusesBadInput) {
   bad = Svolod("render " + Quote(svo) + " -o " + Quote(bad_out) + " --camera 1,2,3", dir);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(bad_out));
+}
+
+// Outputs never destroy inputs or what is not a regular file: refused with exit 2 before any
+// work, the file untouched.
+TEST(OutputPaths, AnOutputThatIsAnInputOrNotARegularFileIsRefused) {
+  const test_support::TempDir dir;
+  const auto mesh = dir.path() / "m.obj";
+  const std::string cube =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+      "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 3 4 8 7\nf 1 5 8 4\nf 2 3 7 6\n";
+  std::ofstream(mesh) << cube;
+  const auto expect_refused = [&](const std::string& args, const std::string& what) {
+    const CliResult r = Svolod(args, dir);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  };
+  expect_refused("bake " + Quote(mesh) + " -o " + Quote(mesh) + " --vres 8", "is the input");
+  // Through another spelling of the same path.
+  expect_refused("bake " + Quote(mesh) + " -o " + Quote(dir.path() / "." / "m.obj") + " --vres 8",
+                 "is the input");
+  std::ifstream in(mesh);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), cube);
+
+  const auto fifo = dir.path() / "fifo.svo";
+  ASSERT_EQ(std::system(("mkfifo " + Quote(fifo)).c_str()), 0);
+  expect_refused("bake " + Quote(mesh) + " -o " + Quote(fifo) + " --vres 8", "not a regular file");
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+  std::filesystem::create_directory(dir.path() / "dir.exr");
+  expect_refused("render " + Quote(mesh) + " -o " + Quote(dir.path() / "dir.exr") + " --spp 1",
+                 "not a regular file");
+  expect_refused("render " + Quote(mesh) + " -o " + Quote(dir.path() / "img.exr") +
+                     " --spp 1 --stats-json " + Quote(mesh),
+                 "is the input");
+  // An output without an image format fails before the render, not after it.
+  expect_refused("render " + Quote(mesh) + " -o " + Quote(dir.path() / "out") + " --spp 1",
+                 "no image writer");
+  ASSERT_EQ(Svolod("render " + Quote(mesh) + " -o " + Quote(dir.path() / "a.exr") +
+                       " --spp 1 --width 8 --height 8",
+                   dir)
+                .exit_code,
+            0);
+  const auto a = dir.path() / "a.exr";
+  const auto before = std::filesystem::file_size(a);
+  expect_refused("compare " + Quote(a) + " " + Quote(a) + " --diff " + Quote(a), "is the input");
+  EXPECT_EQ(std::filesystem::file_size(a), before);
 }
 
 TEST(BakeCli, UnwritableOutputIsAnIoError) {

@@ -16,6 +16,7 @@ add_executable(svolod
   src/example_city.cpp
   src/image_io.cpp
   src/inspect.cpp
+  src/output_paths.cpp
   src/progress.cpp
   src/render.cpp
   src/scene_input.cpp

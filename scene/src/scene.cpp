@@ -7,6 +7,7 @@
 
 #include "scene_internal.h"
 #include "svolod/baker/error.h"
+#include "svolod/format/limits.h"
 
 namespace svolod::scene {
 
@@ -202,6 +203,30 @@ std::vector<std::string> NodePaths(const Scene& scene) {
   return paths;
 }
 
+namespace {
+
+// An instance the renderer can trace: a finite, invertible transform (a scale of 0 collapses the
+// mesh to nothing a ray can hit, and its normals to NaN) and world bounds within what float rays
+// resolve. Throws InputError naming the scene, the node and the value.
+void CheckInstance(const Scene& scene, const Instance& inst) {
+  const auto fail = [&](const std::string& problem) {
+    throw baker::InputError(scene.source.string() + ": node '" + inst.path + "': " + problem);
+  };
+  for (const auto& row : inst.to_world.m)
+    for (float x : row)
+      if (!std::isfinite(x)) fail("its transform is not finite");
+  const double det = Determinant(inst.to_world);
+  if (!(std::abs(det) > 0) || !std::isfinite(det))
+    fail("its transform is singular (a scale of 0), determinant " + std::to_string(det));
+  for (int a = 0; a < 3; ++a)
+    for (double x : {inst.world_bounds.min[a], inst.world_bounds.max[a]})
+      if (!(std::abs(x) <= format::kMaxCoordinate))
+        fail("it reaches the coordinate " + std::to_string(x) +
+             ", beyond the 1e15 that float rays resolve");
+}
+
+}  // namespace
+
 std::vector<Instance> FlattenInstances(const Scene& scene) {
   std::vector<Instance> out;
   std::vector<runtime::Transform> world(scene.nodes.size());
@@ -218,6 +243,7 @@ std::vector<Instance> FlattenInstances(const Scene& scene) {
     inst.world_bounds =
         TransformBox(inst.to_world, scene.meshes[static_cast<std::size_t>(node.mesh)].bounds);
     inst.path = paths[static_cast<std::size_t>(n)];
+    CheckInstance(scene, inst);
     out.push_back(std::move(inst));
   });
   return out;

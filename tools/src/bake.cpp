@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "output_paths.h"
 #include "peak_rss.h"
 #include "progress.h"
 #include "svo_report.h"
@@ -151,6 +152,12 @@ Command RegisterBake(CLI::App& app) {
             PrintError(("--subdiv must be auto or a level >= 0, not '" + o->subdiv + "'").c_str());
             return kExitBadInput;
           }
+        }
+        if (const std::string problem =
+                OutputProblem(o->output, {o->input, o->material, b.displace_map});
+            !problem.empty()) {
+          PrintError(problem.c_str());
+          return kExitBadInput;
         }
         std::optional<oneapi::tbb::global_control> threads;
         if (o->threads > 0)

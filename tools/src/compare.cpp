@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "image_io.h"
+#include "output_paths.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/image_error.h"
 
@@ -29,6 +30,15 @@ Command RegisterCompare(CLI::App& app) {
   sub->add_option("--diff", o->diff, "write a difference image (|test - reference|)");
   sub->add_flag("--json", o->json, "print one JSON object");
   return {sub, [o]() -> int {
+            if (!o->diff.empty()) {
+              std::string problem = OutputProblem(o->diff, {o->test, o->reference});
+              if (problem.empty() && !HasImageWriter(o->diff))
+                problem = o->diff + ": no image writer for this extension";
+              if (!problem.empty()) {
+                PrintError(problem.c_str());
+                return kExitBadInput;
+              }
+            }
             runtime::Image test, reference;
             try {
               test = ReadLinearImage(o->test);
@@ -45,6 +55,15 @@ Command RegisterCompare(CLI::App& app) {
               PrintError(message.c_str());
               return kExitBadInput;
             }
+            for (const auto* image : {&test, &reference})
+              if (!std::all_of(image->rgb.begin(), image->rgb.end(),
+                               [](float v) { return std::isfinite(v); })) {
+                const std::string message =
+                    (image == &test ? o->test : o->reference) +
+                    ": holds NaN or infinite pixels (a render gone wrong), no error to report";
+                PrintError(message.c_str());
+                return kExitBadInput;
+              }
             const runtime::ImageError e = runtime::CompareImages(test, reference);
             if (std::isnan(e.rmse_srgb)) {  // no error to report: a render gone wrong
               const std::string message =

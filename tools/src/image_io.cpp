@@ -42,6 +42,10 @@ void WriteAtomically(const std::filesystem::path& path, const runtime::Image& im
 
 }  // namespace
 
+bool HasImageWriter(const std::filesystem::path& path) {
+  return path.has_extension() && OIIO::ImageOutput::create(path.string()) != nullptr;
+}
+
 runtime::Image ReadLinearImage(const std::filesystem::path& path) {
   auto in = OIIO::ImageInput::open(path.string());
   if (!in)

@@ -11,6 +11,8 @@ namespace svolod::tools {
 // Linear float RGB, in any format OpenImageIO writes (EXR keeps it linear). Throws
 // format::IoError naming the path.
 void WriteLinearImage(const std::filesystem::path& path, const runtime::Image& image);
+// Whether OpenImageIO has a writer for the path's extension (checked before a render).
+bool HasImageWriter(const std::filesystem::path& path);
 // sRGB-encoded 8-bit (PNG, JPEG ...), clamped.
 void WriteSrgbImage(const std::filesystem::path& path, const runtime::Image& image);
 

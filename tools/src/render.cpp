@@ -6,6 +6,7 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "image_io.h"
+#include "output_paths.h"
 #include "peak_rss.h"
 #include "progress.h"
 #include "scene_input.h"
@@ -105,6 +107,12 @@ runtime::Camera ChooseCamera(const Options& o, const std::vector<float>& cli,
   return camera;
 }
 
+// Throws InputError "<where>: <problem>" for a camera the tracer cannot use.
+void CheckCamera(const runtime::Camera& camera, const std::string& where) {
+  if (const std::string problem = runtime::CameraProblem(camera); !problem.empty())
+    throw baker::InputError(where + ": " + problem);
+}
+
 json GroupsJson(const scene::PreparedScene& p) {
   json groups = json::array();
   for (const scene::GroupReport& g : p.groups)
@@ -171,6 +179,7 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
                          static_cast<float>(v[2])};
   };
   camera = ChooseCamera(o, cli_camera, s.camera, vec(lo), vec(hi));
+  CheckCamera(camera, cli_camera.empty() ? o.inputs[0] + ": camera" : "--camera");
 
   scene::PrepareOptions prepare;
   prepare.lod.lambda = o.lambda.value_or(s.lod.lambda);
@@ -313,6 +322,28 @@ Command RegisterRender(CLI::App& app) {
           PrintError("--env-color needs r,g,b; --sun dx,dy,dz,r,g,b; --camera ten numbers");
           return kExitBadInput;
         }
+        // The values the scene loader refuses, refused here too.
+        const auto finite_non_negative = [](const std::vector<float>& v, std::size_t from) {
+          return std::all_of(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(),
+                             [](float x) { return x >= 0 && std::isfinite(x); });
+        };
+        const bool sun_direction_ok =
+            sun->empty() ||
+            (std::isfinite((*sun)[0]) && std::isfinite((*sun)[1]) && std::isfinite((*sun)[2]) &&
+             (*sun)[0] * (*sun)[0] + (*sun)[1] * (*sun)[1] + (*sun)[2] * (*sun)[2] > 0);
+        if (!finite_non_negative(*env, 0) || !sun_direction_ok ||
+            !finite_non_negative(*sun, std::min<std::size_t>(3, sun->size())) ||
+            !(o->env_intensity >= 0 && std::isfinite(o->env_intensity)) ||
+            !std::isfinite(o->env_rotation)) {
+          PrintError(
+              "--env-color and --env-intensity must be finite and >= 0, --sun's direction finite "
+              "and not zero and its irradiance finite and >= 0, --env-rotation finite");
+          return kExitBadInput;
+        }
+        if (o->vmax && !(*o->vmax <= 65536)) {
+          PrintError("--vmax must be at most 65536 (as a scene's lod.vmax)");
+          return kExitBadInput;
+        }
         if (!o->env_map.empty() && !o->env_color.empty()) {
           PrintError("give --env or --env-color, not both");
           return kExitBadInput;
@@ -350,6 +381,29 @@ Command RegisterRender(CLI::App& app) {
           return kExitBadInput;
         }
 
+        // Every output checked before the work: never one of the inputs, never a device node or
+        // a directory, an image format OpenImageIO writes.
+        {
+          std::filesystem::path png = o->output;
+          png.replace_extension(".png");
+          if (png == std::filesystem::path(o->output)) png.clear();  // -o x.png: one file
+          std::vector<std::filesystem::path> inputs(o->inputs.begin(), o->inputs.end());
+          inputs.push_back(o->env_map);
+          const std::vector<std::filesystem::path> outputs = {o->output, png, o->stats_json,
+                                                              o->show_groups};
+          for (std::size_t i = 0; i < outputs.size(); ++i) {
+            if (outputs[i].empty()) continue;
+            std::vector<std::filesystem::path> others(outputs.begin(), outputs.begin() + i);
+            std::string problem = OutputProblem(outputs[i], inputs, others);
+            if (problem.empty() && i != 2 && !HasImageWriter(outputs[i]))
+              problem =
+                  outputs[i].string() + ": no image writer for this extension (.exr, .png, ...)";
+            if (!problem.empty()) {
+              PrintError(problem.c_str());
+              return kExitBadInput;
+            }
+          }
+        }
         Loaded loaded;
         runtime::Camera camera;
         ProgressBar bar;
@@ -362,6 +416,7 @@ Command RegisterRender(CLI::App& app) {
             ReadInputs read = ReadRenderInputs(o->inputs, *loaded.scene, inputs);
             camera = ChooseCamera(*o, *cam, std::nullopt, read.bounds_min, read.bounds_max);
             if (!cam->empty()) loaded.camera_source = "--camera";
+            CheckCamera(camera, cam->empty() ? "the framed camera" : "--camera");
             AddRenderMeshes(read, camera, settings.width, settings.height, subdiv_level,
                             *loaded.scene, inputs);
             loaded.scene->Commit();

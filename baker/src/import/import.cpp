@@ -9,6 +9,7 @@
 #include "import_internal.h"
 #include "svolod/baker/import.h"
 #include "svolod/format/error.h"
+#include "svolod/format/limits.h"
 
 namespace svolod::baker {
 namespace import {
@@ -84,8 +85,12 @@ static std::string LowerExtension(const std::filesystem::path& path) {
 static void CheckMesh(const std::filesystem::path& path, PolyMesh& mesh) {
   if (mesh.face_sizes.empty()) Fail(path, "no faces (svolod bakes surfaces)");
   for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-    for (float c : mesh.positions[v])
+    for (float c : mesh.positions[v]) {
       if (!std::isfinite(c)) Fail(path, "vertex " + std::to_string(v) + " is not finite");
+      if (std::abs(c) > format::kMaxCoordinate)
+        Fail(path, "vertex " + std::to_string(v) + " has the coordinate " + std::to_string(c) +
+                       ", beyond the 1e15 that float rays resolve");
+    }
   std::size_t corners = 0;
   for (std::uint32_t n : mesh.face_sizes) {
     if (n < 3) Fail(path, "a face has fewer than 3 vertices");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "svolod/format/limits.h"
 #include "svolod/runtime/disney_brdf.h"
 #include "svolod/runtime/normal_distribution.h"
 
@@ -159,6 +160,29 @@ SceneRay SpawnRay(const SceneHit& hit, Vec3 n_facing, bool flipped, float epsilo
   r.origin = hit.p + n_facing * SpawnOffset(hit, flipped, epsilon);
   r.leaves_surface = hit.svo;
   return r;
+}
+
+std::string CameraProblem(const Camera& c) {
+  const auto bad_point = [](Vec3 p) {
+    return !(std::abs(p.x) <= format::kMaxCoordinate && std::abs(p.y) <= format::kMaxCoordinate &&
+             std::abs(p.z) <= format::kMaxCoordinate);
+  };
+  if (bad_point(c.eye)) return "the eye is not finite or beyond 1e15";
+  if (bad_point(c.target)) return "the target is not finite or beyond 1e15";
+  if (bad_point(c.up)) return "the up vector is not finite";
+  const Vec3 view = c.target - c.eye;
+  if (!(Length(view) > 0)) return "the eye equals the target";
+  if (!(Length(Cross(Normalize(view), c.up)) > 1e-6f * Length(c.up)))
+    return "the up vector is zero or along the view direction";
+  if (!(c.vertical_fov_degrees > 0 && c.vertical_fov_degrees < 180))
+    return "the field of view " + std::to_string(c.vertical_fov_degrees) +
+           " is not between 0 and 180 degrees";
+  if (!(c.aperture_radius >= 0 && c.aperture_radius <= format::kMaxCoordinate))
+    return "the aperture " + std::to_string(c.aperture_radius) + " is negative or out of range";
+  if (!(c.focus_distance >= 0 && c.focus_distance <= format::kMaxCoordinate))
+    return "the focus distance " + std::to_string(c.focus_distance) +
+           " is negative or out of range";
+  return "";
 }
 
 Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees) {

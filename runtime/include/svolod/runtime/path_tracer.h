@@ -32,6 +32,12 @@ struct Camera {
   float focus_distance = 0;
 };
 
+// What makes a camera untraceable, as a phrase ("the eye equals the target"), or "" for none:
+// non-finite or out-of-range values (beyond format::kMaxCoordinate), eye at the target, an up
+// vector of zero length or along the view, a field of view outside (0, 180) degrees, a negative
+// aperture or focus distance.
+std::string CameraProblem(const Camera& camera);
+
 // The light from infinitely far away: a constant radiance, or a lat-long HDR map
 // (environment_map.h for the mapping) times `intensity`, turned by `rotation_degrees` about +Y
 // (right-handed: at 90 degrees what the map shows towards -Z is seen towards -X, and +Z towards
