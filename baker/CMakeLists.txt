@@ -14,6 +14,7 @@ add_library(svolod_baker
   src/material_eval.cpp
   src/mesh.cpp
   src/normal_fit.cpp
+  src/json_input.cpp
   src/resolution.cpp
   src/texture_cache.cpp)
 add_library(svolod::baker ALIAS svolod_baker)

@@ -254,6 +254,34 @@ TEST(HostileInput, ValuesFloatRaysCannotResolveAreRefused) {
   ExpectRefused(
       "render " + Quote(scene("\"translate\": [0, 0, 0]")) + " -o " + Quote(out) + " --vmax 1e12",
       2, "--vmax", out, dir);
+  // A scene path that is a directory (the stream read failed with basic_filebuf::underflow).
+  std::filesystem::create_directory(dir.path() / "dir.json");
+  ExpectRefused("render " + Quote(dir.path() / "dir.json") + " -o " + Quote(out), 2,
+                "dir.json: not a regular file", out, dir);
+}
+
+// A face of 10,000 vertices crashed OpenSubdiv's limit evaluation: refused for subdivision,
+// used as it is at level 0, with a warning.
+TEST(HostileInput, AFaceTooLargeToSubdivide) {
+  const test_support::TempDir dir;
+  const auto disc = dir.path() / "disc.obj";
+  {
+    std::ofstream out(disc);
+    for (int i = 0; i < 10000; ++i)
+      out << "v " << std::cos(i * 2 * M_PI / 10000) << " " << std::sin(i * 2 * M_PI / 10000)
+          << " 0\n";
+    out << "f";
+    for (int i = 1; i <= 10000; ++i) out << " " << i;
+    out << "\n";
+  }
+  const auto out = dir.path() / "out" / "disc.svo";
+  std::filesystem::create_directories(out.parent_path());
+  ExpectRefused("bake " + Quote(disc) + " -o " + Quote(out) + " --vres 32 --subdiv 1", 2,
+                "face 0 has 10000 vertices", out, dir);
+  const CliResult r =
+      Svolod("bake " + Quote(disc) + " -o " + Quote(out) + " --vres 32 --subdiv 0", dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("used as it is"), std::string::npos) << r.err;
 }
 
 // compare: an image with NaN or infinite pixels has no error to report.

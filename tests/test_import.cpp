@@ -777,6 +777,89 @@ TEST(ImportErrors, GarbageFiles) {
   ExpectMeshError(dir.Write("header.gltf", R"({"asset": {"version": "2.0"}})"));
 }
 
+// PLY and OFF: a face the reader would drop or a count the file cannot hold is an error naming
+// it, not a smaller mesh or a bad_alloc; a degenerate face is dropped with a note.
+const char* const kPlyHeader4 =
+    "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n";
+
+TEST(ImportErrors, PlyAndOffFacesAndCountsThatDoNotFit) {
+  TempDir dir;
+  ExpectMeshError(dir.Write("index9.ply", std::string(kPlyHeader4) + "3 0 1 2\n3 0 2 9\n"),
+                  "refers to vertex 9");
+  ExpectMeshError(dir.Write("minus1.ply", std::string(kPlyHeader4) + "3 0 1 2\n3 -1 2 3\n"),
+                  "refers to vertex -1");
+  const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n";
+  ExpectMeshError(dir.Write("index9.off", off + "3 0 2 9\n"), "refers to vertex 9");
+  ExpectMeshError(dir.Write("negative.off", "OFF\n3 -1 0\n0 0 0\n1 0 0\n0 1 0\n"), "three counts");
+  ExpectMeshError(dir.Write("huge.off", "OFF\n4294967295 1 0\n0 0 0\n"), "can hold");
+  // Cut short of what the header declares (the file's last face line is gone).
+  ExpectMeshError(dir.Write("cut.ply", std::string(kPlyHeader4) + "3 0 1 2\n"), "ends early");
+  ExpectMeshError(dir.Write("cut.off", off), "cut short");
+  for (const char* count : {"4294967295", "2147483647", "100000000"}) {
+    std::string header = kPlyHeader4;
+    header.replace(header.find("element face 2"), 14, std::string("element face ") + count);
+    ExpectMeshError(dir.Write("many.ply", header + "3 0 1 2\n3 0 2 3\n"), "can hold");
+  }
+  ExpectMeshError(dir.Write("negative.ply",
+                            "ply\nformat ascii 1.0\nelement vertex -1\n"
+                            "property float x\nend_header\n"),
+                  "count");
+  // Values OpenMesh's ASCII reader cannot parse made it grow without bound.
+  std::string bad_value = kPlyHeader4;
+  for (const char* value : {"inf", "x", "nan"}) {
+    bad_value = kPlyHeader4;
+    bad_value.replace(bad_value.find("1 0 0\n"), 6, std::string(value) + " 0 0\n");
+    ExpectMeshError(dir.Write("value.ply", bad_value + "3 0 1 2\n3 0 2 3\n"), "vertex 1");
+  }
+  // A face with a vertex twice: dropped, with a note; the rest is the mesh.
+  const PolyMesh mesh =
+      ImportMesh(dir.Write("degenerate.ply", std::string(kPlyHeader4) + "3 0 1 2\n3 0 2 2\n"));
+  EXPECT_EQ(mesh.face_count(), 1u);
+  ASSERT_EQ(mesh.warnings.size(), 1u);
+  EXPECT_NE(mesh.warnings[0].find("dropped 1 degenerate"), std::string::npos) << mesh.warnings[0];
+}
+
+// glTF bounds that wrap round 2^64, JSON nested past any real file, and node trees that share
+// subtrees: each refused with one line, never a crash, an out-of-bounds read or a runaway.
+TEST(ImportErrors, GltfOffsetsNestingAndSharedSubtrees) {
+  TempDir dir;
+  const float corners[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::ofstream(dir.path() / "tri.bin", std::ios::binary)
+      << std::string(reinterpret_cast<const char*>(corners), sizeof corners);
+  const auto gltf = [&](const std::string& name, const std::string& view_offset,
+                        const std::string& view_length, const std::string& count,
+                        const std::string& nodes, const std::string& extras) {
+    return dir.Write(name, R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": )" + nodes + R"(,
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "buffers": [{"uri": "tri.bin", "byteLength": 36}],
+      "bufferViews": [{"buffer": 0, "byteOffset": )" +
+                               view_offset + R"(, "byteLength": )" + view_length + R"(}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": )" +
+                               count +
+                               R"(, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "extras": )" + extras + "}");
+  };
+  const std::string one = R"([{"mesh": 0}])";
+  ASSERT_EQ(ImportMesh(gltf("ok.gltf", "0", "36", "3", one, "0")).face_count(), 1u);
+  ExpectMeshError(gltf("wrap.gltf", "18446744073508225024", "201326592", "16777216", one, "0"),
+                  "reaches past");
+  ExpectMeshError(gltf("top.gltf", "18446744073709551608", "36", "3", one, "0"), "reaches past");
+  ExpectMeshError(gltf("count.gltf", "0", "36", "4611686018427387905", one, "0"), "reaches past");
+  ExpectMeshError(
+      gltf("deep.gltf", "0", "36", "3", one, std::string(50000, '[') + std::string(50000, ']')),
+      "nested 50001 levels");
+  // Node i has children [i+1, i+1]: 40 levels would be 2^40 instances.
+  std::string shared = "[";
+  for (int i = 0; i < 40; ++i)
+    shared += R"({"mesh": 0, "children": [)" + std::to_string(i + 1) + ", " +
+              std::to_string(i + 1) + "]},";
+  shared += R"({"mesh": 0}])";
+  ExpectMeshError(gltf("shared.gltf", "0", "36", "3", shared, "0"), "reached twice");
+}
+
 TEST(ImportErrors, ObjFaceIndexOutOfRange) {
   TempDir dir;
   const fs::path obj = dir.Write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n");

@@ -1,5 +1,9 @@
 // Writer -> reader round trips of synthetic octrees, through memory and through the file system.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <bit>
 #include <cmath>
@@ -10,6 +14,7 @@
 
 #include "support/file_bytes.h"
 #include "support/random_octree.h"
+#include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 #include "svolod/format/reader.h"
 #include "svolod/format/writer.h"
@@ -176,6 +181,47 @@ TEST(FileRoundTrip, WriteIntoMissingDirectoryIsAnIoError) {
   const test_support::TempDir dir;
   EXPECT_THROW(WriteSvo(dir.path() / "no" / "such" / "x.svo", MakeRandomOctree({}).contents()),
                IoError);
+}
+
+// Interrupted writes: SIGTERM (and SIGINT, SIGHUP) remove the temporary being written; one that
+// SIGKILL left behind (its process gone) is removed by the next write to the same path, while a
+// live writer's is left alone.
+TEST(FileRoundTrip, SignalsRemoveTheTemporaryAndStaleOnesAreCleanedUp) {
+  const test_support::TempDir dir;
+  const auto temporary = dir.path() / ".x.svo.tmp.test";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::ofstream(temporary) << "partial";
+    RemoveTemporariesOnSignals();
+    TrackTemporary(temporary);
+    raise(SIGTERM);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);  // ends as the signal would
+  EXPECT_FALSE(std::filesystem::exists(temporary));
+
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::string host_name = host;
+  for (char& c : host_name)
+    if (c == '.' || c == '/') c = '_';
+  // A pid that no process has: a child that has been reaped.
+  const pid_t gone = fork();
+  if (gone == 0) _exit(0);
+  waitpid(gone, nullptr, 0);
+  const auto stale =
+      dir.path() / (".x.svo.tmp." + host_name + "." + std::to_string(gone) + ".AbCdEf");
+  const auto live =
+      dir.path() / (".x.svo.tmp." + host_name + "." + std::to_string(getpid()) + ".GhIjKl");
+  std::ofstream(stale) << "left by SIGKILL";
+  std::ofstream(live) << "being written";
+  WriteSvo(dir.path() / "x.svo", MakeRandomOctree({}).contents());
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_NO_THROW(SvoFile::Open(dir.path() / "x.svo").Verify());
 }
 
 // Resident bytes of the mapping that contains `address`, from /proc/self/smaps: the pages this

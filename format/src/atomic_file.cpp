@@ -1,10 +1,14 @@
 #include "svolod/format/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -18,13 +22,80 @@ namespace {
   throw IoError(path.string() + ": " + what + ": " + std::strerror(err));
 }
 
+// The tracked temporaries: fixed storage, so that a signal handler reads them without
+// allocating. A slot is free (0), being filled (1) or holds a path (2).
+constexpr int kTrackedSlots = 64;
+constexpr std::size_t kTrackedPathBytes = 4096;
+std::atomic<int> slot_state[kTrackedSlots];
+char slot_path[kTrackedSlots][kTrackedPathBytes];
+
+void RemoveTrackedAndReraise(int signal) {
+  for (int i = 0; i < kTrackedSlots; ++i)
+    if (slot_state[i].load() == 2) unlink(slot_path[i]);
+  std::signal(signal, SIG_DFL);
+  raise(signal);
+}
+
+std::string HostName() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0 || !*host) return "host";
+  for (char& c : host)
+    if (c == '.' || c == '/') c = '_';
+  return host;
+}
+
+// Removes .NAME.tmp.HOST.PID.* files of this host whose process is gone (SIGKILL leaves them).
+void RemoveStaleTemporaries(const std::filesystem::path& dir, const std::string& prefix) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // PID.XXXXXX
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(rest.c_str(), &end, 10);
+    if (end != rest.c_str() + dot || pid <= 0) continue;
+    if (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      std::filesystem::remove(entry.path(), error);
+  }
+}
+
 }  // namespace
+
+int TrackTemporary(const std::filesystem::path& temporary) {
+  const std::string p = temporary.string();
+  if (p.size() >= kTrackedPathBytes) return -1;
+  for (int i = 0; i < kTrackedSlots; ++i) {
+    int expected = 0;
+    if (!slot_state[i].compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(slot_path[i], p.c_str(), p.size() + 1);
+    slot_state[i].store(2);
+    return i;
+  }
+  return -1;
+}
+
+void UntrackTemporary(int slot) {
+  if (slot >= 0 && slot < kTrackedSlots) slot_state[slot].store(0);
+}
+
+void RemoveTemporariesOnSignals() {
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, RemoveTrackedAndReraise);
+}
 
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  std::string tmpl = (dir / ("." + path.filename().string() + ".tmp.XXXXXX")).string();
+  const std::string prefix = "." + path.filename().string() + ".tmp." + HostName() + ".";
+  RemoveStaleTemporaries(dir, prefix);
+  std::string tmpl = (dir / (prefix + std::to_string(getpid()) + ".XXXXXX")).string();
   const int fd = mkstemp(tmpl.data());
   if (fd < 0) Throw(path, "cannot create a temporary file in " + dir.string(), errno);
+  const int slot = TrackTemporary(tmpl);
+  struct Untrack {
+    int slot;
+    ~Untrack() { UntrackTemporary(slot); }
+  } untrack{slot};
   auto fail = [&](const char* what) {
     const int err = errno;
     close(fd);

@@ -10,6 +10,7 @@
 #include "scene_internal.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
+#include "svolod/baker/json_input.h"
 
 namespace svolod::scene {
 
@@ -23,11 +24,10 @@ class SceneJsonReader {
       : path_(path), dir_(path.parent_path()) {}
 
   Scene Run() {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) Fail("", std::filesystem::exists(path_) ? "cannot open" : "no such file");
+    const std::string text = baker::ReadJsonFile(path_);
     json root;
     try {
-      root = json::parse(in);
+      root = json::parse(text);
     } catch (const json::exception& e) {
       Fail("", std::string("not valid JSON: ") + e.what());
     }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/image_error.h"
 
@@ -24,6 +25,10 @@ void WriteAtomically(const std::filesystem::path& path, const runtime::Image& im
                                            std::to_string(getpid()) + path.extension().string());
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out) throw format::IoError(path.string() + ": no image writer for this extension");
+  struct Tracked {  // removed on SIGINT and SIGTERM while being written
+    int slot;
+    ~Tracked() { format::UntrackTemporary(slot); }
+  } tracked{format::TrackTemporary(tmp)};
   const OIIO::ImageSpec spec(image.width, image.height, 3, type);
   if (!out->open(tmp.string(), spec) || !out->write_image(type, pixels) || !out->close()) {
     const std::string why = out->geterror();

@@ -1,10 +1,12 @@
 // svolod: bake, inspect and render level-of-detail sparse voxel octrees.
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 
 namespace svolod::tools {
@@ -17,6 +19,8 @@ void PrintError(const char* message) {
 
 int main(int argc, char** argv) {
   using namespace svolod::tools;
+  // SIGINT, SIGTERM and SIGHUP remove the temporary of an output being written.
+  svolod::format::RemoveTemporariesOnSignals();
   CLI::App app{"svolod " SVOLOD_VERSION
                ": level-of-detail sparse voxel octrees for production path tracing"};
   app.set_version_flag("--version", SVOLOD_VERSION);
@@ -27,8 +31,16 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    // One line, like every other error.
+    PrintError((std::string(e.what()) + " (svolod --help)").c_str());
+    return kExitBadInput;
   }
   try {
     for (const Command& c : commands)

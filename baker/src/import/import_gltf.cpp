@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "import_internal.h"
+#include "svolod/baker/json_input.h"
 
 namespace svolod::baker::import {
 namespace {
@@ -180,9 +181,13 @@ class GltfImporter {
   void VisitNode(int index, const Matrix& parent, int depth) {
     if (index < 0 || index >= static_cast<int>(model_.nodes.size()))
       Fail(path_, "node index " + std::to_string(index) + " out of range");
-    // A valid hierarchy is a forest; this bounds a cyclic one.
-    if (depth > static_cast<int>(model_.nodes.size()))
-      Fail(path_, "the node hierarchy has a cycle");
+    // A valid hierarchy is a forest (glTF 2.0, 3.5.1), whose walk visits each node once: more
+    // visits mean a node with two parents or a cycle, and shared subtrees would multiply
+    // without bound (node i with children [i+1, i+1]). The recursion's depth is bounded too.
+    if (++visited_nodes_ > model_.nodes.size())
+      Fail(path_, "a node is reached twice (two parents or a cycle)");
+    if (depth > kMaxNodeDepth)
+      Fail(path_, "the node hierarchy is deeper than " + std::to_string(kMaxNodeDepth) + " levels");
     const tinygltf::Node& node = model_.nodes[static_cast<std::size_t>(index)];
     const Matrix world = Multiply(parent, NodeMatrix(node));
     if (node.mesh >= 0) AddMesh(node.mesh, world);
@@ -214,6 +219,12 @@ class GltfImporter {
     bool normalized = false;
   };
 
+  // The view lies within its buffer, checked without overflow.
+  static bool ViewFits(const tinygltf::BufferView& view, const tinygltf::Buffer& buffer) {
+    return view.byteOffset <= buffer.data.size() &&
+           view.byteLength <= buffer.data.size() - view.byteOffset;
+  }
+
   AccessorData Access(int index, const char* what) const {
     if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
       Fail(path_, std::string(what) + " accessor index out of range");
@@ -233,13 +244,15 @@ class GltfImporter {
       Fail(path_, std::string(what) + " accessor has an invalid type or stride");
     const std::size_t element =
         static_cast<std::size_t>(component_size) * static_cast<std::size_t>(components);
-    const std::size_t begin = view.byteOffset + a.byteOffset;
-    const std::size_t end =
-        a.count == 0 ? begin : begin + (a.count - 1) * static_cast<std::size_t>(stride) + element;
-    if (end > view.byteOffset + view.byteLength || end > buffer.data.size())
+    // Every bound without overflow: offsets near 2^64 must not wrap round into range.
+    if (!ViewFits(view, buffer) || a.byteOffset > view.byteLength)
+      Fail(path_, std::string(what) + " accessor reaches past its buffer");
+    const std::size_t room = view.byteLength - a.byteOffset;
+    if (a.count > 0 &&
+        (element > room || (a.count - 1) > (room - element) / static_cast<std::size_t>(stride)))
       Fail(path_, std::string(what) + " accessor reaches past its buffer");
     AccessorData d;
-    d.base = buffer.data.data() + begin;
+    d.base = buffer.data.data() + view.byteOffset + a.byteOffset;
     d.stride = static_cast<std::size_t>(stride);
     d.count = a.count;
     d.component_type = a.componentType;
@@ -356,8 +369,7 @@ class GltfImporter {
       Fail(path_, "KHR_draco_mesh_compression buffer view out of range");
     const tinygltf::BufferView& view = model_.bufferViews[static_cast<std::size_t>(view_index)];
     if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()) ||
-        view.byteOffset + view.byteLength >
-            model_.buffers[static_cast<std::size_t>(view.buffer)].data.size())
+        !ViewFits(view, model_.buffers[static_cast<std::size_t>(view.buffer)]))
       Fail(path_, "KHR_draco_mesh_compression buffer view reaches past its buffer");
     const auto* bytes = reinterpret_cast<const char*>(
         model_.buffers[static_cast<std::size_t>(view.buffer)].data.data() + view.byteOffset);
@@ -562,6 +574,8 @@ class GltfImporter {
   std::unordered_map<int, std::uint32_t> material_slots_;
   std::uint32_t no_uv_slot_ = kNone;
   std::size_t skipped_primitives_ = 0, degenerate_ = 0;
+  std::size_t visited_nodes_ = 0;
+  static constexpr int kMaxNodeDepth = 4096;
   bool any_uvs_ = false;
 };
 
@@ -647,6 +661,18 @@ tinygltf::Model LoadModel(const std::filesystem::path& path) {
   std::vector<unsigned char> bytes{std::istreambuf_iterator<char>(in), {}};
   if (bytes.empty()) Fail(path, "empty file");
   if (bytes.size() > 0x7fffffffu) Fail(path, "larger than 2 GiB (tinygltf's limit)");
+  // The JSON (a .glb's first chunk) must be nested no deeper than any real file before tinygltf
+  // parses it recursively.
+  std::string_view json_text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (bytes.size() >= 20 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF")) {
+    const std::uint32_t length =
+        static_cast<std::uint32_t>(bytes[12]) | static_cast<std::uint32_t>(bytes[13]) << 8 |
+        static_cast<std::uint32_t>(bytes[14]) << 16 | static_cast<std::uint32_t>(bytes[15]) << 24;
+    json_text = json_text.substr(20, std::min<std::size_t>(length, bytes.size() - 20));
+  }
+  if (const std::size_t depth = JsonNestingDepth(json_text); depth > kMaxJsonDepth)
+    Fail(path, "JSON nested " + std::to_string(depth) + " levels deep, beyond the " +
+                   std::to_string(kMaxJsonDepth) + " any real file needs");
   static constexpr char kDraco[] = "KHR_draco_mesh_compression";
   const bool has_draco =
       std::search(bytes.begin(), bytes.end(), kDraco, kDraco + sizeof(kDraco) - 1) != bytes.end();

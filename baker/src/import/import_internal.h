@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -90,9 +91,18 @@ struct ObjExtras {
 // Scans an OBJ file; an out-of-range face or tag index is an InputError naming the line.
 ObjExtras ScanObjExtras(const std::filesystem::path& path);
 
+// What a header declares, for checking what a reader returns against it.
+struct DeclaredCounts {
+  std::uint64_t vertices = 0, faces = 0;
+};
+
 // Validates a PLY header before OpenMesh reads the file (ply_tristrips.cpp): a format, at least
-// one element, known property types, end_header. Throws InputError naming the problem.
-void CheckPlyHeader(const std::filesystem::path& path);
+// one element, known property types, end_header, and element counts the file's size can hold
+// (OpenMesh reserves what the header says). Throws InputError naming the problem.
+DeclaredCounts CheckPlyHeader(const std::filesystem::path& path);
+// The same for OFF's "nv nf ne" line (the count line after the OFF keyword), and an ASCII body
+// that holds as many records as it declares; nullopt for binary OFF, whose counts are binary.
+std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path);
 
 // The triangles of a PLY file's `tristrips` element (none without one): each `vertex_indices`
 // list is a strip, -1 restarts it, winding alternates, triangles with a repeated vertex are

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <unordered_map>
 
 #include "import_internal.h"
@@ -37,9 +38,10 @@ class UvTable {
 // What OpenMesh's readers parse, received straight into face-vertex arrays: no halfedge
 // connectivity is built (for a 1.1M-triangle PLY that was most of the load time), and faces stay
 // as the file has them, non-manifold ones included, for Tessellate's non-manifold policy to
-// judge (OpenMesh's own importer detached them silently by duplicating their vertices). Like
-// that importer it drops faces of fewer than three vertices, with an index out of range, or with
-// a vertex twice. Everything the readers offer beyond positions, faces and UVs is ignored.
+// judge (OpenMesh's own importer detached them silently by duplicating their vertices). It keeps
+// no face with an index out of range (counted: the import then fails) or with fewer than three
+// distinct vertices (counted: dropped with a note). Everything the readers offer beyond
+// positions, faces and UVs is ignored.
 class PlainImporter final : public OpenMesh::IO::BaseImporter {
  public:
   using Vec2f = OpenMesh::Vec2f;
@@ -53,6 +55,11 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   std::vector<Vec2f> corner_uvs;  // parallel to face_vertices once any face has texcoords
   std::vector<Vec2f> vertex_uvs;  // parallel to positions once any vertex has one
   bool has_corner_uvs = false, has_vertex_uvs = false;
+  // Faces offered by the reader and not kept: with an index out of range (the first one kept
+  // for the message), and degenerate ones (fewer than three distinct vertices).
+  std::size_t faces_offered = 0, out_of_range_faces = 0, degenerate_faces = 0;
+  std::size_t first_bad_face = 0;
+  int first_bad_index = 0;
 
   VertexHandle add_vertex(const Vec3f& p) override {
     positions.push_back({p[0], p[1], p[2]});
@@ -64,11 +71,18 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
     if (Valid(vh)) positions[static_cast<std::size_t>(vh.idx())] = {p[0], p[1], p[2]};
   }
   FaceHandle add_face(const VHandles& corners) override {
-    if (corners.size() < 3) return FaceHandle();
-    for (std::size_t i = 0; i < corners.size(); ++i) {
-      if (!Valid(corners[i])) return FaceHandle();
-      for (std::size_t j = 0; j < i; ++j)
-        if (corners[j] == corners[i]) return FaceHandle();
+    const std::size_t face = faces_offered++;
+    for (const VertexHandle vh : corners)
+      if (!Valid(vh)) {
+        if (out_of_range_faces++ == 0) first_bad_face = face, first_bad_index = vh.idx();
+        return FaceHandle();
+      }
+    bool degenerate = corners.size() < 3;
+    for (std::size_t i = 0; i < corners.size() && !degenerate; ++i)
+      for (std::size_t j = 0; j < i; ++j) degenerate = degenerate || corners[j] == corners[i];
+    if (degenerate) {
+      ++degenerate_faces;
+      return FaceHandle();
     }
     face_starts.push_back(static_cast<std::uint32_t>(face_vertices.size()));
     face_sizes.push_back(static_cast<std::uint32_t>(corners.size()));
@@ -214,7 +228,9 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   // warning and drop the face.
   ObjExtras extras;
   if (is_obj) extras = ScanObjExtras(path);
-  if (ext == ".ply") CheckPlyHeader(path);
+  std::optional<DeclaredCounts> declared;
+  if (ext == ".ply") declared = CheckPlyHeader(path);
+  if (ext == ".off") declared = CheckOffHeader(path);
 
   PlainImporter importer;
   OpenMesh::IO::Options options =
@@ -227,6 +243,22 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   }
   if (!read)
     Fail(path, "OpenMesh cannot read it as " + ext.substr(1) + " (missing, damaged or empty)");
+  // What the reader dropped or missed is an error, not a smaller mesh: an index out of range, a
+  // file cut short of what its header declares. Degenerate faces are dropped with a note.
+  if (importer.out_of_range_faces > 0)
+    Fail(path, "face " + std::to_string(importer.first_bad_face) + " refers to vertex " +
+                   std::to_string(importer.first_bad_index) + ", but the file has " +
+                   std::to_string(importer.positions.size()) + " vertices (" +
+                   std::to_string(importer.out_of_range_faces) + " such faces)");
+  if (declared && (importer.positions.size() != declared->vertices ||
+                   importer.faces_offered != declared->faces))
+    Fail(path, "the header declares " + std::to_string(declared->vertices) + " vertices and " +
+                   std::to_string(declared->faces) + " faces; the reader found " +
+                   std::to_string(importer.positions.size()) + " and " +
+                   std::to_string(importer.faces_offered) + " (cut short, or malformed)");
+  if (importer.degenerate_faces > 0)
+    Note(path, "dropped " + std::to_string(importer.degenerate_faces) +
+                   " degenerate faces (fewer than three distinct vertices)");
   if (ext == ".ply")
     for (const auto& t : ReadPlyTristrips(path, importer.positions.size()))
       importer.add_face({OpenMesh::VertexHandle(static_cast<int>(t[0])),

@@ -9,6 +9,7 @@
 
 #include "import_internal.h"
 #include "svolod/baker/import.h"
+#include "svolod/baker/json_input.h"
 
 namespace svolod::baker {
 namespace {
@@ -21,11 +22,10 @@ class MaterialFileReader {
       : path_(path), dir_(path.parent_path()) {}
 
   std::vector<Material> Run() {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) import::Fail(path_, std::filesystem::exists(path_) ? "cannot open" : "no such file");
+    const std::string text = ReadJsonFile(path_);
     json root;
     try {
-      root = json::parse(in);
+      root = json::parse(text);
     } catch (const json::exception& e) {
       import::Fail(path_, std::string("not valid JSON: ") + e.what());
     }
@@ -142,6 +142,8 @@ std::vector<Material> LoadMaterialFile(const std::filesystem::path& json_path) {
 
 Material ParseMaterialJson(const std::string& json_object, const std::filesystem::path& file,
                            const std::string& where) {
+  if (JsonNestingDepth(json_object) > kMaxJsonDepth)
+    import::Fail(file, where + " is nested beyond " + std::to_string(kMaxJsonDepth) + " levels");
   json j;
   try {
     j = json::parse(json_object);

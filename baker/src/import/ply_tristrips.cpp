@@ -1,5 +1,5 @@
-// What OpenMesh's PLY reader does not do: validate the header before it reads (it crashes on a
-// header that declares no element and loops forever on one without end_header), and read the
+// What OpenMesh's PLY and OFF readers do not do: validate the header before they read (it crashes
+// on a header that declares no element and loops forever on one without end_header), and read the
 // `tristrips` element of the classic scan archives, whose `vertex_indices` lists are strips with
 // -1 restarting a strip. OpenMesh still reads the vertices; this walks the elements only to find
 // the strips.
@@ -11,6 +11,9 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "import_internal.h"
 
@@ -142,6 +145,8 @@ class PlyScalarReader {
     return static_cast<double>(bits);
   }
 
+  std::string context;  // "vertex 7: ", the record being read, for messages
+
   // Skips `count` records of fixed `stride` bytes (binary only).
   void Skip(std::uint64_t count, std::size_t stride) {
     if (stride != 0 && count > (data_.size() - position_) / stride)
@@ -158,15 +163,16 @@ class PlyScalarReader {
   }
 
   double NextAscii() {
+    // from_chars reads "inf" and "nan"; the caller judges finiteness.
     while (position_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[position_])))
       ++position_;
     const std::size_t start = position_;
     while (position_ < data_.size() && !std::isspace(static_cast<unsigned char>(data_[position_])))
       ++position_;
     double value = 0;
-    if (start == position_) Fail(path_, "PLY data ends early");
+    if (start == position_) Fail(path_, context + "PLY data ends early");
     if (!ParseNumber(std::string_view(data_).substr(start, position_ - start), value))
-      Fail(path_, "PLY data holds '" +
+      Fail(path_, context + "PLY data holds '" +
                       data_.substr(start, std::min<std::size_t>(position_ - start, 32)) +
                       "', not a number");
     return value;
@@ -193,10 +199,94 @@ void AppendStrip(const std::vector<std::uint32_t>& strip,
 
 }  // namespace
 
-void CheckPlyHeader(const std::filesystem::path& path) {
+DeclaredCounts CheckPlyHeader(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open");
-  ReadPlyHeader(path, in);
+  const PlyHeader header = ReadPlyHeader(path, in);
+  std::error_code error;
+  const std::uint64_t size = std::filesystem::file_size(path, error);
+  const std::uint64_t data = size > header.data_offset ? size - header.data_offset : 0;
+  DeclaredCounts declared;
+  for (const PlyElement& e : header.elements) {
+    // The fewest bytes a record can take: each scalar, or each list's count; in ASCII a digit
+    // and a separator per value.
+    std::uint64_t least = 0;
+    for (const PlyProperty& p : e.properties)
+      least += header.encoding == PlyEncoding::kAscii
+                   ? 2
+                   : static_cast<std::uint64_t>(
+                         ScalarSize(p.count_type.empty() ? p.type : p.count_type));
+    if (least > 0 && e.count > data / least)
+      Fail(path, "the header declares " + std::to_string(e.count) + " " + e.name +
+                     " records, more than the file's " + std::to_string(data) +
+                     " bytes of data can hold");
+    if (e.name == "vertex") declared.vertices = e.count;
+    if (e.name == "face") declared.faces = e.count;
+  }
+  // An ASCII body is walked before OpenMesh reads it: its reader grows without bound on a
+  // value it cannot parse ("inf", "x"). Every value must be a finite number and every list
+  // count a sane one, and the records must all be there.
+  if (header.encoding == PlyEncoding::kAscii) {
+    in.seekg(static_cast<std::streamoff>(header.data_offset));
+    PlyScalarReader reader(path, header.encoding,
+                           std::string(std::istreambuf_iterator<char>(in), {}));
+    for (const PlyElement& e : header.elements)
+      for (std::uint64_t r = 0; r < e.count; ++r)
+        for (const PlyProperty& p : e.properties) {
+          reader.context = e.name + " " + std::to_string(r) + ": ";
+          const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
+          if (!(n >= 0) || n > 1e6)
+            Fail(path,
+                 e.name + " " + std::to_string(r) + ": a list of " + std::to_string(n) + " items");
+          for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k)
+            if (!std::isfinite(reader.Next(p.type)))
+              Fail(path,
+                   e.name + " " + std::to_string(r) + ": " + p.name + " is not a finite number");
+        }
+  }
+  return declared;
+}
+
+std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open");
+  std::error_code error;
+  const std::uint64_t size = std::filesystem::file_size(path, error);
+  // Tokens after comments: the keyword ([ST][C][N][4][n]OFF), then nv nf ne.
+  std::vector<std::string> tokens;
+  std::string line;
+  for (int lines = 0; tokens.size() < 4 && lines < 1000 && std::getline(in, line); ++lines) {
+    std::string_view rest = line.substr(0, line.find('#'));
+    for (std::string_view t = NextToken(rest); !t.empty(); t = NextToken(rest))
+      tokens.emplace_back(t);
+  }
+  if (tokens.empty() || !tokens[0].ends_with("OFF")) Fail(path, "not an OFF file (no OFF keyword)");
+  if (tokens.size() > 1 && tokens[1] == "BINARY") return std::nullopt;  // counts are binary
+  DeclaredCounts declared;
+  std::int64_t counts[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k)
+    if (tokens.size() < static_cast<std::size_t>(k + 2) ||
+        !ParseNumber(tokens[static_cast<std::size_t>(k + 1)], counts[k]) || counts[k] < 0)
+      Fail(path, "the OFF header needs three counts >= 0 (vertices, faces, edges)");
+  // A vertex takes at least three values, a face a count and three indices: two bytes each.
+  declared.vertices = static_cast<std::uint64_t>(counts[0]);
+  declared.faces = static_cast<std::uint64_t>(counts[1]);
+  if (declared.vertices > size / 6 || declared.faces > size / 8)
+    Fail(path, "the header declares " + std::to_string(counts[0]) + " vertices and " +
+                   std::to_string(counts[1]) + " faces, more than its " + std::to_string(size) +
+                   " bytes can hold");
+  // An ASCII body holds a line per vertex and per face: OpenMesh reads a file cut short without
+  // a word (repeating its last face).
+  std::uint64_t records = 0;
+  while (std::getline(in, line)) {
+    std::string_view rest = line.substr(0, line.find('#'));
+    if (!NextToken(rest).empty()) ++records;
+  }
+  if (records < declared.vertices + declared.faces)
+    Fail(path, "the header declares " + std::to_string(counts[0]) + " vertices and " +
+                   std::to_string(counts[1]) + " faces; the file holds " +
+                   std::to_string(records) + " records (cut short)");
+  return declared;
 }
 
 std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem::path& path,

@@ -96,6 +96,21 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
     return finish(TriangulateCage(cage));
   }
 
+  // OpenSubdiv's limit evaluation (Bfr) crashed on a face of 10,000 vertices and took minutes on
+  // one of 3,000: a face beyond kMaxSubdivFaceSize is not subdivided. At level 0 the cage is
+  // used as it is; above, the bake is refused naming the face.
+  const auto largest = std::max_element(cage.face_sizes.begin(), cage.face_sizes.end());
+  if (largest != cage.face_sizes.end() && *largest > kMaxSubdivFaceSize) {
+    const std::string face = "face " + std::to_string(largest - cage.face_sizes.begin()) + " has " +
+                             std::to_string(*largest) + " vertices, more than the " +
+                             std::to_string(kMaxSubdivFaceSize) + " subdivision takes";
+    if (level > 0)
+      throw InputError(cage.source + ": " + face + "; triangulate it, or use subdivision level 0");
+    AppendWarning(&rep.warning, face + ": used as it is, not projected to its limit surface");
+    rep.scheme = "none";
+    return finish(TriangulateCage(cage));
+  }
+
   Refiner r = BuildRefiner(cage);
   if (r.dropped_creases)
     AppendWarning(&rep.warning, std::to_string(r.dropped_creases) +

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "svolod/baker/mesh.h"
@@ -39,6 +40,10 @@ struct NonManifoldCount {
 };
 // Validates the cage (ValidateCage) first, then builds the base level only.
 NonManifoldCount CountNonManifold(const PolyMesh& cage);
+
+// The most vertices a face may have to be subdivided (Tessellate): OpenSubdiv's limit evaluation
+// of larger ones is slow and, past a few thousand, crashes.
+inline constexpr std::uint32_t kMaxSubdivFaceSize = 64;
 
 struct TessellateOptions {
   int level = -1;                  // uniform subdivision level; -1: ChooseSubdivLevel

@@ -9,7 +9,19 @@
 
 namespace svolod::format {
 
-// Throws IoError naming the path on any failure; the temporary file is removed then.
+// Throws IoError naming the path on any failure; the temporary file is removed then. The
+// temporary is named .NAME.tmp.HOST.PID.XXXXXX; one left behind by a process of this host that
+// no longer runs (killed by SIGKILL) is removed by the next write to the same path.
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
+
+// Temporaries being written, removed by RemoveTemporariesOnSignals' handlers. At most a fixed
+// number are tracked at once (the rest are still written atomically, only not removed on a
+// signal). The slot returned by TrackTemporary (or -1) goes back with UntrackTemporary.
+int TrackTemporary(const std::filesystem::path& temporary);
+void UntrackTemporary(int slot);
+
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the tracked temporaries and then
+// end the process as the signal would have (an executable calls it once, first thing).
+void RemoveTemporariesOnSignals();
 
 }  // namespace svolod::format
