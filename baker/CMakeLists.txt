@@ -15,6 +15,7 @@ add_library(svolod_baker
   src/mesh.cpp
   src/normal_fit.cpp
   src/json_input.cpp
+  src/memory_budget.cpp
   src/resolution.cpp
   src/texture_cache.cpp)
 add_library(svolod::baker ALIAS svolod_baker)

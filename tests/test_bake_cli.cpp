@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -282,6 +283,56 @@ TEST(HostileInput, AFaceTooLargeToSubdivide) {
       Svolod("bake " + Quote(disc) + " -o " + Quote(out) + " --vres 32 --subdiv 0", dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("used as it is"), std::string::npos) << r.err;
+}
+
+// CRC-32 (ISO 3309, as PNG chunks use it).
+std::uint32_t Crc32(const std::string& bytes) {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (const char ch : bytes) {
+    crc ^= static_cast<unsigned char>(ch);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+// Sizes no machine here affords are refused at once (they threw bad_alloc after seconds, or ran
+// on): checked against what the process may use before any work.
+TEST(HostileInput, SizesTheMachineCannotAffordAreRefusedAtOnce) {
+  const test_support::TempDir dir;
+  const auto out = dir.path() / "out" / "x.exr";
+  const auto svo = dir.path() / "out" / "x.svo";
+  std::filesystem::create_directories(out.parent_path());
+  const auto tri = dir.path() / "tri.obj";
+  std::ofstream(tri) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const auto start = std::chrono::steady_clock::now();
+  ExpectRefused("render " + Quote(tri) + " -o " + Quote(out) + " --width 100000 --height 100000", 2,
+                "image needs", out, dir);
+  ExpectRefused("render " + Quote(tri) + " -o " + Quote(out) + " --spp 2147483647", 2, "--spp", out,
+                dir);
+  for (const char* vres : {"16384", "65536"})
+    ExpectRefused("bake " + Quote(tri) + " -o " + Quote(svo) + " --vres " + vres, 2, "rays", svo,
+                  dir);
+  ExpectRefused("bake " + Quote(tri) + " -o " + Quote(svo) + " --vres 1000000", 2, "vres", svo,
+                dir);
+  ExpectRefused("bake " + Quote(tri) + " -o " + Quote(svo) + " --samples-per-voxel 1000000000", 2,
+                "--samples-per-voxel", svo, dir);
+  // A 60000 x 60000 PNG of a few bytes: its header alone.
+  const auto be32 = [](std::uint32_t v) {
+    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16),
+                       static_cast<char>(v >> 8), static_cast<char>(v)};
+  };
+  const std::string ihdr = "IHDR" + be32(60000) + be32(60000) + std::string("\x08\x02\0\0\0", 5);
+  const std::string idat = "IDAT" + std::string("\x78\x9c\x03\x00\x00\x00\x00\x01", 8);
+  const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + be32(13) + ihdr +
+                          be32(Crc32(ihdr)) + be32(8) + idat + be32(Crc32(idat)) + be32(0) +
+                          "IEND" + be32(Crc32("IEND"));
+  const auto huge = dir.path() / "huge.png";
+  std::ofstream(huge, std::ios::binary) << png;
+  const CliResult r = Svolod("compare " + Quote(huge) + " " + Quote(huge), dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("huge.png: a 60000x60000 image needs"), std::string::npos) << r.err;
+  // All of it at once: well under the seconds each took before.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30);
 }
 
 // compare: an image with NaN or infinite pixels has no error to report.

@@ -12,6 +12,7 @@
 #include "release_freed_memory.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/atomic_file.h"
@@ -124,6 +125,18 @@ std::vector<std::byte> BakeTriangleMesh(
   sampling.samples_per_voxel = options.samples_per_voxel;
   sampling.mode = options.sampling;
   sampling.seed = options.seed;
+  // Refused at once when even the samples could not be held (one triangle at vres 16384 threw
+  // bad_alloc after 17 s, and vres 1000000 ran on): a first-hit ray stores at most a sample,
+  // gathered once more from the threads' chunks.
+  const std::uint64_t rays = SixAxisRayCount(bounds, sampling);
+  const double sample_bytes = 2.0 * static_cast<double>(rays) * sizeof(SurfaceSample);
+  if (const std::uint64_t available = AvailableMemoryBytes();
+      sample_bytes > static_cast<double>(available))
+    throw InputError(what + ": a bake at vres " + std::to_string(options.vres) + " casts " +
+                     std::to_string(rays) + " rays, whose samples may take " +
+                     FormatBytes(static_cast<std::uint64_t>(sample_bytes)) +
+                     "; this process may use " + FormatBytes(available) +
+                     " (lower --vres or --samples-per-voxel)");
   SampleSet samples =
       SampleSixAxes(mesh, sampling, &textures, [&](double f) { report("rays", f); });
   summary.bvh_s = samples.bvh_seconds;
@@ -164,7 +177,8 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   };
   if (options.vres == 0 || options.vres > (1u << format::kMaxDepth))
     throw InputError("--vres must be between 1 and " + std::to_string(1u << format::kMaxDepth));
-  if (options.samples_per_voxel == 0) throw InputError("--samples-per-voxel must be at least 1");
+  if (options.samples_per_voxel == 0 || options.samples_per_voxel > 4096)
+    throw InputError("--samples-per-voxel must be from 1 to 4096");
   BakeSummary summary;
   summary.vres = PowerOfTwoAtLeast(options.vres);
   if (summary.vres != options.vres)

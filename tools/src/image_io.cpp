@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "svolod/baker/memory_budget.h"
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/image_error.h"
@@ -63,6 +64,13 @@ runtime::Image ReadLinearImage(const std::filesystem::path& path) {
   const int channels = spec.nchannels;
   if (channels < 1 || spec.width <= 0 || spec.height <= 0)
     throw format::IoError(path.string() + ": the image has no pixels");
+  // The header's size, checked before it is allocated (a 200-byte PNG may declare 60000^2).
+  const double bytes = 4.0 * spec.width * spec.height * (channels + 3);
+  if (bytes > static_cast<double>(baker::AvailableMemoryBytes()))
+    throw format::IoError(path.string() + ": a " + std::to_string(spec.width) + "x" +
+                          std::to_string(spec.height) + " image needs " +
+                          baker::FormatBytes(static_cast<std::uint64_t>(bytes)) +
+                          ", more than this process may use");
   std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * channels);
   if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data()))
     throw format::IoError(path.string() +

@@ -1,6 +1,7 @@
 // svolod: bake, inspect and render level-of-detail sparse voxel octrees.
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,12 @@ int main(int argc, char** argv) {
   } catch (const svolod::format::IoError& e) {
     PrintError(e.what());
     return kExitIoError;
+  } catch (const std::bad_alloc&) {
+    // A count in an input that no check caught: one line naming the command's input.
+    std::string what = "out of memory";
+    if (argc > 2) what += std::string(" with '") + argv[1] + " " + argv[2] + "'";
+    PrintError((what + " (an input asking for more than this machine has?)").c_str());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     PrintError(e.what());
     return kExitFailure;

@@ -22,6 +22,7 @@
 #include "progress.h"
 #include "scene_input.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/baker/sample.h"
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
@@ -52,6 +53,12 @@ std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size
   if (values.size() != count) return std::nullopt;
   return values;
 }
+
+// Limits of what a render may ask for: a million samples per pixel is far beyond converged, and
+// an image costs its float RGB, the sRGB copy and the group view.
+constexpr int kMaxSpp = 1 << 20;
+constexpr int kMaxBounces = 1024;
+constexpr double kImageBytesPerPixel = 3 * 4 + 3 + 3 + 16;
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -301,6 +308,24 @@ Command RegisterRender(CLI::App& app) {
         if (settings.width <= 0 || settings.height <= 0 || settings.spp <= 0 ||
             settings.max_bounces < 0) {
           PrintError("--width, --height and --spp must be positive, --bounces >= 0");
+          return kExitBadInput;
+        }
+        // Sizes the machine cannot afford are refused at once, not after minutes or never: the
+        // image (its linear and sRGB copies), and sample counts no render finishes.
+        if (settings.spp > kMaxSpp || settings.max_bounces > kMaxBounces) {
+          PrintError(("--spp must be at most " + std::to_string(kMaxSpp) +
+                      " and --bounces at most " + std::to_string(kMaxBounces))
+                         .c_str());
+          return kExitBadInput;
+        }
+        if (const double image_bytes = kImageBytesPerPixel * settings.width * settings.height;
+            image_bytes > static_cast<double>(baker::AvailableMemoryBytes())) {
+          PrintError(("a " + std::to_string(settings.width) + "x" +
+                      std::to_string(settings.height) + " image needs " +
+                      baker::FormatBytes(static_cast<std::uint64_t>(image_bytes)) +
+                      ", more than this process may use (" +
+                      baker::FormatBytes(baker::AvailableMemoryBytes()) + ")")
+                         .c_str());
           return kExitBadInput;
         }
         if ((o->lambda && !(*o->lambda >= 0)) || (o->vmax && !(*o->vmax >= 1)) ||

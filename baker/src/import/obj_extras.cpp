@@ -113,6 +113,11 @@ class Scanner {
         FailAt(line_number_, "malformed tag counts '" + std::string(counts) + "'");
       remaining = slash == remaining.npos ? std::string_view{} : remaining.substr(slash + 1);
     }
+    // The values follow on this line, at least a character each: a count beyond that is a
+    // corrupt tag, not an allocation to attempt (2^64 - 1 threw bad_alloc, 2e9 took 16 GB).
+    if (count[0] > rest.size() || count[1] > rest.size() || count[2] > rest.size())
+      FailAt(line_number_,
+             "tag counts '" + std::string(counts) + "' exceed the values on the line");
     std::vector<long long> ints(count[0]);
     std::vector<float> floats(count[1]);
     for (auto& value : ints)

@@ -284,8 +284,8 @@ std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path) 
   }
   if (records < declared.vertices + declared.faces)
     Fail(path, "the header declares " + std::to_string(counts[0]) + " vertices and " +
-                   std::to_string(counts[1]) + " faces; the file holds " +
-                   std::to_string(records) + " records (cut short)");
+                   std::to_string(counts[1]) + " faces; the file holds " + std::to_string(records) +
+                   " records (cut short)");
   return declared;
 }
 

@@ -163,7 +163,41 @@ struct SampleChunks {
   }
 };
 
+// The ray grid: n x n rays per voxel face (n = ceil(sqrt(samples_per_voxel))), and only the
+// cells overlapping the mesh bounds' projection, [lo, hi] along each axis.
+struct RayGrid {
+  std::uint32_t grid = 0;  // rays per side of the root cube
+  float spacing = 0;
+  std::uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  RayGrid(const Bounds3& bounds, const SampleOptions& options) {
+    const auto n = static_cast<std::uint64_t>(
+        std::ceil(std::sqrt(static_cast<double>(std::max(1u, options.samples_per_voxel)))));
+    grid = static_cast<std::uint32_t>(
+        std::min<std::uint64_t>(std::uint64_t{options.vres} * n, 0xFFFFFFFFu));
+    spacing = options.root_size / static_cast<float>(grid);
+    for (int a = 0; a < 3; ++a) {
+      const auto cell = [&](float x) {
+        return static_cast<std::int64_t>(std::floor((x - options.root_min[a]) / spacing));
+      };
+      lo[a] = static_cast<std::uint32_t>(
+          std::clamp<std::int64_t>(cell(bounds.min[a]), 0, std::int64_t{grid} - 1));
+      hi[a] = static_cast<std::uint32_t>(
+          std::clamp<std::int64_t>(cell(bounds.max[a]), 0, std::int64_t{grid} - 1));
+    }
+  }
+};
+
 }  // namespace
+
+std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options) {
+  const RayGrid g(bounds, options);
+  std::uint64_t rays = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+    rays += 2 * std::uint64_t{g.hi[b] - g.lo[b] + 1} * (g.hi[c] - g.lo[c] + 1);
+  }
+  return rays;
+}
 
 std::string_view SamplingModeName(SamplingMode mode) {
   return mode == SamplingMode::kAllHits ? "all-hits" : "first-hit";
@@ -184,23 +218,12 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   if (mesh.triangles.empty()) return result;
   using Clock = std::chrono::steady_clock;
   const auto stage_start = Clock::now();
-  const auto n = static_cast<std::uint32_t>(
-      std::ceil(std::sqrt(static_cast<double>(std::max(1u, options.samples_per_voxel)))));
-  const std::uint32_t grid = options.vres * n;  // rays per side of the root cube
-  const float spacing = options.root_size / static_cast<float>(grid);
+  const RayGrid ray_grid(ComputeBounds(mesh.positions), options);
+  const float spacing = ray_grid.spacing;
   result.sample_spacing = spacing;
-  const Bounds3 bounds = ComputeBounds(mesh.positions);
   const HitShader shader(mesh, textures, spacing);
-
-  // Only rays that can meet the mesh: the grid cells overlapping its bounds' projection.
-  std::uint32_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    const auto cell = [&](float x) {
-      return static_cast<std::int64_t>(std::floor((x - options.root_min[a]) / spacing));
-    };
-    lo[a] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(cell(bounds.min[a]), 0, grid - 1));
-    hi[a] = static_cast<std::uint32_t>(std::clamp<std::int64_t>(cell(bounds.max[a]), 0, grid - 1));
-  }
+  const std::uint32_t* lo = ray_grid.lo;
+  const std::uint32_t* hi = ray_grid.hi;
   struct Row {
     int axis, sign;
     std::uint32_t i;  // index along the row's first transverse axis

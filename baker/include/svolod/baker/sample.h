@@ -50,6 +50,11 @@ struct SurfaceSample {
   std::uint32_t material;
 };
 
+// The rays SampleSixAxes casts for a mesh with these bounds (one per grid cell its bounds'
+// projection overlaps, on each of the six faces): a first-hit bake stores at most one sample
+// per ray, so this bounds its memory before any work.
+std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options);
+
 struct SampleSet {
   std::vector<SurfaceSample> samples;  // in a fixed order: axis, direction, row, column, hit
   std::uint64_t rays = 0;
