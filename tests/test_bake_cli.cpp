@@ -437,6 +437,17 @@ TEST(OutputPaths, AnOutputThatIsAnInputOrNotARegularFileIsRefused) {
                 .exit_code,
             0);
   const auto a = dir.path() / "a.exr";
+  // An output that fails at the end (a --stats-json in a missing directory): exit 3, and none of
+  // the outputs nor their temporaries is left behind.
+  const auto staged = dir.path() / "staged";
+  std::filesystem::create_directory(staged);
+  const CliResult failed = Svolod("render " + Quote(mesh) + " -o " + Quote(staged / "b.exr") +
+                                      " --spp 1 --width 8 --height 8 --stats-json " +
+                                      Quote(dir.path() / "no" / "s.json"),
+                                  dir);
+  EXPECT_EQ(failed.exit_code, 3) << failed.err;
+  EXPECT_NE(failed.err.find("s.json"), std::string::npos) << failed.err;
+  EXPECT_TRUE(std::filesystem::is_empty(staged));
   const auto before = std::filesystem::file_size(a);
   expect_refused("compare " + Quote(a) + " " + Quote(a) + " --diff " + Quote(a), "is the input");
   EXPECT_EQ(std::filesystem::file_size(a), before);

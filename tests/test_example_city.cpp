@@ -288,6 +288,29 @@ TEST_F(ExampleCityTest, AnotherSeedChangesTheBuildings) {
   EXPECT_NE(mine.at("city.json"), theirs.at("city.json"));
 }
 
+// A run that fails part way (on a full disk, or here a path taken by a directory) leaves none of
+// the files it created.
+TEST(ExampleCity, AFailedRunLeavesNothingItCreated) {
+  const TempDir first, second;
+  ExampleCityOptions options;
+  options.blocks_x = 1;
+  options.blocks_z = 1;
+  WriteExampleCity(first.path(), options);
+  // The last mesh file in name order, as a directory in a fresh output: most others are
+  // written before the write to it fails.
+  std::string last;
+  for (const auto& [path, bytes] : ReadTree(first.path()))
+    if (path.rfind("meshes/", 0) == 0) last = path;
+  ASSERT_FALSE(last.empty());
+  fs::create_directories(second.path() / last);
+  EXPECT_THROW(WriteExampleCity(second.path(), options), format::IoError);
+  std::size_t left = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(second.path()))
+    left += entry.is_regular_file();
+  EXPECT_EQ(left, 0u);
+  EXPECT_TRUE(fs::is_directory(second.path() / last));  // what was there before stays
+}
+
 TEST(ExampleCity, SmallCityAndOptionErrors) {
   const TempDir dir;
   ExampleCityOptions options;

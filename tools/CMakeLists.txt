@@ -20,6 +20,7 @@ add_executable(svolod
   src/progress.cpp
   src/render.cpp
   src/scene_input.cpp
+  src/staged_outputs.cpp
   src/svo_report.cpp)
 find_package(OpenImageIOFixed REQUIRED)
 find_package(TBB REQUIRED)

@@ -189,19 +189,38 @@ ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions
   scene["nodes"] = Json::array({NodeJson(city.root, report.nodes, report.instances)});
   const std::string text = scene.dump(1) + "\n";
 
-  std::error_code error;
-  for (const char* sub : {"meshes", "textures"}) {
-    fs::create_directories(dir / sub, error);
-    if (error) throw format::IoError((dir / sub).string() + ": " + error.message());
+  // A run that fails part way (a full disk) removes the files it created, so that it leaves
+  // either the city or nothing new; files it replaced were replaced whole (atomically).
+  std::vector<fs::path> created;
+  const auto write = [&](const fs::path& path, const std::vector<std::byte>& file) {
+    std::error_code exists_error;
+    const bool existed = fs::exists(path, exists_error);
+    const bool wrote = WriteIfChanged(path, file);
+    if (wrote && !existed) created.push_back(path);
+    return wrote;
+  };
+  try {
+    std::error_code error;
+    for (const char* sub : {"meshes", "textures"}) {
+      if (!fs::exists(dir / sub, error)) created.push_back(dir / sub);
+      fs::create_directories(dir / sub, error);
+      if (error) throw format::IoError((dir / sub).string() + ": " + error.message());
+    }
+    for (const city::OutputFile& file : city.files) {
+      report.files_written += write(dir / file.path, file.bytes);
+      if (fs::path(file.path).extension() == ".obj") ++report.mesh_files;
+    }
+    report.scene_file = dir / "city.json";
+    std::vector<std::byte> bytes(text.size());
+    for (std::size_t k = 0; k < text.size(); ++k) bytes[k] = static_cast<std::byte>(text[k]);
+    report.files_written += write(report.scene_file, bytes);
+  } catch (const format::IoError&) {
+    for (auto p = created.rbegin(); p != created.rend(); ++p) {
+      std::error_code ignored;
+      fs::remove(*p, ignored);  // a directory only once it is empty
+    }
+    throw;
   }
-  for (const city::OutputFile& file : city.files) {
-    report.files_written += WriteIfChanged(dir / file.path, file.bytes);
-    if (fs::path(file.path).extension() == ".obj") ++report.mesh_files;
-  }
-  report.scene_file = dir / "city.json";
-  std::vector<std::byte> bytes(text.size());
-  for (std::size_t k = 0; k < text.size(); ++k) bytes[k] = static_cast<std::byte>(text[k]);
-  report.files_written += WriteIfChanged(report.scene_file, bytes);
   return report;
 }
 

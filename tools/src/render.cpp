@@ -21,6 +21,7 @@
 #include "peak_rss.h"
 #include "progress.h"
 #include "scene_input.h"
+#include "staged_outputs.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/memory_budget.h"
 #include "svolod/baker/sample.h"
@@ -496,13 +497,19 @@ Command RegisterRender(CLI::App& app) {
         bar.Finish();
         std::filesystem::path png = o->output;
         png.replace_extension(".png");
+        // Every output is staged and renamed into place together at the end: a failure on any
+        // leaves none of them.
+        StagedOutputs outputs;
         try {
-          WriteLinearImage(o->output, image);
-          WriteSrgbImage(png, image);
+          // -o x.png: the PNG is the output, sRGB.
+          if (png != std::filesystem::path(o->output))
+            outputs.Stage(o->output, [&](const auto& path) { WriteLinearImage(path, image); });
+          outputs.Stage(png, [&](const auto& path) { WriteSrgbImage(path, image); });
           if (!o->show_groups.empty())
-            WriteSrgbImage(
-                o->show_groups,
-                runtime::RenderGroupView(*loaded.scene, camera, settings.width, settings.height));
+            outputs.Stage(o->show_groups, [&](const auto& path) {
+              WriteSrgbImage(path, runtime::RenderGroupView(*loaded.scene, camera, settings.width,
+                                                            settings.height));
+            });
         } catch (const format::IoError& e) {
           PrintError(e.what());
           return kExitIoError;
@@ -535,15 +542,18 @@ Command RegisterRender(CLI::App& app) {
               {"height", image.height},
               {"spp", settings.spp}}},
         };
-        if (!o->stats_json.empty()) {
-          const std::string text = report.dump(2) + "\n";
-          try {
-            format::WriteFileAtomically(
-                o->stats_json, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
-          } catch (const format::IoError& e) {
-            PrintError(e.what());
-            return kExitIoError;
+        try {
+          if (!o->stats_json.empty()) {
+            const std::string text = report.dump(2) + "\n";
+            outputs.Stage(o->stats_json, [&](const auto& path) {
+              format::WriteFileAtomically(
+                  path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
+            });
           }
+          outputs.Commit();
+        } catch (const format::IoError& e) {
+          PrintError(e.what());
+          return kExitIoError;
         }
         if (is_scene)
           std::printf(
