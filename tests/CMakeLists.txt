@@ -77,6 +77,13 @@ if(NOT SVOLOD_FORMAT_ONLY)
     COMMAND ${CMAKE_COMMAND} -DWRITER=$<TARGET_FILE:write_sphere_svo> -DSVOLOD=$<TARGET_FILE:svolod>
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sphere.svo -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(pipeline_example_sphere PROPERTIES LABELS cli TIMEOUT 300)
+  # The hostile-input suite (tests/hostile/run_hostile.sh), in three parts that run side by side.
+  foreach(part mutations values commands)
+    add_test(NAME hostile_input_${part}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.sh $<TARGET_FILE:svolod>
+              ${CMAKE_CURRENT_BINARY_DIR}/hostile_${part} ${SVOLOD_SHARED_DATA} ${part})
+    set_tests_properties(hostile_input_${part} PROPERTIES LABELS cli TIMEOUT 900)
+  endforeach()
   # The runtime installed and linked by a renderer's own CMake project.
   add_test(NAME pipeline_embed_runtime
     COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
