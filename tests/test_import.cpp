@@ -456,6 +456,16 @@ TEST(ImportGltf, BoxDracoDecodes) {
   EXPECT_FLOAT_EQ(mesh.materials[0].params.base_color[1], 0.0f);
 }
 
+// The buffers of one triangle with UVs in tri.bin (36 bytes of positions, 24 of UVs), closing a
+// glTF's JSON.
+constexpr const char* kTriangleBuffers = R"(
+    "buffers": [{"uri": "tri.bin", "byteLength": 60}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                    {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                   "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]})";
+
 TEST(ImportGltf, TrsNodeAndFlippedUvs) {
   // One triangle with UVs, translated by (10, 0, 0) and scaled by 2 along x through TRS.
   TempDir dir;
@@ -467,12 +477,7 @@ TEST(ImportGltf, TrsNodeAndFlippedUvs) {
     "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
     "nodes": [{"mesh": 0, "translation": [10, 0, 0], "scale": [2, 1, 1]}],
     "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}}]}],
-    "buffers": [{"uri": "tri.bin", "byteLength": 60}],
-    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
-                    {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                   "min": [0, 0, 0], "max": [1, 1, 0]},
-                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]})");
+  )" + std::string(kTriangleBuffers));
   const PolyMesh mesh = ImportMesh(gltf);
   ASSERT_EQ(mesh.face_count(), 1u);
   EXPECT_FLOAT_EQ(mesh.positions[mesh.face_vertices[1]][0], 12.0f);
@@ -508,12 +513,7 @@ TEST(ImportGltf, EmissionAndAlphaModes) {
        "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 0.4]}}],
     "textures": [{"source": 0}, {"source": 1}],
     "images": [{"uri": "sky.png"}, {"uri": "leaf.png"}],
-    "buffers": [{"uri": "tri.bin", "byteLength": 60}],
-    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
-                    {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                   "min": [0, 0, 0], "max": [1, 1, 0]},
-                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]})");
+  )" + std::string(kTriangleBuffers));
   const PolyMesh mesh = ImportMesh(gltf);
   ASSERT_EQ(mesh.materials.size(), 3u);
   const Material &sky = mesh.materials[0], &leaf = mesh.materials[1], &glass = mesh.materials[2];
