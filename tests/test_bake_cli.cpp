@@ -225,8 +225,16 @@ TEST(HostileInput, ValuesFloatRaysCannotResolveAreRefused) {
     const auto far = dir.path() / "far.obj";
     std::ofstream(far) << "v " << coordinate << " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     ExpectRefused("bake " + Quote(far) + " -o " + Quote(svo_out) + " --vres 32", 2,
-                  "far.obj: vertex 0", svo_out, dir);
-    ExpectRefused("render " + Quote(far) + " -o " + Quote(out), 2, "far.obj: vertex 0", out, dir);
+                  "far.obj: line 1: vertex coordinate", svo_out, dir);
+    ExpectRefused("render " + Quote(far) + " -o " + Quote(out), 2, "far.obj: line 1", out, dir);
+    // Every format, through the import's own check.
+    const auto ply = dir.path() / "far.ply";
+    std::ofstream(ply) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                          "property float y\nproperty float z\nelement face 1\n"
+                          "property list uchar int vertex_indices\nend_header\n"
+                       << coordinate << " 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    ExpectRefused("bake " + Quote(ply) + " -o " + Quote(svo_out) + " --vres 32", 2, "far.ply: ",
+                  svo_out, dir);
   }
   const auto tri = dir.path() / "tri.obj";
   std::ofstream(tri) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -858,6 +859,25 @@ TEST(ImportErrors, GltfOffsetsNestingAndSharedSubtrees) {
               std::to_string(i + 1) + "]},";
   shared += R"({"mesh": 0}])";
   ExpectMeshError(gltf("shared.gltf", "0", "36", "3", shared, "0"), "reached twice");
+}
+
+// STL and OBJ values OpenMesh would drop with their facet or line: named instead.
+TEST(ImportErrors, NonFiniteStlAndObjVerticesAreNamed) {
+  TempDir dir;
+  const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n";
+  ExpectMeshError(dir.Write("nan.stl", "solid t\n" + facet + "vertex nan 0 0\nendloop\nendfacet\n" +
+                                           "endsolid t\n"),
+                  "line 6");
+  // Binary: 80 bytes of header, the count, then 50 bytes a facet.
+  std::string binary(80, ' ');
+  const std::uint32_t one = 1;
+  binary.append(reinterpret_cast<const char*>(&one), 4);
+  const float values[12] = {0, 0, 1, 0, 0, 0, 1, 0, 0, std::numeric_limits<float>::infinity(),
+                            1, 0};
+  binary.append(reinterpret_cast<const char*>(values), sizeof values);
+  binary.append(2, '\0');
+  ExpectMeshError(dir.Write("inf.stl", binary), "facet 0");
+  ExpectMeshError(dir.Write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2");
 }
 
 TEST(ImportErrors, ObjFaceIndexOutOfRange) {

@@ -18,6 +18,7 @@ add_executable(svolod
   src/inspect.cpp
   src/output_paths.cpp
   src/progress.cpp
+  src/quiet_stderr.cpp
   src/render.cpp
   src/scene_input.cpp
   src/staged_outputs.cpp

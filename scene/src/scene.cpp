@@ -203,6 +203,12 @@ std::vector<std::string> NodePaths(const Scene& scene) {
   return paths;
 }
 
+std::string ShortForMessage(const std::string& path) {
+  constexpr std::size_t kMax = 160, kHead = 60, kTail = 90;
+  if (path.size() <= kMax) return path;
+  return path.substr(0, kHead) + " ... " + path.substr(path.size() - kTail);
+}
+
 namespace {
 
 // An instance the renderer can trace: a finite, invertible transform (a scale of 0 collapses the
@@ -210,7 +216,8 @@ namespace {
 // resolve. Throws InputError naming the scene, the node and the value.
 void CheckInstance(const Scene& scene, const Instance& inst) {
   const auto fail = [&](const std::string& problem) {
-    throw baker::InputError(scene.source.string() + ": node '" + inst.path + "': " + problem);
+    throw baker::InputError(scene.source.string() + ": node '" + ShortForMessage(inst.path) +
+                            "': " + problem);
   };
   for (const auto& row : inst.to_world.m)
     for (float x : row)

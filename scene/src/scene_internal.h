@@ -37,6 +37,10 @@ runtime::Transform TranslateRotateScale(runtime::Vec3 t, const std::vector<doubl
                                         runtime::Vec3 s);
 double Determinant(const runtime::Transform& t);
 
+// A path in a message (a JSON path, a node path) shortened to its start and end past 160
+// characters: a 300-deep tree's path made a 3 KB error line.
+std::string ShortForMessage(const std::string& path);
+
 Scene LoadJsonScene(const std::filesystem::path& path);
 Scene LoadGltfScene(const std::filesystem::path& path);
 

@@ -59,7 +59,8 @@ class SceneJsonReader {
 
  private:
   [[noreturn]] void Fail(const std::string& where, const std::string& problem) const {
-    throw baker::InputError(path_.string() + ": " + (where.empty() ? "" : where + ": ") + problem);
+    throw baker::InputError(path_.string() + ": " +
+                            (where.empty() ? "" : ShortForMessage(where) + ": ") + problem);
   }
 
   void CheckKeys(const json& object, std::initializer_list<const char*> allowed,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "quiet_stderr.h"
 #include "svolod/baker/memory_budget.h"
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
@@ -53,6 +54,7 @@ bool HasImageWriter(const std::filesystem::path& path) {
 }
 
 runtime::Image ReadLinearImage(const std::filesystem::path& path) {
+  const QuietStderr quiet;  // libpng prints its errors too; OpenImageIO's message says it
   auto in = OIIO::ImageInput::open(path.string());
   if (!in)
     throw format::IoError(path.string() +

@@ -20,6 +20,7 @@
 #include "output_paths.h"
 #include "peak_rss.h"
 #include "progress.h"
+#include "quiet_stderr.h"
 #include "scene_input.h"
 #include "staged_outputs.h"
 #include "svolod/baker/error.h"
@@ -467,6 +468,7 @@ Command RegisterRender(CLI::App& app) {
         // Lights: the command line over the scene's.
         runtime::Environment environment;
         try {
+          const QuietStderr quiet;  // libpng's own lines; the exception's message says it
           if (!o->env_map.empty())
             environment =
                 runtime::Environment::FromFile(o->env_map, o->env_intensity, o->env_rotation);

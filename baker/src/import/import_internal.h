@@ -94,6 +94,7 @@ ObjExtras ScanObjExtras(const std::filesystem::path& path);
 // What a header declares, for checking what a reader returns against it.
 struct DeclaredCounts {
   std::uint64_t vertices = 0, faces = 0;
+  bool vertices_known = true;  // STL declares facets only (readers merge their corners)
 };
 
 // Validates a PLY header before OpenMesh reads the file (ply_tristrips.cpp): a format, at least
@@ -103,6 +104,9 @@ DeclaredCounts CheckPlyHeader(const std::filesystem::path& path);
 // The same for OFF's "nv nf ne" line (the count line after the OFF keyword), and an ASCII body
 // that holds as many records as it declares; nullopt for binary OFF, whose counts are binary.
 std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path);
+// An STL's facets, binary (its count, which must match the file's size) or ASCII (its facet
+// lines); every vertex value must be a finite number (OpenMesh drops a facet with a NaN).
+DeclaredCounts CheckStl(const std::filesystem::path& path);
 
 // The triangles of a PLY file's `tristrips` element (none without one): each `vertex_indices`
 // list is a strip, -1 restarts it, winding alternates, triangles with a repeated vertex are

@@ -231,6 +231,7 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   std::optional<DeclaredCounts> declared;
   if (ext == ".ply") declared = CheckPlyHeader(path);
   if (ext == ".off") declared = CheckOffHeader(path);
+  if (ext == ".stl") declared = CheckStl(path);
 
   PlainImporter importer;
   OpenMesh::IO::Options options =
@@ -250,13 +251,13 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
                    std::to_string(importer.first_bad_index) + ", but the file has " +
                    std::to_string(importer.positions.size()) + " vertices (" +
                    std::to_string(importer.out_of_range_faces) + " such faces)");
-  if (declared && (importer.positions.size() != declared->vertices ||
+  if (declared && ((declared->vertices_known && importer.positions.size() != declared->vertices) ||
                    importer.faces_offered != declared->faces))
     Fail(path, "the header declares " + std::to_string(declared->vertices) + " vertices and " +
                    std::to_string(declared->faces) + " faces; the reader found " +
                    std::to_string(importer.positions.size()) + " and " +
                    std::to_string(importer.faces_offered) + " (cut short, or malformed)");
-  if (importer.degenerate_faces > 0)
+  if (importer.degenerate_faces > 0 && !is_obj)  // ScanObjExtras notes the OBJ's
     Note(path, "dropped " + std::to_string(importer.degenerate_faces) +
                    " degenerate faces (fewer than three distinct vertices)");
   if (ext == ".ply")

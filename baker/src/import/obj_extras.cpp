@@ -5,10 +5,12 @@
 // refuses. The scan applies the same rule, and import_openmesh.cpp checks that the counts agree.
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <string_view>
 
 #include "import_internal.h"
+#include "svolod/format/limits.h"
 
 namespace svolod::baker::import {
 namespace {
@@ -52,7 +54,12 @@ class Scanner {
   void ScanVertex(std::string_view rest) {
     for (int axis = 0; axis < 3; ++axis) {
       float value = 0;
-      if (!ParseNumber(NextToken(rest), value)) FailAt(line_number_, "malformed vertex");
+      const std::string_view token = NextToken(rest);
+      if (!ParseNumber(token, value)) FailAt(line_number_, "malformed vertex");
+      // Named here: OpenMesh drops such a vertex line, and the faces after it then miscount.
+      if (!std::isfinite(value) || std::abs(value) > format::kMaxCoordinate)
+        FailAt(line_number_,
+               "vertex coordinate '" + std::string(token) + "' is not a finite number within 1e15");
     }
     ++extras_.vertex_count;
   }

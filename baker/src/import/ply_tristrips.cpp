@@ -346,4 +346,45 @@ std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem
   return triangles;
 }
 
+DeclaredCounts CheckStl(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open");
+  const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  DeclaredCounts declared;
+  declared.vertices_known = false;
+  std::uint32_t count = 0;
+  if (bytes.size() >= 84) std::memcpy(&count, bytes.data() + 80, 4);
+  if (bytes.size() >= 84 && bytes.size() == 84 + 50 * std::uint64_t{count}) {  // binary
+    for (std::uint32_t f = 0; f < count; ++f)
+      for (int k = 3; k < 12; ++k) {  // the three vertices (the normal is recomputed)
+        float v = 0;
+        std::memcpy(&v, bytes.data() + 84 + 50 * std::size_t{f} + 4 * k, 4);
+        if (!std::isfinite(v) || std::abs(v) > 1e15f)
+          Fail(path, "facet " + std::to_string(f) + " has a vertex value " + std::to_string(v) +
+                         ", not a finite number within 1e15");
+      }
+    declared.faces = count;
+    return declared;
+  }
+  std::string_view rest = bytes;
+  std::size_t line_number = 0;
+  while (!rest.empty()) {
+    const auto end = rest.find('\n');
+    std::string_view line = rest.substr(0, end);
+    rest = end == std::string_view::npos ? std::string_view{} : rest.substr(end + 1);
+    ++line_number;
+    const std::string_view keyword = NextToken(line);
+    if (keyword == "facet") ++declared.faces;
+    if (keyword != "vertex") continue;
+    for (int k = 0; k < 3; ++k) {
+      const std::string_view token = NextToken(line);
+      double v = 0;
+      if (!ParseNumber(token, v) || !std::isfinite(v) || std::abs(v) > 1e15)
+        Fail(path, "line " + std::to_string(line_number) + ": vertex value '" + std::string(token) +
+                       "' is not a finite number within 1e15");
+    }
+  }
+  return declared;
+}
+
 }  // namespace svolod::baker::import
