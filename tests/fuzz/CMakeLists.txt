@@ -1,4 +1,5 @@
-# The reader's libFuzzer target (clang only) and a bounded run of it as a test.
+# The reader's and the mesh importers' libFuzzer targets (clang only), and a bounded run of each
+# as a test.
 set(SVOLOD_FUZZ_SECONDS 60 CACHE STRING "How long the fuzz test runs")
 add_executable(make_fuzz_seeds make_fuzz_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE svolod_test_support)
@@ -13,3 +14,31 @@ add_test(NAME fuzz_reader_bounded
 set_tests_properties(fuzz_reader_seeds PROPERTIES FIXTURES_SETUP fuzz_corpus LABELS fuzz)
 set_tests_properties(fuzz_reader_bounded PROPERTIES FIXTURES_REQUIRED fuzz_corpus LABELS fuzz
   TIMEOUT 600)
+
+# One importer target per format, each seeded with small valid files (make_import_seeds.sh, and
+# the small files of ../shared/data), and a bounded, reproducible run of each (a fixed seed and
+# count): Draco's is built but not run here, since Debian's Draco 1.5.5 allocates from its
+# stream's counts before checking them (a 294-byte file asked for 2.4 GB in
+# CornerTable::Reset), which the fuzzer's malloc limit reports in seconds.
+set(SVOLOD_FUZZ_IMPORT_RUNS 6000 CACHE STRING "Inputs each importer fuzz test runs")
+add_test(NAME fuzz_import_seeds
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_import_seeds.sh ${CMAKE_CURRENT_BINARY_DIR}/import
+          ${PROJECT_SOURCE_DIR}/../shared/data)
+set_tests_properties(fuzz_import_seeds PROPERTIES FIXTURES_SETUP fuzz_import_corpus LABELS fuzz)
+foreach(format obj ply off stl gltf drc)
+  add_executable(fuzz_import_${format} fuzz_import.cpp)
+  target_compile_definitions(fuzz_import_${format} PRIVATE SVOLOD_FUZZ_EXTENSION=".${format}")
+  target_compile_options(fuzz_import_${format} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_import_${format} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_import_${format} PRIVATE svolod::baker)
+  if(format STREQUAL "drc")
+    continue()
+  endif()
+  add_test(NAME fuzz_import_${format}_bounded
+    COMMAND fuzz_import_${format} -seed=1 -runs=${SVOLOD_FUZZ_IMPORT_RUNS} -timeout=10
+            -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 -print_final_stats=1
+            ${CMAKE_CURRENT_BINARY_DIR}/import/${format})
+  set_tests_properties(fuzz_import_${format}_bounded PROPERTIES
+    FIXTURES_REQUIRED fuzz_import_corpus LABELS fuzz TIMEOUT 600
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endforeach()

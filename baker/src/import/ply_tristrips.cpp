@@ -67,8 +67,23 @@ PlyHeader ReadPlyHeader(const std::filesystem::path& path, std::istream& in) {
   bool format = false;
   // A header is a few dozen lines; a long run without end_header is not a PLY header.
   for (int lines = 0; lines < 100000 && std::getline(in, line); ++lines) {
+    // Printable text, one field per token: OpenMesh splits on any whitespace (a form feed
+    // inside a name made a second element for it, and its sniffing looped).
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF files
+    // Comments may be in any encoding (UTF-8 from a scanner's software); no line may hold a
+    // control character.
+    const bool comment = line.starts_with("comment") || line.starts_with("obj_info");
+    if (std::any_of(line.begin(), line.end(), [&](char c) {
+          const auto u = static_cast<unsigned char>(c);
+          return (u < 0x20 && c != '\t') || u == 0x7f || (u > 0x7f && !comment);
+        }))
+      Fail(path, "PLY header line " + std::to_string(lines + 2) + " holds a control character");
     std::string_view rest = line;
     const std::string_view keyword = NextToken(rest);
+    const auto nothing_more = [&] {
+      if (!NextToken(rest).empty())
+        Fail(path, "PLY header line '" + std::string(Trim(line)) + "' holds more than it should");
+    };
     if (keyword == "end_header") {
       if (!format) Fail(path, "PLY header without a format line");
       if (header.elements.empty()) Fail(path, "PLY header declares no element");
@@ -85,12 +100,15 @@ PlyHeader ReadPlyHeader(const std::filesystem::path& path, std::istream& in) {
         header.encoding = PlyEncoding::kBinaryBigEndian;
       else
         Fail(path, "unknown PLY format '" + std::string(name) + "'");
+      // Every PLY is version 1.0; OpenMesh's header sniffing looped on a garbled one.
+      if (NextToken(rest) != "1.0") Fail(path, "PLY format version is not 1.0");
       format = true;
     } else if (keyword == "element") {
       PlyElement e;
       e.name = NextToken(rest);
       if (e.name.empty() || !ParseNumber(NextToken(rest), e.count))
         Fail(path, "PLY element line '" + std::string(Trim(line)) + "' needs a name and a count");
+      nothing_more();
       header.elements.push_back(std::move(e));
     } else if (keyword == "property") {
       if (header.elements.empty())
@@ -108,6 +126,7 @@ PlyHeader ReadPlyHeader(const std::filesystem::path& path, std::istream& in) {
       p.name = NextToken(rest);
       if (ScalarSize(p.type) == 0 || p.name.empty())
         Fail(path, "PLY property '" + std::string(Trim(line)) + "' has an unknown type");
+      nothing_more();
       header.elements.back().properties.push_back(std::move(p));
     } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
       Fail(path, "unknown PLY header keyword '" + std::string(keyword) + "'");
@@ -252,21 +271,31 @@ std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path) 
   if (!in) Fail(path, "cannot open");
   std::error_code error;
   const std::uint64_t size = std::filesystem::file_size(path, error);
-  // Tokens after comments: the keyword ([ST][C][N][4][n]OFF), then nv nf ne.
-  std::vector<std::string> tokens;
+  // The keyword line ([ST][C][N][4][n]OFF, or with BINARY) alone, then the counts nv nf ne on
+  // a line of their own, as OpenMesh reads them (it took the counts from the next line whatever
+  // else the keyword line held).
   std::string line;
-  for (int lines = 0; tokens.size() < 4 && lines < 1000 && std::getline(in, line); ++lines) {
-    std::string_view rest = line.substr(0, line.find('#'));
-    for (std::string_view t = NextToken(rest); !t.empty(); t = NextToken(rest))
-      tokens.emplace_back(t);
-  }
-  if (tokens.empty() || !tokens[0].ends_with("OFF")) Fail(path, "not an OFF file (no OFF keyword)");
-  if (tokens.size() > 1 && tokens[1] == "BINARY") return std::nullopt;  // counts are binary
+  const auto next_line_tokens = [&]() {
+    std::vector<std::string> tokens;
+    for (int lines = 0; tokens.empty() && lines < 1000 && std::getline(in, line); ++lines) {
+      std::string_view rest = std::string_view(line).substr(0, line.find('#'));
+      for (std::string_view t = NextToken(rest); !t.empty(); t = NextToken(rest))
+        tokens.emplace_back(t);
+    }
+    return tokens;
+  };
+  const std::vector<std::string> keyword = next_line_tokens();
+  if (keyword.empty() || !keyword[0].ends_with("OFF"))
+    Fail(path, "not an OFF file (no OFF keyword)");
+  if (keyword.size() == 2 && keyword[1] == "BINARY") return std::nullopt;  // counts are binary
+  if (keyword.size() > 1) Fail(path, "the OFF keyword line holds more than the keyword");
+  const std::vector<std::string> tokens = next_line_tokens();
   DeclaredCounts declared;
   std::int64_t counts[3] = {0, 0, 0};
-  for (int k = 0; k < 3; ++k)
-    if (tokens.size() < static_cast<std::size_t>(k + 2) ||
-        !ParseNumber(tokens[static_cast<std::size_t>(k + 1)], counts[k]) || counts[k] < 0)
+  if (tokens.size() < 2 || tokens.size() > 3)
+    Fail(path, "the OFF header needs three counts >= 0 (vertices, faces, edges)");
+  for (std::size_t k = 0; k < tokens.size(); ++k)
+    if (!ParseNumber(tokens[k], counts[k]) || counts[k] < 0)
       Fail(path, "the OFF header needs three counts >= 0 (vertices, faces, edges)");
   // A vertex takes at least three values, a face a count and three indices: two bytes each.
   declared.vertices = static_cast<std::uint64_t>(counts[0]);
@@ -277,10 +306,21 @@ std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path) 
                    " bytes can hold");
   // An ASCII body holds a line per vertex and per face: OpenMesh reads a file cut short without
   // a word (repeating its last face).
+  // A face line starts with its vertex count, which OpenMesh reads unsigned (-4 asked for 4
+  // GB): at least 3, and no more than the values on the line.
   std::uint64_t records = 0;
   while (std::getline(in, line)) {
-    std::string_view rest = line.substr(0, line.find('#'));
-    if (!NextToken(rest).empty()) ++records;
+    std::string_view rest = std::string_view(line).substr(0, line.find('#'));
+    const std::string_view first = NextToken(rest);
+    if (first.empty()) continue;
+    if (records++ < declared.vertices || records > declared.vertices + declared.faces) continue;
+    std::int64_t n = 0;
+    std::size_t values = 0;
+    for (std::string_view t = NextToken(rest); !t.empty(); t = NextToken(rest)) ++values;
+    if (!ParseNumber(first, n) || n < 3 || static_cast<std::uint64_t>(n) > values)
+      Fail(path, "face " + std::to_string(records - declared.vertices - 1) + " declares " +
+                     std::string(first) + " vertices, and its line holds " +
+                     std::to_string(values) + " values");
   }
   if (records < declared.vertices + declared.faces)
     Fail(path, "the header declares " + std::to_string(counts[0]) + " vertices and " +
