@@ -83,6 +83,13 @@ if(NOT SVOLOD_FORMAT_ONLY)
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.sh $<TARGET_FILE:svolod>
               ${CMAKE_CURRENT_BINARY_DIR}/hostile_${part} ${SVOLOD_SHARED_DATA} ${part})
     set_tests_properties(hostile_input_${part} PROPERTIES LABELS cli TIMEOUT 900)
+    if(SVOLOD_SANITIZE)
+      # AddressSanitizer reserves terabytes of address space, so no ulimit -v; OpenImageIO 2.4's
+      # TextureSystem::destroy deletes through a base of the wrong size (its bug, not ours), and
+      # the libraries' leaks at exit are not what this suite is for.
+      set_tests_properties(hostile_input_${part} PROPERTIES ENVIRONMENT
+        "SVOLOD_HOSTILE_KB=unlimited;ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0")
+    endif()
   endforeach()
   # The runtime installed and linked by a renderer's own CMake project.
   add_test(NAME pipeline_embed_runtime

@@ -38,5 +38,6 @@ if ((${#missing[@]})); then
 fi
 if [ "${1:-}" = "--deps-only" ]; then exit 0; fi
 
+export CCACHE_BASEDIR="$root"  # cache hits across checkouts at different paths
 cmake -S "$root" -B "$root/build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$root/build"
