@@ -184,8 +184,8 @@ TEST(FileRoundTrip, WriteIntoMissingDirectoryIsAnIoError) {
 }
 
 // Interrupted writes: SIGTERM (and SIGINT, SIGHUP) remove the temporary being written; one that
-// SIGKILL left behind (its process gone) is removed by the next write to the same path, while a
-// live writer's is left alone.
+// SIGKILL left behind (its process gone) is removed by the next process writing into its
+// directory, while a live writer's is left alone.
 TEST(FileRoundTrip, SignalsRemoveTheTemporaryAndStaleOnesAreCleanedUp) {
   const test_support::TempDir dir;
   const auto temporary = dir.path() / ".x.svo.tmp.test";

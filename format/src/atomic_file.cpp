@@ -10,6 +10,8 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
+#include <set>
 #include <string>
 
 #include "svolod/format/error.h"
@@ -44,13 +46,24 @@ std::string HostName() {
   return host;
 }
 
-// Removes .NAME.tmp.HOST.PID.* files of this host whose process is gone (SIGKILL leaves them).
-void RemoveStaleTemporaries(const std::filesystem::path& dir, const std::string& prefix) {
+// Removes the temporaries (.NAME.tmp.HOST.PID.XXXXXX) of this host's processes that are gone
+// (SIGKILL leaves them), for every output in `dir`: once per directory and process, so that a
+// directory of many outputs (a bake cache) is listed once, not at every write.
+void RemoveStaleTemporaries(const std::filesystem::path& dir) {
+  static std::mutex mutex;
+  static std::set<std::string> cleaned;
   std::error_code error;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!cleaned.insert(std::filesystem::absolute(dir, error).lexically_normal().string()).second)
+      return;
+  }
+  const std::string marker = ".tmp." + HostName() + ".";
   for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const std::string rest = name.substr(prefix.size());  // PID.XXXXXX
+    const auto at = name.rfind(marker);
+    if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+    const std::string rest = name.substr(at + marker.size());  // PID.XXXXXX
     const auto dot = rest.find('.');
     if (dot == std::string::npos) continue;
     char* end = nullptr;
@@ -87,7 +100,7 @@ void RemoveTemporariesOnSignals() {
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   const std::string prefix = "." + path.filename().string() + ".tmp." + HostName() + ".";
-  RemoveStaleTemporaries(dir, prefix);
+  RemoveStaleTemporaries(dir);
   std::string tmpl = (dir / (prefix + std::to_string(getpid()) + ".XXXXXX")).string();
   const int fd = mkstemp(tmpl.data());
   if (fd < 0) Throw(path, "cannot create a temporary file in " + dir.string(), errno);

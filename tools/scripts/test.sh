@@ -14,7 +14,9 @@ export CCACHE_BASEDIR="$root"
 
 echo "== the whole tool under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/):"
 echo "   the format tests and the hostile-input suite"
+# -O1 with line tables only: readable stack traces for less compile time than -O2 -g.
 cmake -S "$root" -B "$root/build-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DSVOLOD_SANITIZE=ON -DSVOLOD_FORMAT_ONLY=OFF -DSVOLOD_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$root/build-asan" --target svolod test_codecs test_topology test_roundtrip \
   test_corruption

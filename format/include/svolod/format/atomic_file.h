@@ -10,8 +10,8 @@
 namespace svolod::format {
 
 // Throws IoError naming the path on any failure; the temporary file is removed then. The
-// temporary is named .NAME.tmp.HOST.PID.XXXXXX; one left behind by a process of this host that
-// no longer runs (killed by SIGKILL) is removed by the next write to the same path.
+// temporary is named .NAME.tmp.HOST.PID.XXXXXX; those left behind in a directory by processes of
+// this host that no longer run (killed by SIGKILL) are removed by a process's first write there.
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
 
 // Temporaries being written, removed by RemoveTemporariesOnSignals' handlers. At most a fixed
