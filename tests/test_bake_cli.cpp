@@ -233,8 +233,8 @@ TEST(HostileInput, ValuesFloatRaysCannotResolveAreRefused) {
                           "property float y\nproperty float z\nelement face 1\n"
                           "property list uchar int vertex_indices\nend_header\n"
                        << coordinate << " 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-    ExpectRefused("bake " + Quote(ply) + " -o " + Quote(svo_out) + " --vres 32", 2, "far.ply: ",
-                  svo_out, dir);
+    ExpectRefused("bake " + Quote(ply) + " -o " + Quote(svo_out) + " --vres 32", 2,
+                  "far.ply: ", svo_out, dir);
   }
   const auto tri = dir.path() / "tri.obj";
   std::ofstream(tri) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
