@@ -166,6 +166,17 @@ class PlyScalarReader {
 
   std::string context;  // "vertex 7: ", the record being read, for messages
 
+  // How many values property `p` holds in this record: 1 for a scalar, else the list's count,
+  // which must be a whole number no larger than the data left (each item takes at least a
+  // byte), so that no count drives a loop past the file.
+  std::uint64_t ItemCount(const PlyProperty& p) {
+    if (p.count_type.empty()) return 1;
+    const double n = Next(p.count_type);
+    if (!(n >= 0) || n != std::floor(n) || n > static_cast<double>(data_.size() - position_))
+      Fail(path_, context + "a list of " + std::to_string(n) + " items, more than the file holds");
+    return static_cast<std::uint64_t>(n);
+  }
+
   // Skips `count` records of fixed `stride` bytes (binary only).
   void Skip(std::uint64_t count, std::size_t stride) {
     if (stride != 0 && count > (data_.size() - position_) / stride)
@@ -253,11 +264,8 @@ DeclaredCounts CheckPlyHeader(const std::filesystem::path& path) {
       for (std::uint64_t r = 0; r < e.count; ++r)
         for (const PlyProperty& p : e.properties) {
           reader.context = e.name + " " + std::to_string(r) + ": ";
-          const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
-          if (!(n >= 0) || n > 1e6)
-            Fail(path,
-                 e.name + " " + std::to_string(r) + ": a list of " + std::to_string(n) + " items");
-          for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k)
+          const std::uint64_t n = reader.ItemCount(p);
+          for (std::uint64_t k = 0; k < n; ++k)
             if (!std::isfinite(reader.Next(p.type)))
               Fail(path,
                    e.name + " " + std::to_string(r) + ": " + p.name + " is not a finite number");
@@ -354,9 +362,8 @@ std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem
     }
     for (std::uint64_t r = 0; r < e->count; ++r)
       for (const PlyProperty& p : e->properties) {
-        const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
-        if (!(n >= 0) || n > 1e9) Fail(path, "PLY list of " + std::to_string(n) + " items");
-        for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k) reader.Next(p.type);
+        const std::uint64_t n = reader.ItemCount(p);
+        for (std::uint64_t k = 0; k < n; ++k) reader.Next(p.type);
       }
   }
 
@@ -364,11 +371,10 @@ std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem
   std::vector<std::uint32_t> strip;
   for (std::uint64_t r = 0; r < strips->count; ++r)
     for (const PlyProperty& p : strips->properties) {
-      const double n = p.count_type.empty() ? 1 : reader.Next(p.count_type);
-      if (!(n >= 0) || n > 1e9) Fail(path, "PLY list of " + std::to_string(n) + " items");
+      const std::uint64_t n = reader.ItemCount(p);
       const bool indices = p.name == "vertex_indices" && !p.count_type.empty();
       strip.clear();
-      for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(n); ++k) {
+      for (std::uint64_t k = 0; k < n; ++k) {
         const double v = reader.Next(p.type);
         if (!indices) continue;
         if (v == -1) {
