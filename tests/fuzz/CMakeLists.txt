@@ -17,9 +17,9 @@ set_tests_properties(fuzz_reader_bounded PROPERTIES FIXTURES_REQUIRED fuzz_corpu
 
 # One importer target per format, each seeded with small valid files (make_import_seeds.sh, and
 # the small files of ../shared/data), and a bounded, reproducible run of each (a fixed seed and
-# count): Draco's is built but not run here, since Debian's Draco 1.5.5 allocates from its
-# stream's counts before checking them (a 294-byte file asked for 2.4 GB in
-# CornerTable::Reset), which the fuzzer's malloc limit reports in seconds.
+# count). Debian's Draco 1.5.5 sizes its tables from the stream's counts before reading what
+# they count; the importer bounds those counts by the file's size first (import_draco.cpp), which
+# is what lets the Draco target run under the malloc limit.
 set(SVOLOD_FUZZ_IMPORT_RUNS 6000 CACHE STRING "Inputs each importer fuzz test runs")
 add_test(NAME fuzz_import_seeds
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_import_seeds.sh ${CMAKE_CURRENT_BINARY_DIR}/import
@@ -31,9 +31,6 @@ foreach(format obj ply off stl gltf drc)
   target_compile_options(fuzz_import_${format} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_import_${format} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_import_${format} PRIVATE svolod::baker)
-  if(format STREQUAL "drc")
-    continue()
-  endif()
   add_test(NAME fuzz_import_${format}_bounded
     COMMAND fuzz_import_${format} -seed=1 -runs=${SVOLOD_FUZZ_IMPORT_RUNS} -timeout=10
             -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 -print_final_stats=1

@@ -171,6 +171,14 @@ if want values; then
   for count in 4611686018427387905 16777216 0; do
     mutate "count_${count}.gltf" "$in/tri.gltf" "s/\"count\": 3/\"count\": $count/"
   done
+  # Draco streams (version 2.2) whose counts ask for tables far beyond the file: edgebreaker
+  # (traversal 0, 2^27-1 vertices and faces) and sequential (2^28-1 faces and points).
+  { printf 'DRACO\x02\x02\x01\x01\x00\x00\x00\xff\xff\xff\x3f\xff\xff\xff\x3f\x01\xff\xff\xff\x3f\x00'
+    head -c 270 /dev/zero; } >"$in/counts_edgebreaker.drc"
+  EXPECT=2 bake "counts_edgebreaker.drc" "$in/counts_edgebreaker.drc"
+  { printf 'DRACO\x02\x02\x01\x00\x00\x00\xff\xff\xff\x7f\xff\xff\xff\x7f\x00'
+    head -c 270 /dev/zero; } >"$in/counts_sequential.drc"
+  EXPECT=2 bake "counts_sequential.drc" "$in/counts_sequential.drc"
   deep=$(printf '%*s' 50000 '' | tr ' ' '[')$(printf '%*s' 50000 '' | tr ' ' ']')
   mutate "deep.gltf" "$in/tri.gltf" "s/\"asset\"/\"extras\": $deep, \"asset\"/"
   shared='[{"mesh": 0, "children": [1, 1]}'

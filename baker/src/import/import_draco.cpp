@@ -2,18 +2,97 @@
 // (legacy 0.9/1.x streams included). Draco meshes are triangles; each attribute has its own value
 // table indexed through points, which maps directly onto PolyMesh's positions and face-varying
 // UV tables.
+#include <draco/compression/config/compression_shared.h>
 #include <draco/compression/decode.h>
+#include <draco/compression/point_cloud/point_cloud_decoder.h>
+#include <draco/core/varint_decoding.h>
 #include <draco/mesh/mesh.h>
+#include <draco/metadata/metadata_decoder.h>
 
 #include <fstream>
 #include <iterator>
 
 #include "import_internal.h"
+#include "svolod/baker/memory_budget.h"
 
 namespace svolod::baker::import {
+namespace {
+
+// The face and point counts a mesh bitstream declares, read the way the decoder reads them
+// (header, metadata, then the connectivity's leading counts) before any of it is decoded.
+struct DracoDeclaredCounts {
+  std::uint64_t faces = 0;
+  std::uint64_t points = 0;
+};
+
+bool DecodeCount(draco::DecoderBuffer& buffer, bool fixed_width, std::uint32_t& value) {
+  return fixed_width ? buffer.Decode(&value) : draco::DecodeVarint(&value, &buffer);
+}
+
+std::optional<DracoDeclaredCounts> ReadDeclaredCounts(const char* data, std::size_t size) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(data, size);
+  draco::DracoHeader header;
+  if (!draco::PointCloudDecoder::DecodeHeader(&buffer, &header).ok()) return std::nullopt;
+  const std::uint16_t version = DRACO_BITSTREAM_VERSION(header.version_major, header.version_minor);
+  buffer.set_bitstream_version(version);
+  if (version >= DRACO_BITSTREAM_VERSION(1, 3) && (header.flags & METADATA_FLAG_MASK)) {
+    draco::GeometryMetadata metadata;
+    if (!draco::MetadataDecoder().DecodeGeometryMetadata(&buffer, &metadata)) return std::nullopt;
+  }
+  DracoDeclaredCounts counts;
+  std::uint32_t faces = 0, points = 0;
+  if (header.encoder_method == draco::MESH_SEQUENTIAL_ENCODING) {
+    const bool fixed = version < DRACO_BITSTREAM_VERSION(2, 2);
+    if (!DecodeCount(buffer, fixed, faces) || !DecodeCount(buffer, fixed, points))
+      return std::nullopt;
+  } else if (header.encoder_method == draco::MESH_EDGEBREAKER_ENCODING) {
+    std::uint8_t traversal_type = 0;
+    if (!buffer.Decode(&traversal_type)) return std::nullopt;
+    const bool fixed = version < DRACO_BITSTREAM_VERSION(2, 0);
+    std::uint32_t new_vertices = 0;
+    if (version < DRACO_BITSTREAM_VERSION(2, 2) && !DecodeCount(buffer, fixed, new_vertices))
+      return std::nullopt;
+    if (!DecodeCount(buffer, fixed, points) || !DecodeCount(buffer, fixed, faces))
+      return std::nullopt;
+  } else {
+    return std::nullopt;
+  }
+  counts.faces = faces;
+  counts.points = points;
+  return counts;
+}
+
+// Draco's decoder sizes its tables from the counts in the stream before it reads the data they
+// count, so a few hundred bytes can ask for gigabytes. The most compressible mesh there is, a
+// flat regular grid at 8-bit quantization and the densest settings, holds about 10 faces per
+// byte; 256 per byte leaves room for anything real and bounds the decoder's tables by the file.
+constexpr std::uint64_t kMaxDracoElementsPerByte = 256;
+// The decoder's corner table, face list, attribute maps and values, and this importer's copy.
+constexpr std::uint64_t kDracoBytesPerFace = 96;
+constexpr std::uint64_t kDracoBytesPerPoint = 64;
+
+void CheckDeclaredCounts(const std::filesystem::path& path, const char* data, std::size_t size) {
+  const std::optional<DracoDeclaredCounts> counts = ReadDeclaredCounts(data, size);
+  if (!counts) return;  // the decoder names what is wrong with the header
+  const std::uint64_t most = kMaxDracoElementsPerByte * size;
+  if (counts->faces > most || counts->points > most)
+    Fail(path, "declares " + std::to_string(counts->faces) + " faces and " +
+                   std::to_string(counts->points) + " points, more than " + std::to_string(size) +
+                   " bytes can hold");
+  const std::uint64_t needed =
+      counts->faces * kDracoBytesPerFace + counts->points * kDracoBytesPerPoint;
+  const std::uint64_t available = AvailableMemoryBytes();
+  if (needed > available)
+    Fail(path, "decoding its " + std::to_string(counts->faces) + " faces needs about " +
+                   FormatBytes(needed) + "; this process may use " + FormatBytes(available));
+}
+
+}  // namespace
 
 std::unique_ptr<draco::Mesh> DecodeDracoMesh(const std::filesystem::path& path, const char* data,
                                              std::size_t size) {
+  CheckDeclaredCounts(path, data, size);
   draco::DecoderBuffer buffer;
   buffer.Init(data, size);
   auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
