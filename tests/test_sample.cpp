@@ -131,6 +131,53 @@ TEST(SampleSixAxes, BvhInPartsGivesTheSamplesOfOneBvh) {
   EXPECT_EQ(SampleSixAxes(sphere, o, nullptr).bvh_parts, 1u);
 }
 
+// The voxels the samples fall in, at the bake's vres in its root cube.
+std::size_t OccupiedVoxels(const SampleSet& set, const SampleOptions& o) {
+  std::set<std::array<std::int64_t, 3>> voxels;
+  const double cell = static_cast<double>(o.root_size) / o.vres;
+  for (const SurfaceSample& s : set.samples) {
+    std::array<std::int64_t, 3> v;
+    for (int a = 0; a < 3; ++a)
+      v[a] = static_cast<std::int64_t>(std::floor((s.p[a] - o.root_min[a]) / cell));
+    voxels.insert(v);
+  }
+  return voxels.size();
+}
+
+// The bound is a known count on an axis-aligned box (every column of a face's interior, the
+// columns a face's diagonal crosses excepted), never above the voxels a bake's samples occupy on
+// curved, rotated and open meshes, and stops at stop_at. (It is weak where triangles are smaller
+// than a voxel, where an SVO saves memory anyway.)
+TEST(LeafVoxelLowerBound, CountsCoveredColumnsAndNeverExceedsTheSampledVoxels) {
+  SampleOptions o = Options(32, 0, 1);
+  const TriangleMesh box = test_support::Box({0.25f, 0.25f, 0.25f}, {0.75f, 0.75f, 0.75f});
+  // A face spans 16 x 16 columns; its diagonal takes 16 of them.
+  EXPECT_EQ(LeafVoxelLowerBound(box, o, 1u << 30), 16u * 16 - 16);
+  EXPECT_EQ(LeafVoxelLowerBound(box, o, 100), 100u);
+  EXPECT_EQ(LeafVoxelLowerBound(TriangleMesh(), o, 100), 0u);
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> angle(0, 6.28f);
+  TriangleMesh rotated = test_support::Box({-0.5f, -0.3f, -0.2f}, {0.5f, 0.3f, 0.2f});
+  const float a = angle(rng), b = angle(rng);
+  for (Vec3& p : rotated.positions) {
+    const float x = std::cos(a) * p[0] - std::sin(a) * p[1],
+                y = std::sin(a) * p[0] + std::cos(a) * p[1];
+    p = {x, std::cos(b) * y - std::sin(b) * p[2], std::sin(b) * y + std::cos(b) * p[2]};
+  }
+  for (const TriangleMesh& mesh :
+       {test_support::UvSphere(1, 24, 48), rotated, test_support::Square(), box}) {
+    for (std::uint32_t vres : {8u, 32u, 64u}) {
+      SampleOptions fit;
+      FitRootCube(ComputeBounds(mesh.positions), fit);
+      fit.vres = vres;
+      const std::uint64_t bound = LeafVoxelLowerBound(mesh, fit, 1u << 30);
+      const std::size_t occupied = OccupiedVoxels(SampleSixAxes(mesh, fit, nullptr), fit);
+      EXPECT_LE(bound, occupied) << vres;
+    }
+  }
+}
+
 TEST(BakedSlabs, ClosedSphereIsWatertightFromEveryDirection) {
   const test_support::TempDir dir;
   const TriangleMesh sphere = test_support::UvSphere(1, 64, 128);

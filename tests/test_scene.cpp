@@ -319,6 +319,42 @@ TEST(ScenePrepare, AGroupThatSavesTooLittleMemoryStaysTriangles) {
   EXPECT_EQ(none.triangles, all.triangles + kept_triangles);
 }
 
+// A box of 12 triangles a tenth of a pixel wide, at a tiny lambda, asks for a bake whose voxels
+// would outweigh its triangles many times over: it is not baked at all (nothing in the cache) and
+// renders as triangles, exactly as if it had been baked and then thrown away.
+TEST(ScenePrepare, AGroupWhoseVoxelsMustOutweighItsTrianglesIsNotBaked) {
+  TempDir dir;
+  WriteText(dir.path() / "box.obj", CubeObj());
+  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1,
+    "camera": {"eye": [0, 0, 500], "target": [0, 0, 0], "width": 32, "height": 32},
+    "meshes": [{"name": "box", "path": "box.obj", "subdiv": 0}],
+    "nodes": [{"name": "box", "mesh": "box"}]})");
+  const scene::Scene s = scene::LoadScene(dir.path() / "s.json");
+  scene::PrepareOptions o = StreetOptions(s, dir.path() / "cache");
+  o.lod.lambda = 0.001;
+  const scene::PreparedScene p = scene::PrepareScene(s, o);
+  ASSERT_EQ(p.groups.size(), 1u);
+  EXPECT_TRUE(p.groups[0].bake_skipped);
+  EXPECT_TRUE(p.groups[0].kept_as_triangles);
+  EXPECT_EQ(p.bakes_skipped, 1u);
+  EXPECT_EQ(p.cache_misses, 0u);
+  EXPECT_EQ(p.triangles, 12u);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "cache") &&
+               std::any_of(std::filesystem::directory_iterator(dir.path() / "cache"),
+                           std::filesystem::directory_iterator(),
+                           [](const auto& e) { return e.path().extension() == ".svo"; }));
+  // "always" still bakes it.
+  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1,
+    "camera": {"eye": [0, 0, 500], "target": [0, 0, 0], "width": 32, "height": 32},
+    "meshes": [{"name": "box", "path": "box.obj", "subdiv": 0}],
+    "nodes": [{"name": "box", "mesh": "box", "lod": "always"}]})");
+  const scene::PreparedScene forced =
+      scene::PrepareScene(scene::LoadScene(dir.path() / "s.json"), o);
+  ASSERT_EQ(forced.groups.size(), 1u);
+  EXPECT_FALSE(forced.groups[0].bake_skipped);
+  EXPECT_FALSE(forced.groups[0].kept_as_triangles);
+}
+
 // A group the bake refuses (a needle no sampling ray hits) renders as triangles with a warning
 // naming it; the render goes on.
 TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {

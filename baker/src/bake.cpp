@@ -104,24 +104,16 @@ std::vector<std::byte> BakeTriangleMesh(
   summary.mesh_bytes = ArrayBytes(mesh.positions) + ArrayBytes(mesh.normals) +
                        ArrayBytes(mesh.triangles) + ArrayBytes(mesh.corner_uvs) +
                        ArrayBytes(mesh.triangle_materials);
-  // The root cube: the displaced mesh's bounds, centred, padded so no sample sits on its far
-  // faces.
   const Bounds3 bounds = ComputeBounds(mesh.positions);
-  float size = 0;
-  for (int a = 0; a < 3; ++a) size = std::max(size, bounds.max[a] - bounds.min[a]);
-  if (!(size > 0) || !std::isfinite(size)) throw InputError(what + ": the mesh has no extent");
-  size *= 1.001f;
-  Vec3 root_min;
-  for (int a = 0; a < 3; ++a) root_min[a] = 0.5f * (bounds.min[a] + bounds.max[a]) - 0.5f * size;
+  SampleOptions sampling;
+  FitRootCube(bounds, sampling);
+  if (!(sampling.root_size > 0)) throw InputError(what + ": the mesh has no extent");
 
   // Sample from six axes (Section 5). Embree shares the vertex array when it may read 4 bytes
   // past its end (sample/embree_scene.cpp); reserved now, while the mesh is all there is.
   mesh.positions.reserve(mesh.positions.size() + 1);
   report("rays", 0);
-  SampleOptions sampling;
   sampling.vres = options.vres;
-  sampling.root_min = root_min;
-  sampling.root_size = size;
   sampling.samples_per_voxel = options.samples_per_voxel;
   sampling.mode = options.sampling;
   sampling.seed = options.seed;
@@ -154,8 +146,8 @@ std::vector<std::byte> BakeTriangleMesh(
   report("filter", 0);
   SvoBuildOptions build;
   build.depth = Log2(options.vres);
-  build.root_min = root_min;
-  build.root_size = size;
+  build.root_min = sampling.root_min;
+  build.root_size = sampling.root_size;
   build.bbox_min = bounds.min;
   build.bbox_max = bounds.max;
   build.distribution = options.distribution;

@@ -9,9 +9,11 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "scene_internal.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/sample.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/spec.h"
@@ -29,6 +31,27 @@ using Clock = std::chrono::steady_clock;
 // 3.5 B of material index): about 108 B. The estimate errs low, so a group is kept as an SVO
 // only when it is clearly smaller (PrepareOptions::max_svo_fraction).
 constexpr std::uint64_t kTriangleBytes = 100;
+
+// Fewer bytes than any voxel layout stores per leaf (geometry alone, ESVO-style, is about 5 B):
+// the bound below must err low.
+constexpr double kMinLeafVoxelBytes = 4;
+
+// Whether even the fewest voxels a bake of `merged` must produce (LeafVoxelLowerBound) take more
+// than max_svo_fraction of the triangles the group replaces: then its SVO would be thrown away
+// after the bake, so the bake is not run. At a small lambda a scene of many small objects asks
+// each for a bake at vmax, most of which would end that way.
+bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptions& bake,
+                   std::uint64_t triangles_replaced, double max_svo_fraction) {
+  const double limit_bytes =
+      max_svo_fraction * static_cast<double>(triangles_replaced * kTriangleBytes);
+  const double stop = std::ceil(limit_bytes / kMinLeafVoxelBytes) + 1;
+  if (!(stop < 1e18)) return false;
+  baker::SampleOptions grid;
+  baker::FitRootCube(baker::ComputeBounds(merged.positions), grid);
+  grid.vres = bake.vres;
+  const auto stop_at = static_cast<std::uint64_t>(stop);
+  return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
+}
 
 double Since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -302,31 +325,57 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::vector<std::size_t> misses;
   for (std::size_t g = 0; g < out.groups.size(); ++g)
     if (!out.groups[g].cache_hit) misses.push_back(g);
-  std::atomic<std::size_t> baked{0};
   std::mutex warnings_mutex;
+  auto tessellate = [&](std::pair<int, int> mesh_level) {
+    std::string warning;
+    baker::TriangleMesh mesh =
+        TessellateAsset(scene.meshes[static_cast<std::size_t>(mesh_level.first)], mesh_level.second,
+                        textures, &warning);
+    if (!warning.empty()) {
+      std::lock_guard<std::mutex> lock(warnings_mutex);
+      out.warnings.push_back(warning);
+    }
+    return mesh;
+  };
+  // A (mesh, level) that several groups bake is tessellated once for all of them, up front: a
+  // scene of many copies of one object otherwise tessellates it once per group.
+  std::map<std::pair<int, int>, std::size_t> groups_using;
+  for (std::size_t g : misses) {
+    std::set<std::pair<int, int>> used;
+    for (std::size_t k = 0; k < selection.groups[g].items.size(); ++k)
+      used.insert({instances[static_cast<std::size_t>(selection.groups[g].items[k])].mesh,
+                   group_levels[g][k]});
+    for (const auto& key : used) ++groups_using[key];
+  }
+  std::vector<std::pair<int, int>> shared_keys;
+  for (const auto& [key, uses] : groups_using)
+    if (uses >= 2) shared_keys.push_back(key);
+  std::vector<baker::TriangleMesh> shared_meshes(shared_keys.size());
+  oneapi::tbb::parallel_for(std::size_t{0}, shared_keys.size(),
+                            [&](std::size_t i) { shared_meshes[i] = tessellate(shared_keys[i]); });
+  std::map<std::pair<int, int>, const baker::TriangleMesh*> shared;
+  for (std::size_t i = 0; i < shared_keys.size(); ++i) shared[shared_keys[i]] = &shared_meshes[i];
+
+  std::atomic<std::size_t> baked{0};
   oneapi::tbb::parallel_for(std::size_t{0}, misses.size(), [&](std::size_t m) {
     const std::size_t g = misses[m];
     const LodGroup& group = selection.groups[g];
     GroupReport& r = out.groups[g];
     const auto bake_start = Clock::now();
     baker::TriangleMesh merged;
-    std::map<std::pair<int, int>, baker::TriangleMesh> tessellated;  // (mesh, level)
+    std::map<std::pair<int, int>, baker::TriangleMesh> tessellated;  // this group's own
     for (std::size_t k = 0; k < group.items.size(); ++k) {
       const Instance& inst = instances[static_cast<std::size_t>(group.items[k])];
       const auto key = std::pair(inst.mesh, group_levels[g][k]);
-      auto it = tessellated.find(key);
-      if (it == tessellated.end()) {
-        std::string warning;
-        it = tessellated
-                 .emplace(key, TessellateAsset(scene.meshes[static_cast<std::size_t>(inst.mesh)],
-                                               key.second, textures, &warning))
-                 .first;
-        if (!warning.empty()) {
-          std::lock_guard<std::mutex> lock(warnings_mutex);
-          out.warnings.push_back(warning);
-        }
+      const baker::TriangleMesh* mesh = nullptr;
+      if (const auto it = shared.find(key); it != shared.end()) {
+        mesh = it->second;
+      } else {
+        auto own = tessellated.find(key);
+        if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
+        mesh = &own->second;
       }
-      AppendTransformed(merged, it->second, inst.to_world);
+      AppendTransformed(merged, *mesh, inst.to_world);
     }
     tessellated.clear();
     baker::MeshBakeOptions bake = options.bake;
@@ -334,6 +383,11 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     baker::BakeSummary summary;
     std::vector<std::byte> bytes;
     const std::size_t merged_triangles = merged.triangles.size();
+    if (!r.forced && SvoCannotSave(merged, bake, r.triangles_replaced, options.max_svo_fraction)) {
+      r.bake_skipped = true;
+      report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
+      return;
+    }
     try {
       bytes = baker::BakeTriangleMesh(
           std::move(merged), textures, bake, scene.source.string() + ": group '" + r.name + "'",
@@ -366,7 +420,11 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     r.bake_s = Since(bake_start);
     report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
   });
-  out.cache_misses = misses.size();
+  shared.clear();
+  std::vector<baker::TriangleMesh>().swap(shared_meshes);
+  out.bakes_skipped = static_cast<std::size_t>(std::count_if(
+      out.groups.begin(), out.groups.end(), [](const GroupReport& r) { return r.bake_skipped; }));
+  out.cache_misses = misses.size() - out.bakes_skipped;
   out.cache_hits = out.groups.size() - misses.size();
   out.bake_s = Since(start);
 
@@ -376,10 +434,11 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::vector<int> triangle_items = selection.triangle_items;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
     GroupReport& r = out.groups[g];
-    if (!r.bake_failed) r.file_bytes = std::filesystem::file_size(r.file);
+    const bool has_svo = !r.bake_failed && !r.bake_skipped;
+    if (has_svo) r.file_bytes = std::filesystem::file_size(r.file);
     const double triangle_bytes = static_cast<double>(r.triangles_replaced * kTriangleBytes);
-    if (r.bake_failed || (!r.forced && static_cast<double>(r.file_bytes) >
-                                           options.max_svo_fraction * triangle_bytes)) {
+    if (!has_svo || (!r.forced && static_cast<double>(r.file_bytes) >
+                                      options.max_svo_fraction * triangle_bytes)) {
       r.kept_as_triangles = true;
       const auto& group_items = selection.groups[g].items;
       triangle_items.insert(triangle_items.end(), group_items.begin(), group_items.end());

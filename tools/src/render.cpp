@@ -138,6 +138,7 @@ json GroupsJson(const scene::PreparedScene& p) {
                       {"file_bytes", g.file_bytes},
                       {"cache_hit", g.cache_hit},
                       {"kept_as_triangles", g.kept_as_triangles},
+                      {"bake_skipped", g.bake_skipped},
                       {"bake_s", g.bake_s},
                       {"colour_index", g.svo_index}});
   return groups;
@@ -226,7 +227,8 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
        {{"dir",
          (o.cache.empty() ? scene::DefaultCacheDir() : std::filesystem::path(o.cache)).string()},
         {"hits", p.cache_hits},
-        {"misses", p.cache_misses}}},
+        {"misses", p.cache_misses},
+        {"bakes_skipped", p.bakes_skipped}}},
       {"time",
        {{"select_s", p.select_s},
         {"bake_s", p.bake_s},
@@ -560,12 +562,14 @@ Command RegisterRender(CLI::App& app) {
         if (is_scene)
           std::printf(
               "lod: lambda %g, %zu group(s) replace %llu triangles (%llu rendered as "
-              "triangles); %zu baked, %zu from the cache, bake %.2f s\n",
+              "triangles); %zu baked, %zu from the cache, %zu not baked (no memory to save), "
+              "bake %.2f s\n",
               loaded.lod["lambda"].get<double>(), loaded.lod["groups"].get<std::size_t>(),
               loaded.lod["triangles_replaced"].get<unsigned long long>(),
               loaded.lod["triangles_rendered"].get<unsigned long long>(),
               loaded.lod["cache"]["misses"].get<std::size_t>(),
-              loaded.lod["cache"]["hits"].get<std::size_t>(), loaded.bake_s);
+              loaded.lod["cache"]["hits"].get<std::size_t>(),
+              loaded.lod["cache"]["bakes_skipped"].get<std::size_t>(), loaded.bake_s);
         std::printf("memory: geometry %.1f MiB (triangles %.1f, SVOs %.1f), materials %.2f MiB\n",
                     static_cast<double>(memory.triangle_bytes + memory.svo_bytes) / 1048576.0,
                     static_cast<double>(memory.triangle_bytes) / 1048576.0,

@@ -189,6 +189,18 @@ struct RayGrid {
 
 }  // namespace
 
+void FitRootCube(const Bounds3& bounds, SampleOptions& options) {
+  float size = 0;
+  for (int a = 0; a < 3; ++a) size = std::max(size, bounds.max[a] - bounds.min[a]);
+  if (!(size > 0) || !std::isfinite(size)) {
+    options.root_size = 0;
+    return;
+  }
+  options.root_size = size * 1.001f;
+  for (int a = 0; a < 3; ++a)
+    options.root_min[a] = 0.5f * (bounds.min[a] + bounds.max[a]) - 0.5f * options.root_size;
+}
+
 std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options) {
   const RayGrid g(bounds, options);
   std::uint64_t rays = 0;

@@ -50,6 +50,18 @@ struct SurfaceSample {
   std::uint32_t material;
 };
 
+// The root cube a bake samples in: the bounds' largest extent, padded so that no sample sits on
+// its far faces, centred on the bounds. root_size is 0 for bounds without extent.
+void FitRootCube(const Bounds3& bounds, SampleOptions& options);
+
+// The fewest leaf voxels a first-hit bake with these options can give the mesh, counted before
+// any work: along each axis, the voxel columns whose whole face one triangle's projection covers.
+// Every ray cast into such a column hits, so it holds at least one voxel; the axis that counts
+// most is the bound. Stops counting once it reaches stop_at, which keeps a bound that only has to
+// beat a threshold cheap.
+std::uint64_t LeafVoxelLowerBound(const TriangleMesh& mesh, const SampleOptions& options,
+                                  std::uint64_t stop_at);
+
 // The rays SampleSixAxes casts for a mesh with these bounds (one per grid cell its bounds'
 // projection overlaps, on each of the six faces): a first-hit bake stores at most one sample
 // per ray, so this bounds its memory before any work.

@@ -50,7 +50,8 @@ struct GroupReport {
   double bake_s = 0;  // 0 for a hit
   std::uint64_t file_bytes = 0;
   bool bake_failed = false;        // the bake refused the group (a warning says why)
-  bool kept_as_triangles = false;  // failed, or its SVO was larger than its triangles
+  bool bake_skipped = false;       // not baked: even its fewest voxels outweigh its triangles
+  bool kept_as_triangles = false;  // failed, skipped, or its SVO was larger than its triangles
   int svo_index = -1;              // SceneHit::svo_index of its hits; -1 when kept as triangles
 };
 
@@ -58,9 +59,10 @@ struct PreparedScene {
   std::unique_ptr<runtime::RenderScene> render;
   std::vector<GroupReport> groups;
   std::size_t instances = 0;
-  std::uint64_t triangles = 0;           // rendered as triangles
-  std::uint64_t triangles_replaced = 0;  // by the groups' SVOs (kept_as_triangles excluded)
-  std::size_t cache_hits = 0, cache_misses = 0;
+  std::uint64_t triangles = 0;                   // rendered as triangles
+  std::uint64_t triangles_replaced = 0;          // by the groups' SVOs (kept_as_triangles excluded)
+  std::size_t cache_hits = 0, cache_misses = 0;  // misses: the groups baked
+  std::size_t bakes_skipped = 0;                 // groups not baked (GroupReport::bake_skipped)
   double select_s = 0, bake_s = 0, tessellate_s = 0, build_s = 0;  // wall-clock per stage
   std::vector<std::string> warnings;
 };
