@@ -3,13 +3,16 @@
 // scene: groups baked lazily through the content-addressed cache, hits, misses and invalidation
 // when one asset changes, and `svolod render SCENE` as a user runs it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <thread>
 
 #include <OpenImageIO/imageio.h>
 
@@ -353,6 +356,70 @@ TEST(ScenePrepare, AGroupWhoseVoxelsMustOutweighItsTrianglesIsNotBaked) {
   ASSERT_EQ(forced.groups.size(), 1u);
   EXPECT_FALSE(forced.groups[0].bake_skipped);
   EXPECT_FALSE(forced.groups[0].kept_as_triangles);
+}
+
+// svolod cache clean: stale temporaries and orphaned records go, other files stay; --verify
+// removes a corrupt entry; eviction goes least recently used first (a hit renews an entry); a
+// dry run removes nothing.
+TEST(BakeCacheClean, RemovesWhatIsStaleOrCorruptAndEvictsTheLeastRecentlyUsed) {
+  Street street;
+  const auto cache = street.dir.path() / "cache";
+  const scene::Scene s = scene::LoadScene(street.scene_file);
+  const scene::PreparedScene p = scene::PrepareScene(s, StreetOptions(s, cache));
+  ASSERT_GE(p.groups.size(), 2u);
+  const auto count = [&](const char* extension) {
+    return std::count_if(std::filesystem::directory_iterator(cache),
+                         std::filesystem::directory_iterator(),
+                         [&](const auto& e) { return e.path().extension() == extension; });
+  };
+  const auto entries = static_cast<std::size_t>(count(".svo"));
+  // A temporary of a writer that is gone (no process has pid 2^22 + 1 > pid_max), an orphaned
+  // record, and a file that is not the cache's.
+  const std::string host = [] {
+    char h[256] = {};
+    gethostname(h, sizeof h - 1);
+    return std::string(h);
+  }();
+  WriteText(cache / (".x.svo.tmp." + host + ".4194305.abcdef"), "partial");
+  WriteText(cache / "0123456789abcdef0123456789abcdef.verified", "orphan");
+  WriteText(cache / "notes.txt", "mine");
+
+  scene::CacheCleanOptions dry;
+  dry.dry_run = true;
+  dry.max_bytes = 0;
+  const scene::CacheCleanReport would = scene::CleanBakeCache(cache, dry);
+  EXPECT_EQ(would.stale_temporaries, 1u);
+  EXPECT_EQ(would.orphan_records, 1u);
+  EXPECT_EQ(would.evicted, entries);
+  EXPECT_EQ(static_cast<std::size_t>(count(".svo")), entries);  // nothing removed
+
+  // Corrupt the first group's file; the second is used again (a hit) and so is the most recent.
+  const std::filesystem::path corrupt = p.groups[0].file;
+  {
+    std::fstream f(corrupt, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(corrupt) / 2));
+    f.put('\x55');
+  }
+  scene::CacheCleanOptions verify;
+  verify.verify = true;
+  const scene::CacheCleanReport cleaned = scene::CleanBakeCache(cache, verify);
+  EXPECT_EQ(cleaned.stale_temporaries, 1u);
+  EXPECT_EQ(cleaned.orphan_records, 1u);
+  EXPECT_EQ(cleaned.corrupt, 1u);
+  EXPECT_FALSE(std::filesystem::exists(corrupt));
+  EXPECT_TRUE(std::filesystem::exists(cache / "notes.txt"));
+  EXPECT_EQ(cleaned.entries_left, entries - 1);
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const scene::BakeCache store(cache);
+  ASSERT_TRUE(store.Find(p.groups[1].key).has_value());
+  scene::CacheCleanOptions bound;
+  bound.max_bytes = std::filesystem::file_size(p.groups[1].file);
+  const scene::CacheCleanReport evicted = scene::CleanBakeCache(cache, bound);
+  EXPECT_EQ(evicted.entries_left, 1u);
+  EXPECT_EQ(evicted.evicted, entries - 2);
+  EXPECT_TRUE(std::filesystem::exists(p.groups[1].file));
+  EXPECT_LE(evicted.bytes_left, bound.max_bytes);
 }
 
 // A group the bake refuses (a needle no sampling ray hits) renders as triangles with a warning

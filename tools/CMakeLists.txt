@@ -12,6 +12,7 @@ svolod_target_warnings(svolod_executable_memory)
 add_executable(svolod
   src/main.cpp
   src/bake.cpp
+  src/cache.cpp
   src/compare.cpp
   src/example_city.cpp
   src/image_io.cpp

@@ -46,10 +46,9 @@ std::string HostName() {
   return host;
 }
 
-// Removes the temporaries (.NAME.tmp.HOST.PID.XXXXXX) of this host's processes that are gone
-// (SIGKILL leaves them), for every output in `dir`: once per directory and process, so that a
-// directory of many outputs (a bake cache) is listed once, not at every write.
-void RemoveStaleTemporaries(const std::filesystem::path& dir) {
+// RemoveStaleTemporaries once per directory and process, so that a directory of many outputs
+// (a bake cache) is listed once, not at every write.
+void RemoveStaleTemporariesOnce(const std::filesystem::path& dir) {
   static std::mutex mutex;
   static std::set<std::string> cleaned;
   std::error_code error;
@@ -58,6 +57,14 @@ void RemoveStaleTemporaries(const std::filesystem::path& dir) {
     if (!cleaned.insert(std::filesystem::absolute(dir, error).lexically_normal().string()).second)
       return;
   }
+  RemoveStaleTemporaries(dir);
+}
+
+}  // namespace
+
+std::size_t RemoveStaleTemporaries(const std::filesystem::path& dir, bool dry_run) {
+  std::error_code error;
+  std::size_t removed = 0;
   const std::string marker = ".tmp." + HostName() + ".";
   for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
@@ -69,12 +76,12 @@ void RemoveStaleTemporaries(const std::filesystem::path& dir) {
     char* end = nullptr;
     const long pid = std::strtol(rest.c_str(), &end, 10);
     if (end != rest.c_str() + dot || pid <= 0) continue;
-    if (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
-      std::filesystem::remove(entry.path(), error);
+    if (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH &&
+        (dry_run || std::filesystem::remove(entry.path(), error)))
+      ++removed;
   }
+  return removed;
 }
-
-}  // namespace
 
 int TrackTemporary(const std::filesystem::path& temporary) {
   const std::string p = temporary.string();
@@ -100,7 +107,7 @@ void RemoveTemporariesOnSignals() {
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   const std::string prefix = "." + path.filename().string() + ".tmp." + HostName() + ".";
-  RemoveStaleTemporaries(dir);
+  RemoveStaleTemporariesOnce(dir);
   std::string tmpl = (dir / (prefix + std::to_string(getpid()) + ".XXXXXX")).string();
   const int fd = mkstemp(tmpl.data());
   if (fd < 0) Throw(path, "cannot create a temporary file in " + dir.string(), errno);

@@ -70,7 +70,11 @@ std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
   try {
     const format::SvoFile file = format::SvoFile::Open(path);
     const std::string identity = VerifiedIdentity(path, file);
-    if (ReadSmallFile(record) == identity) return path;
+    if (ReadSmallFile(record) == identity) {
+      std::filesystem::last_write_time(record, std::filesystem::file_time_type::clock::now(),
+                                       error);  // last use; a read-only cache keeps the old one
+      return path;
+    }
     file.Verify();
     try {
       format::WriteFileAtomically(

@@ -14,6 +14,10 @@ namespace svolod::format {
 // this host that no longer run (killed by SIGKILL) are removed by a process's first write there.
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
 
+// Removes the temporaries of WriteFileAtomically in `dir` whose writer, a process of this host,
+// no longer runs (SIGKILL leaves them); returns how many (that would be removed, with dry_run).
+std::size_t RemoveStaleTemporaries(const std::filesystem::path& dir, bool dry_run = false);
+
 // Temporaries being written, removed by RemoveTemporariesOnSignals' handlers. At most a fixed
 // number are tracked at once (the rest are still written atomically, only not removed on a
 // signal). The slot returned by TrackTemporary (or -1) goes back with UntrackTemporary.

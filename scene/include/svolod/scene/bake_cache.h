@@ -28,7 +28,8 @@ class BakeCache {
   // The file for `key` when it is there and verified: every checksum, link and record value
   // (format::SvoFile::Verify), so a corrupt entry is never rendered. Verification is recorded
   // beside the entry (<key>.verified: its size, modification time and section checksums), and a
-  // hit whose record still matches is not verified again. A corrupt entry counts as a miss, is
+  // hit whose record still matches is not verified again, only marked used (the record's
+  // modification time, which CleanBakeCache evicts by). A corrupt entry counts as a miss, is
   // baked again and replaced; `warning` (when given) then says so.
   std::optional<std::filesystem::path> Find(const std::string& key,
                                             std::string* warning = nullptr) const;
@@ -38,6 +39,31 @@ class BakeCache {
  private:
   std::filesystem::path dir_;
 };
+
+// svolod cache clean: what a long-lived cache (a farm's store, a workstation's ~/.cache) needs
+// besides lazy re-baking. Only the cache's own files are touched (<32 hex digits>.svo, their
+// .verified records, and WriteFileAtomically's temporaries); anything else in the directory is
+// left alone.
+struct CacheCleanOptions {
+  bool verify = false;  // verify every entry as a hit would, and remove the corrupt ones
+  std::uint64_t max_bytes = UINT64_MAX;  // then evict the least recently used beyond this
+  double older_than_days = -1;           // and those unused for longer (negative: keep)
+  bool dry_run = false;                  // count what would go, remove nothing
+};
+
+struct CacheCleanReport {
+  std::size_t entries = 0;  // before
+  std::uint64_t bytes = 0;
+  std::size_t stale_temporaries = 0;  // of writers that no longer run
+  std::size_t orphan_records = 0;     // .verified without its .svo
+  std::size_t corrupt = 0;
+  std::size_t evicted = 0;  // by age or by max_bytes
+  std::size_t entries_left = 0;
+  std::uint64_t bytes_left = 0;
+};
+
+// Throws format::IoError when `dir` is not a directory that can be listed.
+CacheCleanReport CleanBakeCache(const std::filesystem::path& dir, const CacheCleanOptions& options);
 
 // Builds cache keys: XXH3-128 over a stream of tagged values, printed as 32 hex digits.
 class ContentHasher {
