@@ -230,6 +230,11 @@ if want commands; then
     run_case "bake --vres $vres" "vres" bake "$in/cube.obj" -o "$work/out/o.svo" --vres "$vres"
   done
 
+  # --- the bake cache's maintenance on what is not a cache --------------------------------------
+  EXPECT=2 run_case "cache clean of a missing directory" "nocache" cache clean --cache "$in/nocache"
+  EXPECT=2 run_case "cache clean of a file" "cube.obj" cache clean --cache "$in/cube.obj"
+  EXPECT=2 run_case "cache clean --max-bytes -1" "max-bytes" cache clean --cache "$work/out" --max-bytes -1
+
   # --- outputs that are inputs --------------------------------------------------------------------
   cp "$in/cube.obj" "$work/out/m.obj"
   (ulimit -v "$limit_kb" && timeout -s KILL "$limit_s" "$svolod" bake "$work/out/m.obj" -o "$work/out/m.obj" --vres 8) \
