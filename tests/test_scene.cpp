@@ -322,17 +322,26 @@ TEST(ScenePrepare, AGroupThatSavesTooLittleMemoryStaysTriangles) {
   EXPECT_EQ(none.triangles, all.triangles + kept_triangles);
 }
 
+// A scene of one node of one mesh (subdiv 0) with `lod`, seen by a 32 x 32 camera on +z at
+// eye_z, looking at the origin.
+scene::Scene OneNodeScene(const TempDir& dir, const std::string& obj, float eye_z,
+                          const std::string& lod) {
+  WriteText(dir.path() / "m.obj", obj);
+  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1, "camera": {"eye": [0, 0, )" +
+                                       std::to_string(eye_z) +
+                                       R"(], "target": [0, 0, 0], "width": 32, "height": 32},
+    "meshes": [{"name": "m", "path": "m.obj", "subdiv": 0}],
+    "nodes": [{"name": "m", "mesh": "m", "lod": ")" +
+                                       lod + R"("}]})");
+  return scene::LoadScene(dir.path() / "s.json");
+}
+
 // A box of 12 triangles a tenth of a pixel wide, at a tiny lambda, asks for a bake whose voxels
 // would outweigh its triangles many times over: it is not baked at all (nothing in the cache) and
 // renders as triangles, exactly as if it had been baked and then thrown away.
 TEST(ScenePrepare, AGroupWhoseVoxelsMustOutweighItsTrianglesIsNotBaked) {
   TempDir dir;
-  WriteText(dir.path() / "box.obj", CubeObj());
-  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1,
-    "camera": {"eye": [0, 0, 500], "target": [0, 0, 0], "width": 32, "height": 32},
-    "meshes": [{"name": "box", "path": "box.obj", "subdiv": 0}],
-    "nodes": [{"name": "box", "mesh": "box"}]})");
-  const scene::Scene s = scene::LoadScene(dir.path() / "s.json");
+  const scene::Scene s = OneNodeScene(dir, CubeObj(), 500, "auto");
   scene::PrepareOptions o = StreetOptions(s, dir.path() / "cache");
   o.lod.lambda = 0.001;
   const scene::PreparedScene p = scene::PrepareScene(s, o);
@@ -347,12 +356,8 @@ TEST(ScenePrepare, AGroupWhoseVoxelsMustOutweighItsTrianglesIsNotBaked) {
                            std::filesystem::directory_iterator(),
                            [](const auto& e) { return e.path().extension() == ".svo"; }));
   // "always" still bakes it.
-  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1,
-    "camera": {"eye": [0, 0, 500], "target": [0, 0, 0], "width": 32, "height": 32},
-    "meshes": [{"name": "box", "path": "box.obj", "subdiv": 0}],
-    "nodes": [{"name": "box", "mesh": "box", "lod": "always"}]})");
   const scene::PreparedScene forced =
-      scene::PrepareScene(scene::LoadScene(dir.path() / "s.json"), o);
+      scene::PrepareScene(OneNodeScene(dir, CubeObj(), 500, "always"), o);
   ASSERT_EQ(forced.groups.size(), 1u);
   EXPECT_FALSE(forced.groups[0].bake_skipped);
   EXPECT_FALSE(forced.groups[0].kept_as_triangles);
@@ -426,12 +431,8 @@ TEST(BakeCacheClean, RemovesWhatIsStaleOrCorruptAndEvictsTheLeastRecentlyUsed) {
 // naming it; the render goes on.
 TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {
   TempDir dir;
-  WriteText(dir.path() / "needle.obj", "v 0 0 0\nv 1 0 0\nv 1 0.0000001 0\nf 1 2 3\n");
-  WriteText(dir.path() / "s.json", R"({"svolod_scene": 1,
-    "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "width": 32, "height": 32},
-    "meshes": [{"name": "needle", "path": "needle.obj", "subdiv": 0}],
-    "nodes": [{"name": "needle", "mesh": "needle", "lod": "always"}]})");
-  const scene::Scene s = scene::LoadScene(dir.path() / "s.json");
+  const scene::Scene s =
+      OneNodeScene(dir, "v 0 0 0\nv 1 0 0\nv 1 0.0000001 0\nf 1 2 3\n", 5, "always");
   scene::PrepareOptions o = StreetOptions(s, dir.path() / "cache");
   const scene::PreparedScene p = scene::PrepareScene(s, o);
   ASSERT_EQ(p.groups.size(), 1u);
@@ -440,7 +441,7 @@ TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {
   EXPECT_EQ(p.triangles, 1u);
   EXPECT_EQ(p.triangles_replaced, 0u);
   const bool warned = std::any_of(p.warnings.begin(), p.warnings.end(), [](const std::string& w) {
-    return w.find("needle") != std::string::npos &&
+    return w.find("'m'") != std::string::npos &&
            w.find("rendered as triangles") != std::string::npos;
   });
   EXPECT_TRUE(warned);
