@@ -33,7 +33,7 @@ target_link_libraries(svolod_baker
 target_compile_definitions(svolod_baker PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")
 svolod_target_warnings(svolod_baker)
 # Each stage of the pipeline lists its own sources.
-foreach(stage import tessellate sample svo)
+foreach(stage import tessellate sample svo lowpoly)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/sources.cmake)
     include(src/${stage}/sources.cmake)
   endif()

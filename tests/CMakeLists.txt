@@ -37,7 +37,8 @@ if(NOT SVOLOD_FORMAT_ONLY)
   set(SVOLOD_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data)
   svolod_add_test(test_baker_math baker svolod::baker)
   find_package(OpenImageIOFixed REQUIRED)  # tests write small textures
-  foreach(stage_test test_import test_tessellate test_sample test_svo_build test_bake_cli)
+  foreach(stage_test test_import test_tessellate test_sample test_svo_build test_bake_cli
+      test_lowpoly)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage_test}.cpp)
       svolod_add_test(${stage_test} baker svolod::baker svolod::runtime svolod_test_shapes
         OpenImageIO::OpenImageIO)

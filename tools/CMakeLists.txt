@@ -17,6 +17,7 @@ add_executable(svolod
   src/example_city.cpp
   src/image_io.cpp
   src/inspect.cpp
+  src/lowpoly.cpp
   src/output_paths.cpp
   src/progress.cpp
   src/quiet_stderr.cpp

@@ -26,9 +26,9 @@ int main(int argc, char** argv) {
                ": level-of-detail sparse voxel octrees for production path tracing"};
   app.set_version_flag("--version", SVOLOD_VERSION);
   app.require_subcommand(1);
-  const std::vector<Command> commands = {RegisterBake(app),        RegisterInspect(app),
-                                         RegisterRender(app),      RegisterCompare(app),
-                                         RegisterExampleCity(app), RegisterCache(app)};
+  const std::vector<Command> commands = {
+      RegisterBake(app),        RegisterInspect(app), RegisterRender(app), RegisterCompare(app),
+      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app)};
 
   try {
     app.parse(argc, argv);

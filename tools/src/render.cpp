@@ -384,19 +384,13 @@ Command RegisterRender(CLI::App& app) {
           PrintError("a scene file (.json, .gltf, .glb) must be the only input");
           return kExitBadInput;
         }
-        int subdiv_level = -1;
-        if (o->subdiv != "auto") {
-          try {
-            std::size_t used = 0;
-            subdiv_level = std::stoi(o->subdiv, &used);
-            if (used != o->subdiv.size() || subdiv_level < 0 || subdiv_level > 8)
-              throw std::invalid_argument("");
-          } catch (const std::exception&) {
-            PrintError(
-                ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
-            return kExitBadInput;
-          }
+        const std::optional<int> parsed_subdiv = ParseSubdivLevel(o->subdiv);
+        if (!parsed_subdiv) {
+          PrintError(
+              ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
+          return kExitBadInput;
         }
+        const int subdiv_level = *parsed_subdiv;
         if (!is_scene && !o->camera_node.empty()) {
           PrintError("--camera-node needs a glTF scene input");
           return kExitBadInput;

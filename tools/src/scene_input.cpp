@@ -77,4 +77,24 @@ void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width,
   }
 }
 
+std::optional<int> ParseSubdivLevel(const std::string& text) {
+  if (text == "auto") return -1;
+  try {
+    std::size_t used = 0;
+    const int level = std::stoi(text, &used);
+    if (used == text.size() && level >= 0 && level <= 8) return level;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+std::uint64_t RenderedTriangleBytes(const baker::TriangleMesh& mesh) {
+  runtime::RenderScene scene;
+  const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
+  scene.AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
+                     rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
+  scene.Commit();
+  return scene.memory().triangle_bytes;
+}
+
 }  // namespace svolod::tools

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,5 +41,12 @@ ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::Ren
 // mesh is (scene::PixelSubdivLevel, as scenes do); otherwise that uniform level.
 void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
                      int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats);
+
+// --subdiv's value: "auto" is -1, else a level from 0 to 8; nullopt for anything else.
+std::optional<int> ParseSubdivLevel(const std::string& text);
+
+// The bytes `render --stats-json` reports as triangle_bytes for this mesh alone (vertex and index
+// arrays plus Embree's BVH, measured by building it): what "equal memory" means everywhere.
+std::uint64_t RenderedTriangleBytes(const baker::TriangleMesh& mesh);
 
 }  // namespace svolod::tools

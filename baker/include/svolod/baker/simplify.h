@@ -1,0 +1,38 @@
+// The low-poly LOD a user would pick instead of an SVO, and the baseline svolod is measured
+// against: meshoptimizer's edge-collapse simplification (quadric error metrics, Garland and
+// Heckbert 1997) of the tessellated, displaced surface, the one the renderer and the baker see.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "svolod/baker/mesh.h"
+
+namespace svolod::baker {
+
+struct SimplifyOptions {
+  std::size_t target_triangles = 0;  // at least 1 per material that has triangles
+  // Borders stay where they are: open edges, and the edges between materials, so that the faces
+  // of each material still meet.
+  bool lock_border = true;
+};
+
+struct SimplifyReport {
+  std::size_t triangles_in = 0, triangles_out = 0;
+  // meshoptimizer's result error: the largest over the materials, relative to the mesh's
+  // extent (meshopt_simplifyScale), and the same in object units.
+  float relative_error = 0;
+  float error = 0;
+  // Materials where meshopt_simplify stalled above the target (locked borders, topology) and
+  // meshopt_simplifySloppy took them the rest of the way.
+  std::size_t sloppy_materials = 0;
+};
+
+// Welds the vertices by position, simplifies each material's triangles to its share of the
+// target, and keeps each face's material. Simplification only removes vertices, so the kept
+// ones keep their normals; UVs are per vertex of the weld (the first corner's), so UV seams
+// inside a material are not kept.
+TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& options,
+                          SimplifyReport* report = nullptr);
+
+}  // namespace svolod::baker

@@ -1,0 +1,147 @@
+// SimplifyMesh: weld, then per material simplify (falling back to sloppy where it stalls), then
+// gather the kept vertices.
+#include "svolod/baker/simplify.h"
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace svolod::baker {
+namespace {
+
+// One index per vertex of `mesh` into a welded vertex set (equal positions become one vertex).
+std::vector<std::uint32_t> WeldByPosition(const TriangleMesh& mesh, std::size_t* welded_count) {
+  std::vector<std::uint32_t> remap(mesh.positions.size());
+  *welded_count =
+      meshopt_generateVertexRemap(remap.data(), nullptr, mesh.positions.size(),
+                                  mesh.positions.data(), mesh.positions.size(), sizeof(Vec3));
+  return remap;
+}
+
+// Welded triangles (indices into the welded positions) of each material, less the degenerate.
+std::vector<std::vector<std::uint32_t>> IndicesByMaterial(const TriangleMesh& mesh,
+                                                          const std::vector<std::uint32_t>& remap) {
+  std::vector<std::vector<std::uint32_t>> by_material(
+      std::max<std::size_t>(1, mesh.materials.size()));
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const std::uint32_t m = mesh.triangle_materials.empty() ? 0 : mesh.triangle_materials[t];
+    auto& indices = by_material[std::min<std::size_t>(m, by_material.size() - 1)];
+    const auto& tri = mesh.triangles[t];
+    const std::uint32_t a = remap[tri[0]], b = remap[tri[1]], c = remap[tri[2]];
+    // Welding closes slivers (a UV sphere's pole): they cover nothing, and their repeated
+    // vertex makes meshoptimizer lock the vertices around them.
+    if (a == b || b == c || c == a) continue;
+    indices.insert(indices.end(), {a, b, c});
+  }
+  return by_material;
+}
+
+// meshopt_simplify to target_triangles, then meshopt_simplifySloppy if that stalled more than 5%
+// above it. Returns the kept indices; error is relative (to the mesh extent).
+std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& indices,
+                                           const std::vector<Vec3>& positions,
+                                           std::size_t target_triangles, bool lock_border,
+                                           float* error, bool* sloppy) {
+  std::vector<std::uint32_t> out(indices.size());
+  const std::size_t target_indices = 3 * target_triangles;
+  *error = 0;
+  *sloppy = false;
+  std::size_t n =
+      meshopt_simplify(out.data(), indices.data(), indices.size(), positions[0].data(),
+                       positions.size(), sizeof(Vec3), target_indices, /*target_error=*/1.0f,
+                       lock_border ? meshopt_SimplifyLockBorder : 0, error);
+  if (n > target_indices + target_indices / 20) {
+    std::vector<std::uint32_t> coarser(n);
+    float sloppy_error = 0;
+    n = meshopt_simplifySloppy(coarser.data(), out.data(), n, positions[0].data(), positions.size(),
+                               sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
+    coarser.resize(n);
+    out = std::move(coarser);
+    *error = std::max(*error, sloppy_error);
+    *sloppy = true;
+  }
+  out.resize(n);
+  return out;
+}
+
+}  // namespace
+
+TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& options,
+                          SimplifyReport* report) {
+  SimplifyReport local;
+  SimplifyReport& r = report ? *report : local;
+  r = {};
+  r.triangles_in = mesh.triangles.size();
+  TriangleMesh out;
+  out.materials = mesh.materials;
+  if (mesh.triangles.empty()) return out;
+
+  std::size_t welded_count = 0;
+  const std::vector<std::uint32_t> remap = WeldByPosition(mesh, &welded_count);
+  std::vector<Vec3> welded(welded_count);
+  meshopt_remapVertexBuffer(welded.data(), mesh.positions.data(), mesh.positions.size(),
+                            sizeof(Vec3), remap.data());
+  const float scale = meshopt_simplifyScale(welded[0].data(), welded.size(), sizeof(Vec3));
+
+  // Each material gets its share of the target, at least one triangle.
+  const std::vector<std::vector<std::uint32_t>> by_material = IndicesByMaterial(mesh, remap);
+  std::vector<std::uint32_t> kept_first_vertex(welded_count, UINT32_MAX);  // welded -> original
+  for (std::size_t v = 0; v < remap.size(); ++v)
+    if (kept_first_vertex[remap[v]] == UINT32_MAX)
+      kept_first_vertex[remap[v]] = static_cast<std::uint32_t>(v);
+  std::vector<std::uint32_t> welded_to_out(welded_count, UINT32_MAX);
+  for (std::size_t m = 0; m < by_material.size(); ++m) {
+    const auto& indices = by_material[m];
+    if (indices.empty()) continue;
+    const double share =
+        static_cast<double>(indices.size() / 3) / static_cast<double>(mesh.triangles.size());
+    const auto target = std::max<std::size_t>(
+        1, static_cast<std::size_t>(
+               std::llround(share * static_cast<double>(options.target_triangles))));
+    float error = 0;
+    bool sloppy = false;
+    const std::vector<std::uint32_t> kept =
+        target * 3 >= indices.size()
+            ? indices
+            : SimplifyIndices(indices, welded, target, options.lock_border, &error, &sloppy);
+    r.relative_error = std::max(r.relative_error, error);
+    r.sloppy_materials += sloppy;
+    for (std::size_t i = 0; i + 2 < kept.size(); i += 3) {
+      std::array<std::uint32_t, 3> tri;
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t w = kept[i + static_cast<std::size_t>(c)];
+        if (welded_to_out[w] == UINT32_MAX) {
+          welded_to_out[w] = static_cast<std::uint32_t>(out.positions.size());
+          const std::uint32_t original = kept_first_vertex[w];
+          out.positions.push_back(mesh.positions[original]);
+          if (!mesh.normals.empty()) out.normals.push_back(mesh.normals[original]);
+        }
+        tri[static_cast<std::size_t>(c)] = welded_to_out[w];
+      }
+      out.triangles.push_back(tri);
+      out.triangle_materials.push_back(static_cast<std::uint32_t>(m));
+    }
+  }
+  // UVs, one per corner as TriangleMesh keeps them: the first corner's of each kept vertex.
+  if (!mesh.corner_uvs.empty()) {
+    std::vector<Vec2> vertex_uv(out.positions.size());
+    std::vector<char> has_uv(welded_count, 0);
+    std::vector<Vec2> welded_uv(welded_count);
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t w = remap[mesh.triangles[t][static_cast<std::size_t>(c)]];
+        if (!has_uv[w])
+          welded_uv[w] = mesh.corner_uvs[3 * t + static_cast<std::size_t>(c)], has_uv[w] = 1;
+      }
+    for (std::size_t w = 0; w < welded_count; ++w)
+      if (welded_to_out[w] != UINT32_MAX) vertex_uv[welded_to_out[w]] = welded_uv[w];
+    for (const auto& tri : out.triangles)
+      for (const std::uint32_t v : tri) out.corner_uvs.push_back(vertex_uv[v]);
+  }
+  r.triangles_out = out.triangles.size();
+  r.error = r.relative_error * scale;
+  return out;
+}
+
+}  // namespace svolod::baker

@@ -1,0 +1,177 @@
+// svolod lowpoly IN -o OUT.obj (--ratio R | --triangles N | --bytes B) [--subdiv auto|N] [--json]:
+// the low-poly LOD a user would pick instead of an SVO (baker/simplify.h), simplified from the
+// tessellated, displaced surface. --bytes aims at the memory render reports for it
+// (triangle_bytes: arrays plus Embree's BVH, measured by building it), so that "the same memory"
+// means the same thing in every comparison. Writes OUT.obj and OUT.mtl together, or neither.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.h"
+#include "exit_codes.h"
+#include "output_paths.h"
+#include "scene_input.h"
+#include "staged_outputs.h"
+#include "svolod/baker/error.h"
+#include "svolod/baker/import.h"
+#include "svolod/baker/memory_budget.h"
+#include "svolod/baker/simplify.h"
+#include "svolod/baker/tessellate.h"
+#include "svolod/baker/write_obj.h"
+#include "svolod/format/atomic_file.h"
+
+namespace svolod::tools {
+namespace {
+
+// The bake's default: micro-edges of half a voxel at vres 256 (bake --vres's default), the surface
+// a default bake samples.
+constexpr float kAutoVoxelsAcross = 256;
+
+baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int* level) {
+  const baker::PolyMesh cage = baker::ImportMesh(input);
+  const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+  const float extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+  baker::TessellateOptions tess;
+  tess.allow_nonmanifold = true;
+  if (subdiv >= 0) {
+    tess.level = tess.max_level = subdiv;
+  } else {
+    tess.target_edge_length = 0.5f * extent / kAutoVoxelsAcross;
+  }
+  baker::TessellateReport report;
+  baker::TriangleMesh mesh = baker::Tessellate(cage, tess, nullptr, &report);
+  *level = report.level;
+  return mesh;
+}
+
+// The simplification whose rendered bytes are closest to `bytes` from below: a guess from the
+// full mesh's bytes per triangle, then secant steps on the measured bytes.
+baker::TriangleMesh SimplifyToBytes(const baker::TriangleMesh& mesh, std::uint64_t bytes,
+                                    baker::SimplifyReport* report, std::uint64_t* measured) {
+  const double per_triangle = static_cast<double>(RenderedTriangleBytes(mesh)) /
+                              static_cast<double>(std::max<std::size_t>(1, mesh.triangles.size()));
+  baker::SimplifyOptions o;
+  o.target_triangles = static_cast<std::size_t>(static_cast<double>(bytes) / per_triangle);
+  baker::TriangleMesh best;
+  for (int step = 0; step < 4; ++step) {
+    o.target_triangles = std::clamp<std::size_t>(o.target_triangles, 1, mesh.triangles.size());
+    baker::SimplifyReport r;
+    baker::TriangleMesh candidate = baker::SimplifyMesh(mesh, o, &r);
+    const std::uint64_t got = RenderedTriangleBytes(candidate);
+    const bool fits = got <= bytes;
+    if (best.triangles.empty() || (fits && (*measured > bytes || got > *measured)) ||
+        (!fits && *measured > bytes && got < *measured)) {
+      best = std::move(candidate);
+      *report = r;
+      *measured = got;
+    }
+    const double ratio =
+        static_cast<double>(bytes) / static_cast<double>(std::max<std::uint64_t>(1, got));
+    if (std::abs(ratio - 1) < 0.02 && fits) break;
+    o.target_triangles = static_cast<std::size_t>(
+        std::floor(static_cast<double>(r.triangles_out) * ratio * (fits ? 1.0 : 0.98)));
+  }
+  return best;
+}
+
+}  // namespace
+
+Command RegisterLowpoly(CLI::App& app) {
+  struct Options {
+    std::string input, output, subdiv = "auto";
+    double ratio = 0;
+    std::size_t triangles = 0;
+    std::uint64_t bytes = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "lowpoly", "The low-poly LOD (meshoptimizer) of a mesh, the baseline an SVO must beat");
+  sub->add_option("input", o->input, "a mesh (OBJ, PLY, OFF, STL, glTF, Draco)")->required();
+  sub->add_option("-o,--output", o->output, "the low-poly OBJ (its MTL is written beside it)")
+      ->required();
+  auto* ratio = sub->add_option("--ratio", o->ratio, "keep this fraction of the triangles")
+                    ->check(CLI::Range(0.0, 1.0));
+  auto* triangles = sub->add_option("--triangles", o->triangles, "keep this many triangles")
+                        ->check(CLI::PositiveNumber);
+  auto* bytes =
+      sub->add_option("--bytes", o->bytes, "the memory render would report for it (triangle_bytes)")
+          ->check(CLI::PositiveNumber);
+  ratio->excludes(triangles)->excludes(bytes);
+  triangles->excludes(bytes);
+  sub->add_option("--subdiv", o->subdiv,
+                  "the surface simplified: subdivision level, or auto (default): half a voxel "
+                  "at vres 256, as a default bake");
+  sub->add_flag("--json", o->json, "print one JSON object");
+  return {
+      sub, [o, ratio, triangles, bytes]() -> int {
+        if (!*ratio && !*triangles && !*bytes) {
+          PrintError("lowpoly needs one of --ratio, --triangles or --bytes");
+          return kExitBadInput;
+        }
+        const std::optional<int> subdiv = ParseSubdivLevel(o->subdiv);
+        if (!subdiv) {
+          PrintError(
+              ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
+          return kExitBadInput;
+        }
+        std::filesystem::path obj = o->output, mtl = o->output;
+        mtl.replace_extension(".mtl");
+        std::string problem = obj.extension() != ".obj"
+                                  ? o->output + ": the low-poly is written as .obj"
+                                  : OutputProblem(obj, {o->input}, {mtl});
+        if (problem.empty()) problem = OutputProblem(mtl, {o->input}, {obj});
+        if (!problem.empty()) {
+          PrintError(problem.c_str());
+          return kExitBadInput;
+        }
+        int level = 0;
+        const baker::TriangleMesh full = TessellatedSurface(o->input, *subdiv, &level);
+        baker::SimplifyReport report;
+        baker::TriangleMesh low;
+        std::uint64_t measured = 0;
+        if (*bytes) {
+          low = SimplifyToBytes(full, o->bytes, &report, &measured);
+        } else {
+          baker::SimplifyOptions s;
+          s.target_triangles =
+              *triangles ? o->triangles
+                         : static_cast<std::size_t>(
+                               std::llround(o->ratio * static_cast<double>(full.triangles.size())));
+          low = baker::SimplifyMesh(full, s, &report);
+          measured = RenderedTriangleBytes(low);
+        }
+        StagedOutputs outputs;
+        const std::string obj_text = baker::ObjText(low, mtl.filename().string());
+        const std::string mtl_text = baker::MtlText(low.materials);
+        for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
+          outputs.Stage(path, [text](const std::filesystem::path& temporary) {
+            format::WriteFileAtomically(
+                temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
+          });
+        outputs.Commit();
+        const nlohmann::json j = {{"input", o->input},
+                                  {"output", obj.string()},
+                                  {"subdiv_level", level},
+                                  {"triangles_in", report.triangles_in},
+                                  {"triangles", report.triangles_out},
+                                  {"relative_error", report.relative_error},
+                                  {"error", report.error},
+                                  {"sloppy_materials", report.sloppy_materials},
+                                  {"triangle_bytes", measured}};
+        if (o->json)
+          std::printf("%s\n", j.dump().c_str());
+        else
+          std::printf(
+              "lowpoly %s -> %s: %zu -> %zu triangles (level %d), error %.3g (%.3g of "
+              "the extent), %s as triangles\n",
+              o->input.c_str(), obj.string().c_str(), report.triangles_in, report.triangles_out,
+              level, static_cast<double>(report.error), static_cast<double>(report.relative_error),
+              baker::FormatBytes(measured).c_str());
+        return kExitOk;
+      }};
+}
+
+}  // namespace svolod::tools
