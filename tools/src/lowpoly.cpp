@@ -46,32 +46,50 @@ baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int
   return mesh;
 }
 
-// The simplification whose rendered bytes are closest to `bytes` from below: a guess from the
-// full mesh's bytes per triangle, then secant steps on the measured bytes.
+// The simplification whose rendered bytes are closest to `bytes` from below: a first guess from
+// the full mesh's bytes per triangle, then bisection on the target count between the largest that
+// fits and the smallest that does not (meshoptimizer lands on counts of its own, so the bytes
+// move in steps), until within 2%.
 baker::TriangleMesh SimplifyToBytes(const baker::TriangleMesh& mesh, std::uint64_t bytes,
                                     baker::SimplifyReport* report, std::uint64_t* measured) {
   const double per_triangle = static_cast<double>(RenderedTriangleBytes(mesh)) /
                               static_cast<double>(std::max<std::size_t>(1, mesh.triangles.size()));
-  baker::SimplifyOptions o;
-  o.target_triangles = static_cast<std::size_t>(static_cast<double>(bytes) / per_triangle);
+  std::size_t fits = 0, too_many = mesh.triangles.size() + 1;
+  std::size_t target = static_cast<std::size_t>(static_cast<double>(bytes) / per_triangle);
   baker::TriangleMesh best;
-  for (int step = 0; step < 4; ++step) {
-    o.target_triangles = std::clamp<std::size_t>(o.target_triangles, 1, mesh.triangles.size());
+  *measured = 0;
+  for (int step = 0; step < 10; ++step) {
+    target = std::clamp<std::size_t>(target, 1, mesh.triangles.size());
+    baker::SimplifyOptions o;
+    o.target_triangles = target;
     baker::SimplifyReport r;
     baker::TriangleMesh candidate = baker::SimplifyMesh(mesh, o, &r);
     const std::uint64_t got = RenderedTriangleBytes(candidate);
-    const bool fits = got <= bytes;
-    if (best.triangles.empty() || (fits && (*measured > bytes || got > *measured)) ||
-        (!fits && *measured > bytes && got < *measured)) {
-      best = std::move(candidate);
-      *report = r;
-      *measured = got;
+    if (got <= bytes) {
+      fits = std::max(fits, target);
+      if (best.triangles.empty() || got > *measured || *measured > bytes) {
+        best = std::move(candidate);
+        *report = r;
+        *measured = got;
+      }
+      if (static_cast<double>(got) >= 0.98 * static_cast<double>(bytes) ||
+          target >= mesh.triangles.size())
+        break;
+    } else {
+      too_many = std::min(too_many, target);
+      if (best.triangles.empty() || (*measured > bytes && got < *measured)) {
+        best = std::move(candidate);
+        *report = r;
+        *measured = got;
+      }
     }
-    const double ratio =
-        static_cast<double>(bytes) / static_cast<double>(std::max<std::uint64_t>(1, got));
-    if (std::abs(ratio - 1) < 0.02 && fits) break;
-    o.target_triangles = static_cast<std::size_t>(
-        std::floor(static_cast<double>(r.triangles_out) * ratio * (fits ? 1.0 : 0.98)));
+    const std::size_t next =
+        too_many > mesh.triangles.size()
+            ? static_cast<std::size_t>(static_cast<double>(target) * static_cast<double>(bytes) /
+                                       static_cast<double>(std::max<std::uint64_t>(1, got)))
+            : (fits + too_many) / 2;
+    if (next == target || (too_many <= mesh.triangles.size() && too_many - fits <= 1)) break;
+    target = next;
   }
   return best;
 }

@@ -47,22 +47,22 @@ std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& ind
   const std::size_t target_indices = 3 * target_triangles;
   *error = 0;
   *sloppy = false;
-  std::size_t n =
+  const std::size_t n =
       meshopt_simplify(out.data(), indices.data(), indices.size(), positions[0].data(),
                        positions.size(), sizeof(Vec3), target_indices, /*target_error=*/1.0f,
                        lock_border ? meshopt_SimplifyLockBorder : 0, error);
-  if (n > target_indices + target_indices / 20) {
-    std::vector<std::uint32_t> coarser(n);
-    float sloppy_error = 0;
-    n = meshopt_simplifySloppy(coarser.data(), out.data(), n, positions[0].data(), positions.size(),
-                               sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
-    coarser.resize(n);
-    out = std::move(coarser);
-    *error = std::max(*error, sloppy_error);
-    *sloppy = true;
-  }
   out.resize(n);
-  return out;
+  if (n <= target_indices + target_indices / 20) return out;
+  std::vector<std::uint32_t> coarser(n);
+  float sloppy_error = 0;
+  const std::size_t m =
+      meshopt_simplifySloppy(coarser.data(), out.data(), n, positions[0].data(), positions.size(),
+                             sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
+  if (m == 0) return out;  // sloppy may take a mesh of small pieces to nothing
+  coarser.resize(m);
+  *error = std::max(*error, sloppy_error);
+  *sloppy = true;
+  return coarser;
 }
 
 }  // namespace
