@@ -287,6 +287,23 @@ TEST(ImageError, MatchesTheSrgbTransferFunctionAndClamps) {
   EXPECT_THROW(CompareImages(test, reference), std::invalid_argument);
 }
 
+// rel_mse is the mean of (a - b)^2 / (b^2 + 0.01) in linear values; a mask keeps only its
+// pixels, for every measure.
+TEST(ImageError, RelativeMseAndTheMaskedPixels) {
+  const Image test{2, 1, {0.2f, 0.2f, 0.2f, 1.0f, 1.0f, 1.0f}};
+  const Image reference{2, 1, {0.1f, 0.1f, 0.1f, 0.0f, 0.0f, 0.0f}};
+  const ImageError all = CompareImages(test, reference);
+  EXPECT_NEAR(all.rel_mse, (3 * 0.01 / 0.02 + 3 * 1 / 0.01) / 6, 1e-4);
+  EXPECT_EQ(all.pixels, 2u);
+  const std::uint8_t first[] = {1, 0};
+  const ImageError masked = CompareImages(test, reference, first);
+  EXPECT_EQ(masked.pixels, 1u);
+  EXPECT_NEAR(masked.rel_mse, 0.01 / 0.02, 1e-4);
+  EXPECT_NEAR(masked.rmse_linear, 0.1, 1e-6);
+  const std::uint8_t wrong_size[] = {1};
+  EXPECT_THROW(CompareImages(test, reference, wrong_size), std::invalid_argument);
+}
+
 double Rmse(const Image& a, const Image& b) {
   double sum = 0;
   for (std::size_t i = 0; i < a.rgb.size(); ++i) {

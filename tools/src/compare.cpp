@@ -2,6 +2,8 @@
 // on display values (sRGB-encoded, clamped to [0, 1]), the measure the paper's Table 2 reports,
 // plus linear RMSE, PSNR and the largest difference; --diff writes |TEST - REFERENCE| scaled so
 // the paper's RMSE target (0.03) shows as mid grey.
+#include <OpenImageIO/imagebufalgo.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,21 @@
 #include "svolod/runtime/image_error.h"
 
 namespace svolod::tools {
+
+namespace {
+
+// OpenImageIO's perceptual comparison (Yee 2004: visible differences under a model of luminance
+// and spatial sensitivity): the fraction of pixels a viewer would see differ.
+double PerceptualFailFraction(const runtime::Image& test, const runtime::Image& reference) {
+  const OIIO::ImageSpec spec(test.width, test.height, 3, OIIO::TypeDesc::FLOAT);
+  const OIIO::ImageBuf a(spec, const_cast<float*>(test.rgb.data()));
+  const OIIO::ImageBuf b(spec, const_cast<float*>(reference.rgb.data()));
+  OIIO::ImageBufAlgo::CompareResults result;
+  const int failed = OIIO::ImageBufAlgo::compare_Yee(a, b, result);
+  return static_cast<double>(failed) / static_cast<double>(std::max(1, test.width * test.height));
+}
+
+}  // namespace
 
 Command RegisterCompare(CLI::App& app) {
   struct Options {
@@ -87,12 +104,15 @@ Command RegisterCompare(CLI::App& app) {
                 return kExitIoError;
               }
             }
-            const nlohmann::json j = {{"test", o->test},
-                                      {"reference", o->reference},
-                                      {"rmse", e.rmse_srgb},
-                                      {"rmse_linear", e.rmse_linear},
-                                      {"psnr_db", std::isinf(e.psnr_db) ? 999.0 : e.psnr_db},
-                                      {"max_abs", e.max_abs_srgb}};
+            const nlohmann::json j = {
+                {"test", o->test},
+                {"reference", o->reference},
+                {"rmse", e.rmse_srgb},
+                {"rmse_linear", e.rmse_linear},
+                {"rel_mse", e.rel_mse},
+                {"perceptual_fail_fraction", PerceptualFailFraction(test, reference)},
+                {"psnr_db", std::isinf(e.psnr_db) ? 999.0 : e.psnr_db},
+                {"max_abs", e.max_abs_srgb}};
             if (o->json)
               std::printf("%s\n", j.dump().c_str());
             else
