@@ -29,6 +29,10 @@ echo "rendering lambda $lambda (LOD groups baked into SVOs) ..."
   --diff "$out/city_difference.png" --json >"$out/city_compare.json"
 "$bin/svolod" compare "$out/city_lambda0_seed1.exr" "$out/city_lambda0.exr" --json \
   >"$out/city_noise_floor.json"
+# Against the seed-1 ground truth, whose noise is independent of the LOD render's (the same seed
+# correlates them), so that the floor comes out in quadrature: the LOD's own error.
+"$bin/svolod" compare "$out/city_lambda$lambda.exr" "$out/city_lambda0_seed1.exr" --json \
+  >"$out/city_compare_independent.json"
 
 summary() { grep -E '^(memory|rendered)' "$1" | sed 's/^/      /'; }
 rmse() { sed -n 's/.*"rmse":\([0-9.e+-]*\).*/\1/p' "$1"; }
@@ -42,5 +46,7 @@ echo "  lambda $lambda            $out/city_lambda$lambda.png"
 summary "$out/city_lambda$lambda.log"
 echo "  LOD groups          $out/city_groups.png (each SVO in its own colour, triangles grey)"
 echo "  difference          $out/city_difference.png"
-echo "  RMSE vs lambda 0    $(rmse "$out/city_compare.json") (noise floor at $spp spp: $(rmse "$out/city_noise_floor.json"))"
+lod_error=$(awk -v e="$(rmse "$out/city_compare_independent.json")" \
+  -v n="$(rmse "$out/city_noise_floor.json")" 'BEGIN { d = e * e - n * n; printf "%.4f", d > 0 ? sqrt(d) : 0 }')
+echo "  LOD error           $lod_error (RMSE $(rmse "$out/city_compare_independent.json") against lambda 0 of other random numbers, noise floor at $spp spp $(rmse "$out/city_noise_floor.json") taken out)"
 echo "  bake cache          $out/cache (run again: every group is a cache hit)"

@@ -92,6 +92,11 @@ if(NOT SVOLOD_FORMAT_ONLY)
         "SVOLOD_HOSTILE_KB=unlimited;ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0")
     endif()
   endforeach()
+  # The evaluation's quick run (svolod bench --quick) and what its report must hold.
+  add_test(NAME bench_quick
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_quick.sh $<TARGET_FILE:svolod>
+            ${CMAKE_CURRENT_BINARY_DIR}/bench_quick)
+  set_tests_properties(bench_quick PROPERTIES LABELS cli TIMEOUT 600)
   # The runtime installed and linked by a renderer's own CMake project.
   add_test(NAME pipeline_embed_runtime
     COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}

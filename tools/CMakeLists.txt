@@ -12,6 +12,9 @@ svolod_target_warnings(svolod_executable_memory)
 add_executable(svolod
   src/main.cpp
   src/bake.cpp
+  src/bench.cpp
+  src/bench_assets.cpp
+  src/bench_report.cpp
   src/cache.cpp
   src/compare.cpp
   src/example_city.cpp

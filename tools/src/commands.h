@@ -13,6 +13,7 @@ struct Command {
 };
 
 Command RegisterBake(CLI::App& app);
+Command RegisterBench(CLI::App& app);
 Command RegisterCache(CLI::App& app);
 Command RegisterCompare(CLI::App& app);
 Command RegisterExampleCity(CLI::App& app);

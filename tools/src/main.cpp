@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", SVOLOD_VERSION);
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      RegisterBake(app),        RegisterInspect(app), RegisterRender(app), RegisterCompare(app),
-      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app)};
+      RegisterBake(app),        RegisterInspect(app), RegisterRender(app),  RegisterCompare(app),
+      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app), RegisterBench(app)};
 
   try {
     app.parse(argc, argv);

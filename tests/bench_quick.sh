@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# `svolod bench --quick` as the test command runs it: the report is written and its figures hold
+# what they must. Every asset and size has the four methods; the full mesh's LOD error is 0 over
+# a positive noise floor; every error is finite and not negative; each row covers some of the
+# image but not all of it (an all-black or empty render fails here); the low-poly lands within
+# 10% under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
+# the low-poly of the LOD's memory; report.md holds the verdict table.
+#   bench_quick.sh SVOLOD WORK_DIR
+set -euo pipefail
+svolod=${1:?usage: bench_quick.sh SVOLOD WORK_DIR}
+work=${2:?usage: bench_quick.sh SVOLOD WORK_DIR}
+rm -rf "$work"
+"$svolod" bench --quick --out "$work" >/dev/null
+csv="$work/results.csv"
+head -1 "$csv" | grep -q '^asset,size_px,method,memory_bytes,lod_error,lod_error_object,rmse,noise_floor,render_s,bake_s' ||
+  { echo "bench_quick: results.csv lacks the required columns"; exit 1; }
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  function v(name) { return $col[name] }
+  {
+    key = v("asset") "/" v("size_px"); methods[key] = methods[key] " " v("method")
+    e = v("lod_error") + 0; eo = v("lod_error_object") + 0
+    if (!(e >= 0 && eo >= 0 && e < 1 && eo < 1)) { print "bad error in " $0; bad = 1 }
+    side = 2 * v("size_px"); px = v("object_pixels") + 0
+    if (!(px > 0 && px < side * side)) { print "no object or no background in " $0; bad = 1 }
+    if (v("method") == "full" && (e != 0 || !(v("noise_floor") > 0))) { print "full row " $0; bad = 1 }
+    if (v("method") == "lod") { lod[key] = v("memory_bytes"); lod_svo[key] = v("svo_bytes") }
+    if (v("method") == "svo_vmf") svo[key] = v("memory_bytes")
+    if (v("method") == "lowpoly") { low[key] = v("memory_bytes"); low_err[key] = eo }
+    if (v("method") == "lowpoly_r0.01") r01_err[key] = eo
+    if (v("method") == "full") full[key] = v("memory_bytes")
+  }
+  END {
+    n = 0
+    for (key in methods) {
+      ++n
+      split("full lod svo_vmf lowpoly", want, " ")
+      for (i in want) if (index(methods[key] " ", " " want[i] " ") == 0) { print key " lacks " want[i]; bad = 1 }
+      target = lod_svo[key] > 0 ? lod[key] : svo[key]
+      if (target > full[key]) target = full[key]
+      if (!(low[key] <= target * 1.001 && low[key] >= 0.9 * target)) {
+        print key ": low-poly memory " low[key] " for a target of " target; bad = 1 }
+    }
+    if (n != 10) { print "expected 5 assets x 2 sizes, got " n; bad = 1 }
+    if (!(r01_err["smooth_blob/64"] > low_err["smooth_blob/64"])) {
+      print "smooth_blob/64: the 1% low-poly is not worse than the LOD-memory low-poly"; bad = 1 }
+    exit bad
+  }' "$csv"
+[ "$(grep -c '^| [a-z_]* | [0-9]* |' "$work/report.md")" -eq 10 ] ||
+  { echo "bench_quick: report.md lacks the verdict rows"; exit 1; }
+echo "bench_quick: results.csv and report.md hold"

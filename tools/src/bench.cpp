@@ -1,0 +1,389 @@
+// svolod bench [--quick] --out DIR [ASSET ...]: the evaluation. Each asset (the built-in set,
+// ../shared/data's when it is there, or the meshes named) is framed at on-screen sizes of 32-256
+// px and rendered by every method (the full mesh, svolod's LOD, SVOs of each distribution at the
+// vres Eq. 1-2 give, and the meshoptimizer low-poly of the LOD's memory), each against the full
+// mesh. Writes DIR/results.csv, gnuplot charts and DIR/report.md (bench_report.h). Every step is
+// a run of this executable, as a user would run it, so each figure is the one the command prints.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bench_assets.h"
+#include "bench_report.h"
+#include "commands.h"
+#include "exit_codes.h"
+#include "image_io.h"
+#include "progress.h"
+#include "svolod/baker/import.h"
+#include "svolod/format/error.h"
+#include "svolod/runtime/image_error.h"
+
+extern char** environ;
+
+namespace svolod::tools {
+namespace {
+
+using nlohmann::json;
+
+// The lighting every method is rendered under: a sky and a sun. Background pixels are exactly the
+// sky's colour, which tells the asset's own pixels apart.
+constexpr float kSky[3] = {0.55f, 0.65f, 0.8f};
+constexpr const char* kSkyOption = "0.55,0.65,0.8";
+constexpr const char* kSunOption = "0.4,0.8,0.5,2.5,2.4,2.2";
+
+struct BenchPlan {
+  std::vector<int> sizes;
+  int spp = 0;
+  std::vector<double> lowpoly_ratios;
+  bool all_distributions = false;
+};
+
+// Runs `svolod ARGS` with output into `log`; returns its exit code.
+int RunSelf(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  std::vector<std::string> all = {"svolod"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+json ReadJson(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
+
+// The camera that frames the asset's bounding sphere at `size` px in a (2 size)^2 image.
+std::string FramingCamera(const baker::Bounds3& b) {
+  double c[3], r2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    c[a] = 0.5 * (b.min[a] + b.max[a]);
+    r2 += 0.25 * (b.max[a] - b.min[a]) * (b.max[a] - b.min[a]);
+  }
+  const double r = std::sqrt(r2), fov = 30;
+  // Visible height at distance d is 2 d tan(fov/2); the sphere's diameter 2r is half of it.
+  const double d = 2 * r / std::tan(fov * 0.5 * 3.14159265358979 / 180);
+  const double dir[3] = {0.42, 0.5, 0.757};  // unit: from above and to the side
+  char text[256];
+  std::snprintf(text, sizeof text, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,0,1,0,%g", c[0] + d * dir[0],
+                c[1] + d * dir[1], c[2] + d * dir[2], c[0], c[1], c[2], fov);
+  return text;
+}
+
+// Pixels that are not the sky in either image: the asset's own, and whatever a method adds
+// around it (a bloated silhouette counts against it).
+std::vector<std::uint8_t> ObjectMask(const runtime::Image& a, const runtime::Image& b) {
+  std::vector<std::uint8_t> mask(a.rgb.size() / 3, 0);
+  for (std::size_t p = 0; p < mask.size(); ++p)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * p + static_cast<std::size_t>(c);
+      if (std::abs(a.rgb[i] - kSky[c]) > 1e-5f || std::abs(b.rgb[i] - kSky[c]) > 1e-5f) mask[p] = 1;
+    }
+  return mask;
+}
+
+class AssetBench {
+ public:
+  AssetBench(const BenchAsset& asset, const std::filesystem::path& out, const BenchPlan& plan,
+             std::deque<BenchRow>& rows, ProgressBar& bar, double* progress, double step)
+      : asset_(asset),
+        out_(out),
+        plan_(plan),
+        rows_(rows),
+        bar_(bar),
+        progress_(progress),
+        step_(step) {
+    camera_ = FramingCamera(baker::ComputeBounds(baker::ImportMesh(asset.mesh).positions));
+  }
+
+  void Run(int size) {
+    size_ = size;
+    dir_ = out_ / "runs" / asset_.name / std::to_string(size);
+    std::filesystem::create_directories(dir_);
+    log_ = dir_ / "log.txt";
+    Full();
+    const BenchRow* lod = Lod();
+    const std::uint32_t vres = lod && lod->vres > 0 ? lod->vres : PowerOfTwoAtLeast(size);
+    const BenchRow* svo = Svo("svo_vmf", {"--vres", std::to_string(vres)});
+    if (plan_.all_distributions) {
+      Svo("svo_ellipse", {"--vres", std::to_string(vres), "--distribution", "ellipse"});
+      Svo("svo_gauss", {"--vres", std::to_string(vres), "--distribution", "gauss"});
+      Svo("svo_vmf_nocontours", {"--vres", std::to_string(vres), "--no-contours"});
+      Svo("svo_vmf_allhits", {"--vres", std::to_string(vres), "--sampling", "all-hits"});
+    }
+    // The low-poly of the LOD's memory: what the user would have instead of it.
+    const std::uint64_t bytes = lod && lod->svo_bytes > 0 ? lod->memory_bytes
+                                : svo                     ? svo->memory_bytes
+                                                          : 0;
+    if (bytes > 0) Lowpoly("lowpoly", {"--bytes", std::to_string(bytes)});
+    for (const double ratio : plan_.lowpoly_ratios) {
+      char name[32];
+      std::snprintf(name, sizeof name, "lowpoly_r%g", ratio);
+      Lowpoly(name, {"--ratio", std::to_string(ratio)});
+    }
+  }
+
+ private:
+  static std::uint32_t PowerOfTwoAtLeast(int n) {
+    std::uint32_t v = 1;
+    while (v < static_cast<std::uint32_t>(n)) v *= 2;
+    return v;
+  }
+
+  void Advance(const char* stage) {
+    *progress_ += step_;
+    bar_.Update(stage, *progress_);
+  }
+
+  std::vector<std::string> RenderArgs(const std::filesystem::path& input, const std::string& name,
+                                      int seed) const {
+    const std::string side = std::to_string(2 * size_);
+    return {"render",       input.string(),
+            "-o",           (dir_ / (name + ".exr")).string(),
+            "--width",      side,
+            "--height",     side,
+            "--spp",        std::to_string(plan_.spp),
+            "--seed",       std::to_string(seed),
+            "--camera",     camera_,
+            "--env-color",  kSkyOption,
+            "--sun",        kSunOption,
+            "--stats-json", (dir_ / (name + ".json")).string()};
+  }
+
+  // Renders, then fills the row's memory, time and errors against the reference (seed 1).
+  const BenchRow* Render(BenchRow row, std::vector<std::string> args) {
+    if (RunSelf(args, log_) != 0) {
+      std::fprintf(stderr, "bench: %s %d px %s failed, see %s\n", asset_.name.c_str(), size_,
+                   row.method.c_str(), log_.c_str());
+      return nullptr;
+    }
+    const json stats = ReadJson(dir_ / (row.method + ".json"));
+    row.triangle_bytes = stats["memory"].value("triangle_bytes", std::uint64_t{0});
+    row.svo_bytes = stats["memory"].value("svo_bytes", std::uint64_t{0});
+    row.memory_bytes = row.triangle_bytes + row.svo_bytes;
+    row.render_s = stats["time"].value("render_s", 0.0);
+    const runtime::Image test = ReadLinearImage(dir_ / (row.method + ".exr"));
+    const runtime::Image& reference = reference_;
+    const runtime::ImageError all = runtime::CompareImages(test, reference);
+    const runtime::ImageError object =
+        runtime::CompareImages(test, reference, ObjectMask(test, reference));
+    row.rmse = all.rmse_srgb;
+    row.rmse_object = object.rmse_srgb;
+    row.noise_floor = floor_, row.noise_floor_object = floor_object_;
+    // MSE = LOD bias^2 + both renders' noise variances; the floor (the full mesh against itself,
+    // other random numbers) is the latter: what remains is the LOD's own error.
+    row.lod_error = std::sqrt(std::max(0.0, all.rmse_srgb * all.rmse_srgb - floor_ * floor_));
+    row.lod_error_object = std::sqrt(
+        std::max(0.0, object.rmse_srgb * object.rmse_srgb - floor_object_ * floor_object_));
+    row.object_pixels = object.pixels;
+    rows_.push_back(row);
+    return &rows_.back();
+  }
+
+  BenchRow NewRow(const std::string& method) const {
+    BenchRow row;
+    row.asset = asset_.name;
+    row.size_px = size_;
+    row.method = method;
+    return row;
+  }
+
+  void Full() {
+    // The reference (seed 1) and the full mesh as a method (seed 0): their difference is the
+    // noise floor.
+    std::vector<std::string> args = RenderArgs(asset_.mesh, "reference", 1);
+    if (RunSelf(args, log_) != 0)
+      throw format::IoError(asset_.mesh.string() + ": the reference render failed, see " +
+                            log_.string());
+    reference_ = ReadLinearImage(dir_ / "reference.exr");
+    subdiv_level_ = 0;
+    const json stats = ReadJson(dir_ / "reference.json");
+    if (stats.contains("mesh_subdiv_levels") && !stats["mesh_subdiv_levels"].empty())
+      subdiv_level_ = stats["mesh_subdiv_levels"][0].get<int>();
+    RunSelf(RenderArgs(asset_.mesh, "full", 0), log_);
+    const runtime::Image full = ReadLinearImage(dir_ / "full.exr");
+    floor_ = runtime::CompareImages(full, reference_).rmse_srgb;
+    floor_object_ =
+        runtime::CompareImages(full, reference_, ObjectMask(full, reference_)).rmse_srgb;
+    Advance("full");
+    BenchRow row = NewRow("full");
+    const json full_stats = ReadJson(dir_ / "full.json");
+    row.triangle_bytes = full_stats["memory"].value("triangle_bytes", std::uint64_t{0});
+    row.memory_bytes = row.triangle_bytes;
+    row.render_s = full_stats["time"].value("render_s", 0.0);
+    row.rmse = floor_, row.rmse_object = floor_object_;
+    row.noise_floor = floor_, row.noise_floor_object = floor_object_;
+    row.object_pixels =
+        runtime::CompareImages(full, reference_, ObjectMask(full, reference_)).pixels;
+    rows_.push_back(row);
+  }
+
+  const BenchRow* Lod() {
+    // The asset as a one-node scene, svolod's own selection at lambda 1.
+    const std::filesystem::path scene = dir_ / "scene.json";
+    const json j = {
+        {"svolod_scene", 1},
+        {"meshes",
+         {{{"name", asset_.name}, {"path", std::filesystem::absolute(asset_.mesh).string()}}}},
+        {"nodes", {{{"name", asset_.name}, {"mesh", asset_.name}}}}};
+    std::ofstream(scene) << j.dump(2);
+    std::vector<std::string> args = RenderArgs(scene, "lod", 0);
+    args.insert(args.end(), {"--lambda", "1", "--cache", (out_ / "cache").string()});
+    BenchRow row = NewRow("lod");
+    const BenchRow* r = Render(row, args);
+    Advance("lod");
+    if (!r) return nullptr;
+    const json stats = ReadJson(dir_ / "lod.json");
+    BenchRow& back = rows_.back();
+    back.bake_s = stats["lod"]["time"].value("bake_s", 0.0);
+    for (const json& g : stats["lod"]["group_list"])
+      if (!g.value("kept_as_triangles", true)) back.vres = g.value("bake_vres", 0u);
+    return &back;
+  }
+
+  const BenchRow* Svo(const std::string& method, const std::vector<std::string>& bake_options) {
+    const std::filesystem::path svo = dir_ / (method + ".svo");
+    std::vector<std::string> bake = {"bake", asset_.mesh.string(), "-o", svo.string(), "--json"};
+    bake.insert(bake.end(), bake_options.begin(), bake_options.end());
+    const std::filesystem::path bake_json = dir_ / (method + ".bake.json");
+    std::filesystem::remove(bake_json);
+    if (RunSelf(bake, bake_json) != 0) {
+      std::fprintf(stderr, "bench: %s %d px bake %s failed, see %s\n", asset_.name.c_str(), size_,
+                   method.c_str(), bake_json.c_str());
+      Advance("bake");
+      return nullptr;
+    }
+    const json summary = ReadJson(bake_json);
+    BenchRow row = NewRow(method);
+    row.bake_s = summary["time"].value("total_s", 0.0);
+    row.vres = static_cast<std::uint32_t>(std::stoul(bake_options[1]));
+    const BenchRow* r = Render(row, RenderArgs(svo, method, 0));
+    Advance("svo");
+    return r;
+  }
+
+  void Lowpoly(const std::string& method, const std::vector<std::string>& target) {
+    const std::filesystem::path obj = dir_ / (method + ".obj");
+    std::vector<std::string> args = {"lowpoly",  asset_.mesh.string(),         "-o", obj.string(),
+                                     "--subdiv", std::to_string(subdiv_level_)};
+    args.insert(args.end(), target.begin(), target.end());
+    if (RunSelf(args, log_) != 0) {
+      std::fprintf(stderr, "bench: %s %d px %s failed, see %s\n", asset_.name.c_str(), size_,
+                   method.c_str(), log_.c_str());
+      Advance("lowpoly");
+      return;
+    }
+    std::vector<std::string> render = RenderArgs(obj, method, 0);
+    render.insert(render.end(), {"--subdiv", "0"});
+    Render(NewRow(method), render);
+    Advance("lowpoly");
+  }
+
+  const BenchAsset& asset_;
+  const std::filesystem::path out_;
+  const BenchPlan& plan_;
+  std::deque<BenchRow>& rows_;
+  ProgressBar& bar_;
+  double* progress_;
+  double step_;
+  std::string camera_;
+  int size_ = 0;
+  std::filesystem::path dir_, log_;
+  runtime::Image reference_;
+  double floor_ = 0, floor_object_ = 0;
+  int subdiv_level_ = 0;
+};
+
+// ../shared/data's meshes, when the folder is there: one of each kind the project keeps.
+std::vector<BenchAsset> SharedDataAssets(const std::filesystem::path& data) {
+  std::vector<BenchAsset> assets;
+  const std::pair<const char*, const char*> picks[] = {
+      {"bunny_scan", "scanned/bunny/bun_zipper.ply"},
+      {"spot_cage", "subd/spot/spot_control_mesh.obj"}};
+  for (const auto& [name, relative] : picks)
+    if (std::filesystem::is_regular_file(data / relative))
+      assets.push_back({name, data / relative});
+  return assets;
+}
+
+}  // namespace
+
+Command RegisterBench(CLI::App& app) {
+  struct Options {
+    std::string out, data = "../shared/data";
+    std::vector<std::string> assets;
+    bool quick = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "bench", "The evaluation: svolod's LOD and SVOs against the low-poly of the same memory");
+  sub->add_option("assets", o->assets, "meshes to evaluate (default: the built-in set)");
+  sub->add_option("--out", o->out, "the report folder")->required();
+  sub->add_flag("--quick", o->quick, "small assets, 32 and 64 px, 16 spp: a minute or two");
+  sub->add_option("--data", o->data,
+                  "a folder of shared meshes added to the built-in set when present (default "
+                  "../shared/data)");
+  return {
+      sub, [o]() -> int {
+        const std::filesystem::path out = o->out;
+        std::filesystem::create_directories(out);
+        BenchPlan plan;
+        plan.sizes = o->quick ? std::vector<int>{32, 64} : std::vector<int>{32, 64, 128, 256};
+        plan.spp = o->quick ? 16 : 64;
+        plan.all_distributions = !o->quick;
+        plan.lowpoly_ratios = o->quick ? std::vector<double>{0.01} : std::vector<double>{0.1, 0.01};
+        std::vector<BenchAsset> assets;
+        for (const std::string& a : o->assets) {
+          if (!std::filesystem::is_regular_file(a)) {
+            PrintError((a + ": no such mesh").c_str());
+            return kExitBadInput;
+          }
+          assets.push_back({std::filesystem::path(a).stem().string(), a});
+        }
+        if (assets.empty()) {
+          assets = WriteBuiltinBenchAssets(out / "assets", o->quick);
+          if (!o->quick)
+            for (BenchAsset& a : SharedDataAssets(o->data)) assets.push_back(a);
+        }
+        std::deque<BenchRow> rows;
+        ProgressBar bar;
+        double progress = 0;
+        const int per_size =
+            3 + (plan.all_distributions ? 4 : 0) + 1 + static_cast<int>(plan.lowpoly_ratios.size());
+        const double step = 1.0 / static_cast<double>(assets.size() * plan.sizes.size() *
+                                                      static_cast<std::size_t>(per_size));
+        for (const BenchAsset& asset : assets) {
+          AssetBench bench(asset, out, plan, rows, bar, &progress, step);
+          for (const int size : plan.sizes) bench.Run(size);
+        }
+        bar.Finish();
+        WriteBenchReport(out, rows, plan.spp);
+        std::printf("bench: %zu rows in %s (results.csv, report.md)\n", rows.size(),
+                    out.string().c_str());
+        return kExitOk;
+      }};
+}
+
+}  // namespace svolod::tools

@@ -1,0 +1,32 @@
+// The report of `svolod bench`: results.csv (one row per asset, size and method), gnuplot charts
+// (LOD error against memory and against render time per asset, bake time against vres) and
+// report.md, which says per asset and size which of svolod and the low-poly of the same memory
+// wins, and by how much.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <string>
+
+namespace svolod::tools {
+
+struct BenchRow {
+  std::string asset;
+  int size_px = 0;
+  std::string method;
+  std::uint64_t memory_bytes = 0, triangle_bytes = 0, svo_bytes = 0;
+  // sRGB RMSE against the reference (the full mesh, other random numbers), over the image and
+  // over the asset's pixels; the noise floor (the full mesh against the reference); the LOD
+  // error, sqrt(rmse^2 - floor^2).
+  double lod_error = 0, lod_error_object = 0, rmse = 0, rmse_object = 0;
+  double noise_floor = 0, noise_floor_object = 0;
+  std::size_t object_pixels = 0;
+  double render_s = 0, bake_s = 0;
+  std::uint32_t vres = 0;
+};
+
+// Writes DIR/results.csv, DIR/report.md and, when gnuplot is installed, DIR/charts/*.png.
+void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows, int spp);
+
+}  // namespace svolod::tools
