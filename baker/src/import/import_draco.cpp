@@ -34,7 +34,8 @@ std::optional<DracoDeclaredCounts> ReadDeclaredCounts(const char* data, std::siz
   buffer.Init(data, size);
   draco::DracoHeader header;
   if (!draco::PointCloudDecoder::DecodeHeader(&buffer, &header).ok()) return std::nullopt;
-  const std::uint16_t version = DRACO_BITSTREAM_VERSION(header.version_major, header.version_minor);
+  const auto version = static_cast<std::uint16_t>(
+      DRACO_BITSTREAM_VERSION(header.version_major, header.version_minor));
   buffer.set_bitstream_version(version);
   if (version >= DRACO_BITSTREAM_VERSION(1, 3) && (header.flags & METADATA_FLAG_MASK)) {
     draco::GeometryMetadata metadata;
