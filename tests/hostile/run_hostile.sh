@@ -235,6 +235,14 @@ if want commands; then
   EXPECT=2 run_case "cache clean of a file" "cube.obj" cache clean --cache "$in/cube.obj"
   EXPECT=2 run_case "cache clean --max-bytes -1" "max-bytes" cache clean --cache "$work/out" --max-bytes -1
 
+  # --- the low-poly and the bench on what they cannot use ------------------------------------
+  EXPECT=2 run_case "lowpoly of a missing mesh" "nomesh.obj" lowpoly "$in/nomesh.obj" -o "$work/out/l.obj" --ratio 0.5
+  printf 'garbage\n' >"$in/garbage.obj"
+  EXPECT=2 run_case "lowpoly of a mesh without faces" "garbage.obj" lowpoly "$in/garbage.obj" -o "$work/out/l.obj" --ratio 0.5
+  EXPECT=2 run_case "lowpoly onto its input" "cube.obj" lowpoly "$in/cube.obj" -o "$in/cube.obj" --ratio 0.5
+  EXPECT=2 run_case "bench of a missing mesh" "nomesh.obj" bench --out "$work/out/b" "$in/nomesh.obj"
+  EXPECT=2 run_case "bench --out a file" "cube.obj" bench --out "$in/cube.obj" "$in/cube.obj"
+
   # --- outputs that are inputs --------------------------------------------------------------------
   cp "$in/cube.obj" "$work/out/m.obj"
   (ulimit -v "$limit_kb" && timeout -s KILL "$limit_s" "$svolod" bake "$work/out/m.obj" -o "$work/out/m.obj" --vres 8) \

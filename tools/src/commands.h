@@ -21,6 +21,9 @@ Command RegisterInspect(CLI::App& app);
 Command RegisterLowpoly(CLI::App& app);
 Command RegisterRender(CLI::App& app);
 
+// Checks --subdiv's value when the command line is parsed (ParseSubdivLevel, scene_input.h).
+CLI::Validator SubdivLevelValidator();
+
 // Prints "svolod: error: MESSAGE" on stderr as one line (messages already name the file).
 void PrintError(const char* message);
 

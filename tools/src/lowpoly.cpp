@@ -121,75 +121,70 @@ Command RegisterLowpoly(CLI::App& app) {
   triangles->excludes(bytes);
   sub->add_option("--subdiv", o->subdiv,
                   "the surface simplified: subdivision level, or auto (default): half a voxel "
-                  "at vres 256, as a default bake");
+                  "at vres 256, as a default bake")
+      ->check(SubdivLevelValidator());
   sub->add_flag("--json", o->json, "print one JSON object");
-  return {
-      sub, [o, ratio, triangles, bytes]() -> int {
-        if (!*ratio && !*triangles && !*bytes) {
-          PrintError("lowpoly needs one of --ratio, --triangles or --bytes");
-          return kExitBadInput;
-        }
-        const std::optional<int> subdiv = ParseSubdivLevel(o->subdiv);
-        if (!subdiv) {
-          PrintError(
-              ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
-          return kExitBadInput;
-        }
-        std::filesystem::path obj = o->output, mtl = o->output;
-        mtl.replace_extension(".mtl");
-        std::string problem = obj.extension() != ".obj"
-                                  ? o->output + ": the low-poly is written as .obj"
-                                  : OutputProblem(obj, {o->input}, {mtl});
-        if (problem.empty()) problem = OutputProblem(mtl, {o->input}, {obj});
-        if (!problem.empty()) {
-          PrintError(problem.c_str());
-          return kExitBadInput;
-        }
-        int level = 0;
-        const baker::TriangleMesh full = TessellatedSurface(o->input, *subdiv, &level);
-        baker::SimplifyReport report;
-        baker::TriangleMesh low;
-        std::uint64_t measured = 0;
-        if (*bytes) {
-          low = SimplifyToBytes(full, o->bytes, &report, &measured);
-        } else {
-          baker::SimplifyOptions s;
-          s.target_triangles =
-              *triangles ? o->triangles
-                         : static_cast<std::size_t>(
-                               std::llround(o->ratio * static_cast<double>(full.triangles.size())));
-          low = baker::SimplifyMesh(full, s, &report);
-          measured = RenderedTriangleBytes(low);
-        }
-        StagedOutputs outputs;
-        const std::string obj_text = baker::ObjText(low, mtl.filename().string());
-        const std::string mtl_text = baker::MtlText(low.materials);
-        for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
-          outputs.Stage(path, [text](const std::filesystem::path& temporary) {
-            format::WriteFileAtomically(
-                temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
-          });
-        outputs.Commit();
-        const nlohmann::json j = {{"input", o->input},
-                                  {"output", obj.string()},
-                                  {"subdiv_level", level},
-                                  {"triangles_in", report.triangles_in},
-                                  {"triangles", report.triangles_out},
-                                  {"relative_error", report.relative_error},
-                                  {"error", report.error},
-                                  {"sloppy_materials", report.sloppy_materials},
-                                  {"triangle_bytes", measured}};
-        if (o->json)
-          std::printf("%s\n", j.dump().c_str());
-        else
-          std::printf(
-              "lowpoly %s -> %s: %zu -> %zu triangles (level %d), error %.3g (%.3g of "
-              "the extent), %s as triangles\n",
-              o->input.c_str(), obj.string().c_str(), report.triangles_in, report.triangles_out,
-              level, static_cast<double>(report.error), static_cast<double>(report.relative_error),
-              baker::FormatBytes(measured).c_str());
-        return kExitOk;
-      }};
+  return {sub, [o, ratio, triangles, bytes]() -> int {
+            if (!*ratio && !*triangles && !*bytes) {
+              PrintError("lowpoly needs one of --ratio, --triangles or --bytes");
+              return kExitBadInput;
+            }
+            const std::optional<int> subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
+            std::filesystem::path obj = o->output, mtl = o->output;
+            mtl.replace_extension(".mtl");
+            std::string problem = obj.extension() != ".obj"
+                                      ? o->output + ": the low-poly is written as .obj"
+                                      : OutputProblem(obj, {o->input}, {mtl});
+            if (problem.empty()) problem = OutputProblem(mtl, {o->input}, {obj});
+            if (!problem.empty()) {
+              PrintError(problem.c_str());
+              return kExitBadInput;
+            }
+            int level = 0;
+            const baker::TriangleMesh full = TessellatedSurface(o->input, *subdiv, &level);
+            baker::SimplifyReport report;
+            baker::TriangleMesh low;
+            std::uint64_t measured = 0;
+            if (*bytes) {
+              low = SimplifyToBytes(full, o->bytes, &report, &measured);
+            } else {
+              baker::SimplifyOptions s;
+              s.target_triangles =
+                  *triangles ? o->triangles
+                             : static_cast<std::size_t>(std::llround(
+                                   o->ratio * static_cast<double>(full.triangles.size())));
+              low = baker::SimplifyMesh(full, s, &report);
+              measured = RenderedTriangleBytes(low);
+            }
+            StagedOutputs outputs;
+            const std::string obj_text = baker::ObjText(low, mtl.filename().string());
+            const std::string mtl_text = baker::MtlText(low.materials);
+            for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
+              outputs.Stage(path, [text](const std::filesystem::path& temporary) {
+                format::WriteFileAtomically(
+                    temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
+              });
+            outputs.Commit();
+            const nlohmann::json j = {{"input", o->input},
+                                      {"output", obj.string()},
+                                      {"subdiv_level", level},
+                                      {"triangles_in", report.triangles_in},
+                                      {"triangles", report.triangles_out},
+                                      {"relative_error", report.relative_error},
+                                      {"error", report.error},
+                                      {"sloppy_materials", report.sloppy_materials},
+                                      {"triangle_bytes", measured}};
+            if (o->json)
+              std::printf("%s\n", j.dump().c_str());
+            else
+              std::printf(
+                  "lowpoly %s -> %s: %zu -> %zu triangles (level %d), error %.3g (%.3g of "
+                  "the extent), %s as triangles\n",
+                  o->input.c_str(), obj.string().c_str(), report.triangles_in, report.triangles_out,
+                  level, static_cast<double>(report.error),
+                  static_cast<double>(report.relative_error), baker::FormatBytes(measured).c_str());
+            return kExitOk;
+          }};
 }
 
 }  // namespace svolod::tools

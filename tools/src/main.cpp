@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "svolod/baker/error.h"
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
     for (const Command& c : commands)
       if (c.app->parsed()) return c.run();
   } catch (const svolod::format::FormatError& e) {
+    PrintError(e.what());
+    return kExitBadInput;
+  } catch (const svolod::baker::InputError& e) {  // an input the importers or the baker refuse
     PrintError(e.what());
     return kExitBadInput;
   } catch (const svolod::format::IoError& e) {

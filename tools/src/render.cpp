@@ -251,7 +251,8 @@ Command RegisterRender(CLI::App& app) {
       ->required();
   sub->add_option("--subdiv", o->subdiv,
                   "mesh inputs: subdivision level, or auto (default): micro-edges of about a "
-                  "pixel at the mesh's nearest point, never finer than the mesh is");
+                  "pixel at the mesh's nearest point, never finer than the mesh is")
+      ->check(SubdivLevelValidator());
   sub->add_option("--spp", o->settings.spp, "samples per pixel (default 16)");
   sub->add_option("--bounces", o->settings.max_bounces, "indirect bounces (default 8)");
   auto* width = sub->add_option("--width", o->settings.width, "image width (default 640)");
@@ -384,12 +385,7 @@ Command RegisterRender(CLI::App& app) {
           PrintError("a scene file (.json, .gltf, .glb) must be the only input");
           return kExitBadInput;
         }
-        const std::optional<int> parsed_subdiv = ParseSubdivLevel(o->subdiv);
-        if (!parsed_subdiv) {
-          PrintError(
-              ("--subdiv must be auto or a level from 0 to 8, not '" + o->subdiv + "'").c_str());
-          return kExitBadInput;
-        }
+        const std::optional<int> parsed_subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
         const int subdiv_level = *parsed_subdiv;
         if (!is_scene && !o->camera_node.empty()) {
           PrintError("--camera-node needs a glTF scene input");

@@ -1,5 +1,7 @@
 #include "scene_input.h"
 
+#include "commands.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -86,6 +88,15 @@ std::optional<int> ParseSubdivLevel(const std::string& text) {
   } catch (const std::exception&) {
   }
   return std::nullopt;
+}
+
+CLI::Validator SubdivLevelValidator() {
+  return CLI::Validator(
+      [](const std::string& text) -> std::string {
+        return ParseSubdivLevel(text) ? ""
+                                      : "must be auto or a level from 0 to 8, not '" + text + "'";
+      },
+      "auto|0..8");
 }
 
 std::uint64_t RenderedTriangleBytes(const baker::TriangleMesh& mesh) {
