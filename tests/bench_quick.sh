@@ -4,7 +4,7 @@
 # a positive noise floor; every error is finite and not negative; each row covers some of the
 # image but not all of it (an all-black or empty render fails here); the low-poly lands within
 # 10% under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
-# the low-poly of the LOD's memory; report.md holds the verdict table.
+# the low-poly of the LOD's memory; report.md holds the verdict table and the paper's Tables 1 and 2.
 #   bench_quick.sh SVOLOD WORK_DIR
 set -euo pipefail
 svolod=${1:?usage: bench_quick.sh SVOLOD WORK_DIR}
@@ -45,6 +45,22 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
       print "smooth_blob/64: the 1% low-poly is not worse than the LOD-memory low-poly"; bad = 1 }
     exit bad
   }' "$csv"
-[ "$(grep -c '^| [a-z_]* | [0-9]* |' "$work/report.md")" -eq 10 ] ||
+[ "$(grep -Ec '^\| [a-z_]+ \| [0-9]+ \| .* \| [0-9.]+x \| [0-9.]+x \|' "$work/report.md")" -eq 10 ] ||
   { echo "bench_quick: report.md lacks the verdict rows"; exit 1; }
+# The paper's Table 1: the per-voxel sizes of the format (10 B of geometry, 2, 6 and 12 B of
+# vMF, ellipse and Gauss normals, about 4 B of links per inner node).
+for row in "vmf 2.00" "ellipse 6.00" "gauss 12.00"; do
+  set -- $row
+  grep -Eq "^\| $1 \| [0-9]+ \| [0-9]+ \| 4\.[0-9]+ \| 10\.00 \| $2 \(" "$work/report.md" ||
+    { echo "bench_quick: Table 1 lacks the $1 row of $2 B normals"; exit 1; }
+done
+# The paper's Table 2: lambda 0 to 5 of the small city; the lambda 0 row has no LOD error, the
+# lambda 5 row fewer geometry bytes than lambda 0.
+awk -F'|' '/^\| [0-9] \| [0-9]+ \| [0-9.]+ \(/ {
+    gsub(/ /, "", $2); geometry[$2] = $4 + 0; lod[$2] = $9 + 0; ++rows }
+  END {
+    if (rows != 4) { print "bench_quick: Table 2 has " rows " rows, not 4"; exit 1 }
+    if (lod[0] != 0) { print "bench_quick: Table 2 lambda 0 has a LOD error"; exit 1 }
+    if (!(geometry[5] < geometry[0])) { print "bench_quick: Table 2 lambda 5 saves no geometry"; exit 1 }
+  }' "$work/report.md"
 echo "bench_quick: results.csv and report.md hold"

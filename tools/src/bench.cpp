@@ -316,6 +316,95 @@ class AssetBench {
   int subdiv_level_ = 0;
 };
 
+// The paper's Table 1: the asset baked at 64^3 with each distribution, read back by inspect.
+std::vector<Table1Row> PaperTable1(const BenchAsset& asset, const std::filesystem::path& out) {
+  const std::filesystem::path dir = out / "runs" / "table1";
+  std::filesystem::create_directories(dir);
+  std::vector<Table1Row> table;
+  for (const std::string distribution : {"vmf", "ellipse", "gauss"}) {
+    const std::filesystem::path svo = dir / (distribution + ".svo");
+    const std::filesystem::path bake_json = dir / (distribution + ".bake.json");
+    const std::filesystem::path inspect_json = dir / (distribution + ".inspect.json");
+    std::filesystem::remove(bake_json);
+    std::filesystem::remove(inspect_json);
+    if (RunSelf({"bake", asset.mesh.string(), "-o", svo.string(), "--vres", "64", "--distribution",
+                 distribution, "--json"},
+                bake_json) != 0 ||
+        RunSelf({"inspect", svo.string(), "--json"}, inspect_json) != 0) {
+      std::fprintf(stderr, "bench: Table 1 bake (%s) failed, see %s\n", distribution.c_str(),
+                   bake_json.c_str());
+      continue;
+    }
+    const json bake = ReadJson(bake_json), inspect = ReadJson(inspect_json);
+    const json& bytes = inspect["bytes"];
+    const json& per = inspect["bytes_per_voxel"];
+    Table1Row r;
+    r.distribution = distribution;
+    r.voxels = inspect.value("voxels", std::uint64_t{0});
+    r.inner_nodes = inspect.value("inner_nodes", std::uint64_t{0});
+    if (r.inner_nodes > 0)
+      r.nodes_per_inner_node = bytes.value("nodes", 0.0) / static_cast<double>(r.inner_nodes);
+    r.geometry = per.value("geometry", 0.0);
+    r.normals = per.value("normals", 0.0);
+    r.inner_attributes = per.value("inner_attributes", 0.0);
+    r.total = per.value("total", 0.0);
+    r.file_kb = bytes.value("total", 0.0) / 1024;
+    r.bake_s = bake["time"].value("total_s", 0.0);
+    table.push_back(r);
+  }
+  return table;
+}
+
+// The paper's Table 2: the example city rendered at lambda 0 (seeds 0 and 1: the reference and
+// the noise floor) and at each lambda from a cold cache, each against lambda 0.
+std::vector<Table2Row> PaperTable2(const std::filesystem::path& out, bool quick,
+                                   std::string* setup) {
+  const std::filesystem::path dir = out / "runs" / "table2";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path log = dir / "log.txt";
+  std::vector<std::string> city = {"example-city", (dir / "city").string()};
+  if (quick) city.insert(city.end(), {"--blocks-x", "2", "--blocks-z", "2"});
+  const std::string width = quick ? "192" : "640", height = quick ? "108" : "360",
+                    spp = quick ? "16" : "64";
+  *setup = std::string(quick ? "the example city of 2 x 2 blocks" : "the example city") + " at " +
+           width + "x" + height + ", " + spp + " spp";
+  if (RunSelf(city, log) != 0) return {};
+  const auto render = [&](const std::string& lambda, const std::string& name, int seed) {
+    return RunSelf({"render", (dir / "city" / "city.json").string(), "-o",
+                    (dir / (name + ".exr")).string(), "--lambda", lambda, "--width", width,
+                    "--height", height, "--spp", spp, "--seed", std::to_string(seed), "--cache",
+                    (dir / "cache").string(), "--stats-json", (dir / (name + ".json")).string()},
+                   log) == 0;
+  };
+  if (!render("0", "lambda0", 0) || !render("0", "lambda0_seed1", 1)) return {};
+  const runtime::Image reference = ReadLinearImage(dir / "lambda0.exr");
+  const runtime::Image other = ReadLinearImage(dir / "lambda0_seed1.exr");
+  const double floor = runtime::CompareImages(other, reference).rmse_srgb;
+  std::vector<Table2Row> table;
+  for (const char* lambda : {"0", "1", "3", "5"}) {
+    const std::string name = std::string("lambda") + lambda;
+    if (std::string(lambda) != "0" && !render(lambda, name, 0)) continue;
+    const json stats = ReadJson(dir / (name + ".json"));
+    Table2Row r;
+    r.lambda = std::stod(lambda);
+    r.groups = stats["lod"].value("groups", std::size_t{0});
+    r.triangles_replaced = stats["lod"].value("triangles_replaced", std::uint64_t{0});
+    r.geometry_bytes = stats["memory"].value("triangle_bytes", std::uint64_t{0}) +
+                       stats["memory"].value("svo_bytes", std::uint64_t{0});
+    r.material_bytes = stats["memory"].value("material_bytes", std::uint64_t{0});
+    r.bake_s = stats["lod"]["time"].value("bake_s", 0.0);
+    r.render_s = stats["time"].value("render_s", 0.0);
+    const runtime::Image test = ReadLinearImage(dir / (name + ".exr"));
+    r.rmse = runtime::CompareImages(test, reference).rmse_srgb;
+    // Against the seed-1 lambda 0, whose noise is independent of this render's.
+    const double independent = runtime::CompareImages(test, other).rmse_srgb;
+    r.lod_error = std::sqrt(std::max(0.0, independent * independent - floor * floor));
+    table.push_back(r);
+  }
+  return table;
+}
+
 // ../shared/data's meshes, when the folder is there: one of each kind the project keeps.
 std::vector<BenchAsset> SharedDataAssets(const std::filesystem::path& data) {
   std::vector<BenchAsset> assets;
@@ -348,7 +437,11 @@ Command RegisterBench(CLI::App& app) {
   return {
       sub, [o]() -> int {
         const std::filesystem::path out = o->out;
-        std::filesystem::create_directories(out);
+        if (std::error_code error;
+            std::filesystem::exists(out, error) && !std::filesystem::is_directory(out, error)) {
+          PrintError((o->out + ": not a directory (the report folder)").c_str());
+          return kExitBadInput;
+        }
         BenchPlan plan;
         plan.sizes = o->quick ? std::vector<int>{32, 64} : std::vector<int>{32, 64, 128, 256};
         plan.spp = o->quick ? 16 : 64;
@@ -362,6 +455,7 @@ Command RegisterBench(CLI::App& app) {
           }
           assets.push_back({std::filesystem::path(a).stem().string(), a});
         }
+        std::filesystem::create_directories(out);
         if (assets.empty()) {
           assets = WriteBuiltinBenchAssets(out / "assets", o->quick);
           if (!o->quick)
@@ -378,8 +472,13 @@ Command RegisterBench(CLI::App& app) {
           AssetBench bench(asset, out, plan, rows, bar, &progress, step);
           for (const int size : plan.sizes) bench.Run(size);
         }
+        PaperTables tables;
+        tables.table1 = PaperTable1(assets.front(), out);
+        tables.table1_asset = assets.front().name;
+        bar.Update("table 2", 1);
+        tables.table2 = PaperTable2(out, o->quick, &tables.table2_setup);
         bar.Finish();
-        WriteBenchReport(out, rows, plan.spp);
+        WriteBenchReport(out, rows, tables, plan.spp);
         std::printf("bench: %zu rows in %s (results.csv, report.md)\n", rows.size(),
                     out.string().c_str());
         return kExitOk;

@@ -137,9 +137,76 @@ std::string Charts(const std::filesystem::path& dir, const std::deque<BenchRow>&
   return markdown;
 }
 
+// The paper's Table 1 (bytes per voxel; KB for the T-Rex at 64^3) beside ours.
+std::string Table1(const std::vector<Table1Row>& table, const std::string& asset) {
+  if (table.empty()) return "";
+  struct Paper {
+    const char* distribution;
+    double normal_bytes;
+  };
+  constexpr Paper paper[] = {{"vmf", 2}, {"ellipse", 6}, {"gauss", 12}};
+  std::string out = "## The paper's Table 1: bytes per voxel at 64^3\n\n";
+  out += "Ours: " + asset +
+         " baked at --vres 64; the paper's: the T-Rex of its Figure 2. The paper stores 4 B per "
+         "inner node, 10 B of geometry and 2/6/12 B of normal distribution per voxel; ours adds "
+         "the inner levels' attributes (the LOD filter's per-node geometry and normals), counted "
+         "per leaf voxel.\n\n";
+  out +=
+      "| distribution | voxels | inner nodes | node links B/node (paper 4) | geometry B/voxel "
+      "(paper 10) | normals B/voxel (paper) | inner attributes B/voxel | total B/voxel | file "
+      "KB | bake s |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const Table1Row& r : table) {
+    double paper_normal = 0;
+    for (const Paper& p : paper)
+      if (r.distribution == p.distribution) paper_normal = p.normal_bytes;
+    out +=
+        Format("| %s | %llu | %llu | %.2f | %.2f | %.2f (%g) | %.2f | %.2f | %.1f | %.2f |\n",
+               r.distribution.c_str(), static_cast<unsigned long long>(r.voxels),
+               static_cast<unsigned long long>(r.inner_nodes), r.nodes_per_inner_node, r.geometry,
+               r.normals, paper_normal, r.inner_attributes, r.total, r.file_kb, r.bake_s);
+  }
+  return out + "\n";
+}
+
+// The paper's Table 2 (its city at 700x700, 128 spp) beside our example city's sweep.
+std::string Table2(const std::vector<Table2Row>& table, const std::string& setup) {
+  if (table.empty()) return "";
+  struct Paper {
+    double lambda, rmse, geometry_gb, material_gb, render_s, build_s;
+  };
+  constexpr Paper paper[] = {{0, 0, 1.21, 3.53, 109.8, 0.0},
+                             {1, 0.03, 0.46, 1.97, 113.2, 22.3},
+                             {3, 0.08, 0.39, 1.25, 136.1, 28.1},
+                             {5, 0.12, 0.38, 0.72, 162.4, 21.5}};
+  std::string out = "## The paper's Table 2: the lambda sweep\n\n";
+  out += "Ours: " + setup +
+         "; RMSE (sRGB) against lambda 0, LOD error with the floor out. The paper's: its city at "
+         "700x700, 128 spp (geometry and material memory relative to lambda 0 in brackets).\n\n";
+  out +=
+      "| lambda | groups | geometry MiB (% of lambda 0) | material KiB | bake s | render s (x "
+      "lambda 0) | RMSE | LOD error | paper: RMSE, geometry %, material %, render x |\n"
+      "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n";
+  const Table2Row& base = table.front();
+  for (const Table2Row& r : table) {
+    std::string theirs = "-";
+    for (const Paper& p : paper)
+      if (p.lambda == r.lambda)
+        theirs = Format("%.2f, %.0f%%, %.0f%%, %.2fx", p.rmse, 100 * p.geometry_gb / 1.21,
+                        100 * p.material_gb / 3.53, p.render_s / 109.8);
+    out += Format("| %g | %zu | %.1f (%.0f%%) | %.1f | %.1f | %.2f (%.2fx) | %.4f | %.4f | %s |\n",
+                  r.lambda, r.groups, static_cast<double>(r.geometry_bytes) / 1048576,
+                  100.0 * static_cast<double>(r.geometry_bytes) /
+                      static_cast<double>(std::max<std::uint64_t>(1, base.geometry_bytes)),
+                  static_cast<double>(r.material_bytes) / 1024, r.bake_s, r.render_s,
+                  r.render_s / std::max(base.render_s, 1e-9), r.rmse, r.lod_error, theirs.c_str());
+  }
+  return out + "\n";
+}
+
 }  // namespace
 
-void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows, int spp) {
+void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows,
+                      const PaperTables& tables, int spp) {
   WriteText(dir / "results.csv", Csv(rows));
   std::string md = "# svolod bench\n\n";
   md += Format("Each asset framed to N px (in a 2N x 2N image), %d spp, lit by a sky and a sun. ",
@@ -155,6 +222,8 @@ void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRo
       "error ratio: svolod's LOD error over the low-poly's (below 1: svolod is more accurate); "
       "render time ratio: svolod's over the low-poly's.\n\n";
   md += "## Charts\n\n" + Charts(dir, rows) + "\n";
+  md += Table1(tables.table1, tables.table1_asset);
+  md += Table2(tables.table2, tables.table2_setup);
   md += "## All rows\n\nSee results.csv.\n";
   WriteText(dir / "report.md", md);
 }

@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace svolod::tools {
 
@@ -26,7 +27,33 @@ struct BenchRow {
   std::uint32_t vres = 0;
 };
 
+// The paper's Table 1 with our figures: bytes by component of a 64^3 bake, per distribution.
+struct Table1Row {
+  std::string distribution;
+  std::uint64_t voxels = 0, inner_nodes = 0;
+  double nodes_per_inner_node = 0;  // the paper counts its links per node
+  double geometry = 0, normals = 0, inner_attributes = 0, total = 0;  // bytes per voxel
+  double file_kb = 0;
+  double bake_s = 0;
+};
+
+// The paper's Table 2 with our figures: the example city's lambda sweep.
+struct Table2Row {
+  double lambda = 0;
+  std::size_t groups = 0;
+  std::uint64_t triangles_replaced = 0, geometry_bytes = 0, material_bytes = 0;
+  double bake_s = 0, render_s = 0, rmse = 0, lod_error = 0;
+};
+
+struct PaperTables {
+  std::vector<Table1Row> table1;
+  std::string table1_asset;
+  std::vector<Table2Row> table2;
+  std::string table2_setup;  // the city, image size and spp
+};
+
 // Writes DIR/results.csv, DIR/report.md and, when gnuplot is installed, DIR/charts/*.png.
-void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows, int spp);
+void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows,
+                      const PaperTables& tables, int spp);
 
 }  // namespace svolod::tools
