@@ -155,6 +155,16 @@ TEST(LeafVoxelLowerBound, CountsCoveredColumnsAndNeverExceedsTheSampledVoxels) {
   EXPECT_EQ(LeafVoxelLowerBound(box, o, 1u << 30), 16u * 16 - 16);
   EXPECT_EQ(LeafVoxelLowerBound(box, o, 100), 100u);
   EXPECT_EQ(LeafVoxelLowerBound(TriangleMesh(), o, 100), 0u);
+  // Rays pass through a cut-out or a partly covered material: such triangles guarantee nothing.
+  TriangleMesh cutout = box;
+  cutout.materials.at(0).alpha_mode = AlphaMode::kMask;
+  EXPECT_EQ(LeafVoxelLowerBound(cutout, o, 1u << 30), 0u);
+  // Far from the origin, float ray origins cannot keep columns apart: no bound.
+  SampleOptions far = o;
+  far.root_min = {1e7f, 0, 0};
+  TriangleMesh moved = box;
+  for (Vec3& p : moved.positions) p[0] += 1e7f;
+  EXPECT_EQ(LeafVoxelLowerBound(moved, far, 1u << 30), 0u);
 
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> angle(0, 6.28f);

@@ -31,7 +31,12 @@ std::uint64_t CoverColumns(const TriangleMesh& mesh, const SampleOptions& option
   const std::int64_t vres = options.vres;
   const double cell = static_cast<double>(options.root_size) / static_cast<double>(vres);
   std::uint64_t count = 0;
-  for (const auto& tri : mesh.triangles) {
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    // Rays pass through where a material's coverage says so (cut-out leaves, d < 1): such a
+    // triangle guarantees no hit.
+    const std::uint32_t m = mesh.triangle_materials.empty() ? 0 : mesh.triangle_materials[t];
+    if (m < mesh.materials.size() && HasCoverage(mesh.materials[m])) continue;
     Point2 p[3];
     for (int k = 0; k < 3; ++k) {
       const Vec3& x = mesh.positions[tri[k]];
@@ -79,6 +84,13 @@ std::uint64_t LeafVoxelLowerBound(const TriangleMesh& mesh, const SampleOptions&
   if (mesh.triangles.empty() || stop_at == 0 || options.vres == 0 ||
       options.vres > kMaxBoundedVres || !(options.root_size > 0))
     return 0;
+  // The rays' origins are floats in world space: far from the origin their spacing in a column
+  // loses precision, and rays could collapse into fewer columns than counted here.
+  float far = 0;
+  for (int a = 0; a < 3; ++a)
+    far = std::max(far, std::abs(options.root_min[a]) + options.root_size);
+  const float cell = options.root_size / static_cast<float>(options.vres);
+  if (!(std::nextafter(far, INFINITY) - far < cell / 64)) return 0;
   const std::uint64_t cells = std::uint64_t{options.vres} * options.vres;
   std::uint64_t best = 0;
   std::vector<std::uint64_t> covered;
