@@ -353,8 +353,13 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::vector<baker::TriangleMesh> shared_meshes(shared_keys.size());
   oneapi::tbb::parallel_for(std::size_t{0}, shared_keys.size(),
                             [&](std::size_t i) { shared_meshes[i] = tessellate(shared_keys[i]); });
-  std::map<std::pair<int, int>, const baker::TriangleMesh*> shared;
-  for (std::size_t i = 0; i < shared_keys.size(); ++i) shared[shared_keys[i]] = &shared_meshes[i];
+  // Each is freed when the last group that uses it has merged it.
+  std::map<std::pair<int, int>, std::size_t> shared;
+  std::vector<std::atomic<std::size_t>> shared_users(shared_keys.size());
+  for (std::size_t i = 0; i < shared_keys.size(); ++i) {
+    shared[shared_keys[i]] = i;
+    shared_users[i] = groups_using[shared_keys[i]];
+  }
 
   std::atomic<std::size_t> baked{0};
   oneapi::tbb::parallel_for(std::size_t{0}, misses.size(), [&](std::size_t m) {
@@ -364,12 +369,14 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     const auto bake_start = Clock::now();
     baker::TriangleMesh merged;
     std::map<std::pair<int, int>, baker::TriangleMesh> tessellated;  // this group's own
+    std::set<std::size_t> used_shared;
     for (std::size_t k = 0; k < group.items.size(); ++k) {
       const Instance& inst = instances[static_cast<std::size_t>(group.items[k])];
       const auto key = std::pair(inst.mesh, group_levels[g][k]);
       const baker::TriangleMesh* mesh = nullptr;
       if (const auto it = shared.find(key); it != shared.end()) {
-        mesh = it->second;
+        mesh = &shared_meshes[it->second];
+        used_shared.insert(it->second);
       } else {
         auto own = tessellated.find(key);
         if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
@@ -378,6 +385,8 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
       AppendTransformed(merged, *mesh, inst.to_world);
     }
     tessellated.clear();
+    for (const std::size_t i : used_shared)
+      if (--shared_users[i] == 0) shared_meshes[i] = baker::TriangleMesh();
     baker::MeshBakeOptions bake = options.bake;
     bake.vres = group.bake_vres;
     baker::BakeSummary summary;
