@@ -19,6 +19,7 @@
 #include "svolod/baker/memory_budget.h"
 #include "svolod/baker/simplify.h"
 #include "svolod/baker/tessellate.h"
+#include "svolod/baker/texture_cache.h"
 #include "svolod/baker/write_obj.h"
 #include "svolod/format/atomic_file.h"
 
@@ -29,7 +30,8 @@ namespace {
 // a default bake samples.
 constexpr float kAutoVoxelsAcross = 256;
 
-baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int* level) {
+baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int* level,
+                                       std::string* warning) {
   const baker::PolyMesh cage = baker::ImportMesh(input);
   const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
   const float extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
@@ -41,8 +43,10 @@ baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int
     tess.target_edge_length = 0.5f * extent / kAutoVoxelsAcross;
   }
   baker::TessellateReport report;
-  baker::TriangleMesh mesh = baker::Tessellate(cage, tess, nullptr, &report);
+  baker::TextureCache textures;  // displacement: the surface the renderer and the baker see
+  baker::TriangleMesh mesh = baker::Tessellate(cage, tess, &textures, &report);
   *level = report.level;
+  *warning = report.warning;
   return mesh;
 }
 
@@ -124,67 +128,83 @@ Command RegisterLowpoly(CLI::App& app) {
                   "at vres 256, as a default bake")
       ->check(SubdivLevelValidator());
   sub->add_flag("--json", o->json, "print one JSON object");
-  return {sub, [o, ratio, triangles, bytes]() -> int {
-            if (!*ratio && !*triangles && !*bytes) {
-              PrintError("lowpoly needs one of --ratio, --triangles or --bytes");
-              return kExitBadInput;
-            }
-            const std::optional<int> subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
-            std::filesystem::path obj = o->output, mtl = o->output;
-            mtl.replace_extension(".mtl");
-            std::string problem = obj.extension() != ".obj"
-                                      ? o->output + ": the low-poly is written as .obj"
-                                      : OutputProblem(obj, {o->input}, {mtl});
-            if (problem.empty()) problem = OutputProblem(mtl, {o->input}, {obj});
-            if (!problem.empty()) {
-              PrintError(problem.c_str());
-              return kExitBadInput;
-            }
-            int level = 0;
-            const baker::TriangleMesh full = TessellatedSurface(o->input, *subdiv, &level);
-            baker::SimplifyReport report;
-            baker::TriangleMesh low;
-            std::uint64_t measured = 0;
-            if (*bytes) {
-              low = SimplifyToBytes(full, o->bytes, &report, &measured);
-            } else {
-              baker::SimplifyOptions s;
-              s.target_triangles =
-                  *triangles ? o->triangles
-                             : static_cast<std::size_t>(std::llround(
-                                   o->ratio * static_cast<double>(full.triangles.size())));
-              low = baker::SimplifyMesh(full, s, &report);
-              measured = RenderedTriangleBytes(low);
-            }
-            StagedOutputs outputs;
-            const std::string obj_text = baker::ObjText(low, mtl.filename().string());
-            const std::string mtl_text = baker::MtlText(low.materials);
-            for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
-              outputs.Stage(path, [text](const std::filesystem::path& temporary) {
-                format::WriteFileAtomically(
-                    temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
-              });
-            outputs.Commit();
-            const nlohmann::json j = {{"input", o->input},
-                                      {"output", obj.string()},
-                                      {"subdiv_level", level},
-                                      {"triangles_in", report.triangles_in},
-                                      {"triangles", report.triangles_out},
-                                      {"relative_error", report.relative_error},
-                                      {"error", report.error},
-                                      {"sloppy_materials", report.sloppy_materials},
-                                      {"triangle_bytes", measured}};
-            if (o->json)
-              std::printf("%s\n", j.dump().c_str());
-            else
-              std::printf(
-                  "lowpoly %s -> %s: %zu -> %zu triangles (level %d), error %.3g (%.3g of "
-                  "the extent), %s as triangles\n",
-                  o->input.c_str(), obj.string().c_str(), report.triangles_in, report.triangles_out,
-                  level, static_cast<double>(report.error),
-                  static_cast<double>(report.relative_error), baker::FormatBytes(measured).c_str());
-            return kExitOk;
-          }};
+  return {
+      sub, [o, ratio, triangles, bytes]() -> int {
+        if (!*ratio && !*triangles && !*bytes) {
+          PrintError("lowpoly needs one of --ratio, --triangles or --bytes");
+          return kExitBadInput;
+        }
+        const std::optional<int> subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
+        std::filesystem::path obj = o->output, mtl = o->output;
+        mtl.replace_extension(".mtl");
+        std::string problem = obj.extension() != ".obj"
+                                  ? o->output + ": the low-poly is written as .obj"
+                                  : OutputProblem(obj, {o->input}, {mtl});
+        if (problem.empty()) problem = OutputProblem(mtl, {o->input}, {obj});
+        if (!problem.empty()) {
+          PrintError(problem.c_str());
+          return kExitBadInput;
+        }
+        int level = 0;
+        std::string warning;
+        const baker::TriangleMesh full = TessellatedSurface(o->input, *subdiv, &level, &warning);
+        if (!warning.empty())
+          std::fprintf(stderr, "svolod: warning: %s: %s\n", o->input.c_str(), warning.c_str());
+        baker::SimplifyReport report;
+        baker::TriangleMesh low;
+        std::uint64_t measured = 0;
+        if (*bytes) {
+          low = SimplifyToBytes(full, o->bytes, &report, &measured);
+        } else {
+          baker::SimplifyOptions s;
+          s.target_triangles =
+              *triangles ? o->triangles
+                         : static_cast<std::size_t>(
+                               std::llround(o->ratio * static_cast<double>(full.triangles.size())));
+          low = baker::SimplifyMesh(full, s, &report);
+          measured = RenderedTriangleBytes(low);
+        }
+        if (low.triangles.empty()) {
+          PrintError((o->input + ": nothing is left at this target (no triangles)").c_str());
+          return kExitBadInput;
+        }
+        const bool over_budget = *bytes && measured > o->bytes;
+        if (over_budget)
+          std::fprintf(stderr,
+                       "svolod: warning: %s: the smallest simplification takes %llu bytes, more "
+                       "than --bytes %llu\n",
+                       o->input.c_str(), static_cast<unsigned long long>(measured),
+                       static_cast<unsigned long long>(o->bytes));
+        StagedOutputs outputs;
+        const std::string obj_text = baker::ObjText(low, mtl.filename().string());
+        const std::string mtl_text = baker::MtlText(low.materials);
+        for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
+          outputs.Stage(path, [text](const std::filesystem::path& temporary) {
+            format::WriteFileAtomically(
+                temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
+          });
+        outputs.Commit();
+        const nlohmann::json j = {{"input", o->input},
+                                  {"output", obj.string()},
+                                  {"subdiv_level", level},
+                                  {"triangles_in", report.triangles_in},
+                                  {"triangles", report.triangles_out},
+                                  {"relative_error", report.relative_error},
+                                  {"error", report.error},
+                                  {"sloppy_materials", report.sloppy_materials},
+                                  {"triangle_bytes", measured},
+                                  {"over_budget", over_budget}};
+        if (o->json)
+          std::printf("%s\n", j.dump().c_str());
+        else
+          std::printf(
+              "lowpoly %s -> %s: %zu -> %zu triangles (level %d), error %.3g (%.3g of "
+              "the extent), %s as triangles\n",
+              o->input.c_str(), obj.string().c_str(), report.triangles_in, report.triangles_out,
+              level, static_cast<double>(report.error), static_cast<double>(report.relative_error),
+              baker::FormatBytes(measured).c_str());
+        return kExitOk;
+      }};
 }
 
 }  // namespace svolod::tools

@@ -7,6 +7,7 @@
 
 #include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
+#include "svolod/baker/texture_cache.h"
 #include "svolod/runtime/svo_object.h"
 #include "svolod/scene/prepare.h"
 
@@ -54,6 +55,7 @@ ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::Ren
 void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
                      int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats) {
   const scene::LodView view = scene::MakeLodView(camera, width, height);
+  baker::TextureCache textures;  // displacement maps, read where the tessellation displaces
   for (std::size_t i = 0; i < read.cages.size(); ++i) {
     baker::PolyMesh& cage = read.cages[i];
     baker::TessellateOptions tess;
@@ -67,7 +69,7 @@ void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width,
       tess.max_level = tess.level;
     }
     baker::TessellateReport report;
-    const baker::TriangleMesh mesh = baker::Tessellate(cage, tess, nullptr, &report);
+    const baker::TriangleMesh mesh = baker::Tessellate(cage, tess, &textures, &report);
     if (!report.warning.empty())
       stats.warnings.push_back(read.mesh_paths[i].string() + ": " + report.warning);
     cage = {};  // the cage is no longer needed once tessellated

@@ -1,6 +1,7 @@
 #include "svolod/baker/write_obj.h"
 
 #include <cstdio>
+#include <filesystem>
 
 namespace svolod::baker {
 namespace {
@@ -11,8 +12,12 @@ void Append(std::string& out, const char* format, auto... values) {
   if (n > 0) out.append(line, static_cast<std::size_t>(std::min<int>(n, sizeof line - 1)));
 }
 
+// Absolute: the importers resolve a map's path against the MTL's own folder, which is not the
+// folder the source's paths were relative to.
 void AppendMap(std::string& out, const char* key, const std::string& file) {
-  if (!file.empty()) out += std::string(key) + " " + file + "\n";
+  if (!file.empty())
+    out +=
+        std::string(key) + " " + std::filesystem::absolute(file).lexically_normal().string() + "\n";
 }
 
 }  // namespace
