@@ -45,7 +45,7 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
       print "smooth_blob/64: the 1% low-poly is not worse than the LOD-memory low-poly"; bad = 1 }
     exit bad
   }' "$csv"
-[ "$(grep -Ec '^\| [a-z_]+ \| [0-9]+ \| .* \| [0-9.]+x \| [0-9.]+x \|' "$work/report.md")" -eq 10 ] ||
+[ "$(grep -Ec '^\| [a-z_]+ \| [0-9]+ \| .* \| >?[0-9.]+x \| [0-9.]+x \|' "$work/report.md")" -eq 10 ] ||
   { echo "bench_quick: report.md lacks the verdict rows"; exit 1; }
 # The paper's Table 1: the per-voxel sizes of the format (10 B of geometry, 2, 6 and 12 B of
 # vMF, ellipse and Gauss normals, about 4 B of links per inner node).

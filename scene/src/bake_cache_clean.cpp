@@ -43,13 +43,17 @@ std::vector<Entry> ListEntries(const std::filesystem::path& dir, bool dry_run,
     const std::string extension = file.path().extension().string();
     if (!IsCacheKey(stem) || !file.is_regular_file(error)) continue;
     if (extension == ".svo") {
-      Entry e{stem, file.file_size(error), file.last_write_time(error)};
+      std::error_code size_error, time_error, record_error;
+      Entry e{stem, file.file_size(size_error), file.last_write_time(time_error)};
+      if (size_error || time_error) continue;  // gone meanwhile, or unreadable: not ours to judge
       const auto record = WithExtension(dir, stem, ".verified");
-      if (const auto used = std::filesystem::last_write_time(record, error); !error)
+      if (const auto used = std::filesystem::last_write_time(record, record_error); !record_error)
         e.last_use = std::max(e.last_use, used);
       entries.push_back(e);
-    } else if (extension == ".verified" &&
-               !std::filesystem::exists(WithExtension(dir, stem, ".svo"), error)) {
+    } else if (std::error_code exists_error;
+               extension == ".verified" &&
+               !std::filesystem::exists(WithExtension(dir, stem, ".svo"), exists_error) &&
+               !exists_error) {
       ++report.orphan_records;
       if (!dry_run) std::filesystem::remove(file.path(), error);
     }

@@ -48,8 +48,10 @@ struct BenchPlan {
   bool all_distributions = false;
 };
 
-// Runs `svolod ARGS` with output into `log`; returns its exit code.
-int RunSelf(const std::vector<std::string>& args, const std::filesystem::path& log) {
+// Runs `svolod ARGS` with its stderr appended to `log` and its stdout to `out` (or `log` too);
+// returns its exit code.
+int RunSelf(const std::vector<std::string>& args, const std::filesystem::path& log,
+            const std::filesystem::path& out = {}) {
   std::vector<std::string> all = {"svolod"};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -58,9 +60,13 @@ int RunSelf(const std::vector<std::string>& args, const std::filesystem::path& l
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(),
                                    O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  if (out.empty())
+    posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
+  else
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -70,9 +76,27 @@ int RunSelf(const std::vector<std::string>& args, const std::filesystem::path& l
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// A command's JSON output; an empty object when it is missing or not JSON, so that every lookup
+// below (value(), contains()) finds nothing rather than failing.
 json ReadJson(const std::filesystem::path& path) {
   std::ifstream in(path);
-  return json::parse(in, nullptr, /*allow_exceptions=*/false);
+  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() ? j : json::object();
+}
+
+// The object at `key` of `j`, or an empty one.
+const json& Member(const json& j, const char* key) {
+  static const json empty = json::object();
+  const auto it = j.find(key);
+  return it != j.end() && it->is_object() ? *it : empty;
+}
+
+// Removes a run's outputs before it runs, so that a failed run never leaves an earlier bench's
+// files to be read as its own.
+void RemoveOutputs(const std::filesystem::path& dir, const std::string& name) {
+  std::error_code error;
+  for (const char* extension : {".exr", ".png", ".json", ".svo", ".obj", ".mtl", ".bake.json"})
+    std::filesystem::remove(dir / (name + extension), error);
 }
 
 // The camera that frames the asset's bounding sphere at `size` px in a (2 size)^2 image.
@@ -174,16 +198,19 @@ class AssetBench {
 
   // Renders, then fills the row's memory, time and errors against the reference (seed 1).
   const BenchRow* Render(BenchRow row, std::vector<std::string> args) {
+    std::error_code error;
+    std::filesystem::remove(dir_ / (row.method + ".exr"), error);
+    std::filesystem::remove(dir_ / (row.method + ".json"), error);
     if (RunSelf(args, log_) != 0) {
       std::fprintf(stderr, "bench: %s %d px %s failed, see %s\n", asset_.name.c_str(), size_,
                    row.method.c_str(), log_.c_str());
       return nullptr;
     }
     const json stats = ReadJson(dir_ / (row.method + ".json"));
-    row.triangle_bytes = stats["memory"].value("triangle_bytes", std::uint64_t{0});
-    row.svo_bytes = stats["memory"].value("svo_bytes", std::uint64_t{0});
+    row.triangle_bytes = Member(stats, "memory").value("triangle_bytes", std::uint64_t{0});
+    row.svo_bytes = Member(stats, "memory").value("svo_bytes", std::uint64_t{0});
     row.memory_bytes = row.triangle_bytes + row.svo_bytes;
-    row.render_s = stats["time"].value("render_s", 0.0);
+    row.render_s = Member(stats, "time").value("render_s", 0.0);
     const runtime::Image test = ReadLinearImage(dir_ / (row.method + ".exr"));
     const runtime::Image& reference = reference_;
     const runtime::ImageError all = runtime::CompareImages(test, reference);
@@ -213,6 +240,7 @@ class AssetBench {
   void Full() {
     // The reference (seed 1) and the full mesh as a method (seed 0): their difference is the
     // noise floor.
+    RemoveOutputs(dir_, "reference");
     std::vector<std::string> args = RenderArgs(asset_.mesh, "reference", 1);
     if (RunSelf(args, log_) != 0)
       throw format::IoError(asset_.mesh.string() + ": the reference render failed, see " +
@@ -220,9 +248,14 @@ class AssetBench {
     reference_ = ReadLinearImage(dir_ / "reference.exr");
     subdiv_level_ = 0;
     const json stats = ReadJson(dir_ / "reference.json");
-    if (stats.contains("mesh_subdiv_levels") && !stats["mesh_subdiv_levels"].empty())
-      subdiv_level_ = stats["mesh_subdiv_levels"][0].get<int>();
-    RunSelf(RenderArgs(asset_.mesh, "full", 0), log_);
+    if (const auto levels = stats.find("mesh_subdiv_levels");
+        levels != stats.end() && levels->is_array() && !levels->empty() &&
+        levels->front().is_number_integer())
+      subdiv_level_ = levels->front().get<int>();
+    RemoveOutputs(dir_, "full");
+    if (RunSelf(RenderArgs(asset_.mesh, "full", 0), log_) != 0)
+      throw format::IoError(asset_.mesh.string() + ": the full mesh's render failed, see " +
+                            log_.string());
     const runtime::Image full = ReadLinearImage(dir_ / "full.exr");
     floor_ = runtime::CompareImages(full, reference_).rmse_srgb;
     floor_object_ =
@@ -230,9 +263,9 @@ class AssetBench {
     Advance("full");
     BenchRow row = NewRow("full");
     const json full_stats = ReadJson(dir_ / "full.json");
-    row.triangle_bytes = full_stats["memory"].value("triangle_bytes", std::uint64_t{0});
+    row.triangle_bytes = Member(full_stats, "memory").value("triangle_bytes", std::uint64_t{0});
     row.memory_bytes = row.triangle_bytes;
-    row.render_s = full_stats["time"].value("render_s", 0.0);
+    row.render_s = Member(full_stats, "time").value("render_s", 0.0);
     row.rmse = floor_, row.rmse_object = floor_object_;
     row.noise_floor = floor_, row.noise_floor_object = floor_object_;
     row.object_pixels =
@@ -250,16 +283,20 @@ class AssetBench {
         {"nodes", {{{"name", asset_.name}, {"mesh", asset_.name}}}}};
     std::ofstream(scene) << j.dump(2);
     std::vector<std::string> args = RenderArgs(scene, "lod", 0);
-    args.insert(args.end(), {"--lambda", "1", "--cache", (out_ / "cache").string()});
+    // A cache of its own, emptied first: the bake time is a cold bake's.
+    std::filesystem::remove_all(dir_ / "cache");
+    args.insert(args.end(), {"--lambda", "1", "--cache", (dir_ / "cache").string()});
     BenchRow row = NewRow("lod");
     const BenchRow* r = Render(row, args);
     Advance("lod");
     if (!r) return nullptr;
     const json stats = ReadJson(dir_ / "lod.json");
     BenchRow& back = rows_.back();
-    back.bake_s = stats["lod"]["time"].value("bake_s", 0.0);
-    for (const json& g : stats["lod"]["group_list"])
-      if (!g.value("kept_as_triangles", true)) back.vres = g.value("bake_vres", 0u);
+    back.bake_s = Member(Member(stats, "lod"), "time").value("bake_s", 0.0);
+    const json& lod = Member(stats, "lod");
+    if (const auto groups = lod.find("group_list"); groups != lod.end() && groups->is_array())
+      for (const json& g : *groups)
+        if (!g.value("kept_as_triangles", true)) back.vres = g.value("bake_vres", 0u);
     return &back;
   }
 
@@ -269,7 +306,7 @@ class AssetBench {
     bake.insert(bake.end(), bake_options.begin(), bake_options.end());
     const std::filesystem::path bake_json = dir_ / (method + ".bake.json");
     std::filesystem::remove(bake_json);
-    if (RunSelf(bake, bake_json) != 0) {
+    if (RunSelf(bake, log_, bake_json) != 0) {
       std::fprintf(stderr, "bench: %s %d px bake %s failed, see %s\n", asset_.name.c_str(), size_,
                    method.c_str(), bake_json.c_str());
       Advance("bake");
@@ -277,7 +314,7 @@ class AssetBench {
     }
     const json summary = ReadJson(bake_json);
     BenchRow row = NewRow(method);
-    row.bake_s = summary["time"].value("total_s", 0.0);
+    row.bake_s = Member(summary, "time").value("total_s", 0.0);
     row.vres = static_cast<std::uint32_t>(std::stoul(bake_options[1]));
     const BenchRow* r = Render(row, RenderArgs(svo, method, 0));
     Advance("svo");
@@ -329,8 +366,8 @@ std::vector<Table1Row> PaperTable1(const BenchAsset& asset, const std::filesyste
     std::filesystem::remove(inspect_json);
     if (RunSelf({"bake", asset.mesh.string(), "-o", svo.string(), "--vres", "64", "--distribution",
                  distribution, "--json"},
-                bake_json) != 0 ||
-        RunSelf({"inspect", svo.string(), "--json"}, inspect_json) != 0) {
+                dir / "log.txt", bake_json) != 0 ||
+        RunSelf({"inspect", svo.string(), "--json"}, dir / "log.txt", inspect_json) != 0) {
       std::fprintf(stderr, "bench: Table 1 bake (%s) failed, see %s\n", distribution.c_str(),
                    bake_json.c_str());
       continue;
@@ -349,7 +386,7 @@ std::vector<Table1Row> PaperTable1(const BenchAsset& asset, const std::filesyste
     r.inner_attributes = per.value("inner_attributes", 0.0);
     r.total = per.value("total", 0.0);
     r.file_kb = bytes.value("total", 0.0) / 1024;
-    r.bake_s = bake["time"].value("total_s", 0.0);
+    r.bake_s = Member(bake, "time").value("total_s", 0.0);
     table.push_back(r);
   }
   return table;
@@ -388,13 +425,13 @@ std::vector<Table2Row> PaperTable2(const std::filesystem::path& out, bool quick,
     const json stats = ReadJson(dir / (name + ".json"));
     Table2Row r;
     r.lambda = std::stod(lambda);
-    r.groups = stats["lod"].value("groups", std::size_t{0});
-    r.triangles_replaced = stats["lod"].value("triangles_replaced", std::uint64_t{0});
-    r.geometry_bytes = stats["memory"].value("triangle_bytes", std::uint64_t{0}) +
-                       stats["memory"].value("svo_bytes", std::uint64_t{0});
-    r.material_bytes = stats["memory"].value("material_bytes", std::uint64_t{0});
-    r.bake_s = stats["lod"]["time"].value("bake_s", 0.0);
-    r.render_s = stats["time"].value("render_s", 0.0);
+    r.groups = Member(stats, "lod").value("groups", std::size_t{0});
+    r.triangles_replaced = Member(stats, "lod").value("triangles_replaced", std::uint64_t{0});
+    r.geometry_bytes = Member(stats, "memory").value("triangle_bytes", std::uint64_t{0}) +
+                       Member(stats, "memory").value("svo_bytes", std::uint64_t{0});
+    r.material_bytes = Member(stats, "memory").value("material_bytes", std::uint64_t{0});
+    r.bake_s = Member(Member(stats, "lod"), "time").value("bake_s", 0.0);
+    r.render_s = Member(stats, "time").value("render_s", 0.0);
     const runtime::Image test = ReadLinearImage(dir / (name + ".exr"));
     r.rmse = runtime::CompareImages(test, reference).rmse_srgb;
     // Against the seed-1 lambda 0, whose noise is independent of this render's.

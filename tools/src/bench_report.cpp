@@ -67,9 +67,12 @@ std::string VerdictTable(const std::deque<BenchRow>& rows) {
                        : error_ratio < 1                  ? "svolod on error, low-poly on time"
                        : time_ratio <= 1                  ? "low-poly on error, svolod on time"
                                                           : "low-poly";
-    out += Format("| %s | %d | %s | %.1f | %.4f | %.4f | %.2fx | %.2fx | %s |\n", asset.c_str(),
-                  size, svo->method.c_str(), static_cast<double>(svo->memory_bytes) / 1024,
-                  svo->lod_error_object, low->lod_error_object, error_ratio, time_ratio, wins);
+    // Past 100x the low-poly sits at the noise floor (often the full mesh itself, when the
+    // LOD's memory holds all of it): the ratio only says "far worse".
+    const std::string ratio = error_ratio > 100 ? ">100x" : Format("%.2fx", error_ratio);
+    out += Format("| %s | %d | %s | %.1f | %.4f | %.4f | %s | %.2fx | %s |\n", asset.c_str(), size,
+                  svo->method.c_str(), static_cast<double>(svo->memory_bytes) / 1024,
+                  svo->lod_error_object, low->lod_error_object, ratio.c_str(), time_ratio, wins);
   }
   return out;
 }

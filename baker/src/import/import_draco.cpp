@@ -33,7 +33,9 @@ std::optional<DracoDeclaredCounts> ReadDeclaredCounts(const char* data, std::siz
   draco::DecoderBuffer buffer;
   buffer.Init(data, size);
   draco::DracoHeader header;
-  if (!draco::PointCloudDecoder::DecodeHeader(&buffer, &header).ok()) return std::nullopt;
+  if (!draco::PointCloudDecoder::DecodeHeader(&buffer, &header).ok() ||
+      header.encoder_type != draco::TRIANGULAR_MESH)
+    return std::nullopt;  // the decoder names what is wrong with the header, or the point cloud
   const auto version = static_cast<std::uint16_t>(
       DRACO_BITSTREAM_VERSION(header.version_major, header.version_minor));
   buffer.set_bitstream_version(version);
