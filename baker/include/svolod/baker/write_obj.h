@@ -14,9 +14,9 @@ namespace svolod::baker {
 std::string ObjText(const TriangleMesh& mesh, const std::string& mtl_file);
 
 // newmtl per material: Kd, Ks, Pr, Pm, Ps, Pc, Pcr, aniso, d, Ke and the texture maps MTL can
-// name (map_Kd, map_Pr, map_Pm, norm, map_Ke, map_d), as absolute paths. Not in MTL, so not written: subsurface,
-// specular and sheen tints, glTF's packed metallic-roughness texture, and displacement (the
-// mesh is the displaced surface already).
+// name (map_Kd, map_Pr, map_Pm, norm, map_Ke, map_d), as absolute paths. Not in MTL, so not
+// written: subsurface, specular and sheen tints, glTF's packed metallic-roughness texture, and
+// displacement (the mesh is the displaced surface already).
 std::string MtlText(const std::vector<Material>& materials);
 
 }  // namespace svolod::baker
