@@ -47,6 +47,6 @@ summary "$out/city_lambda$lambda.log"
 echo "  LOD groups          $out/city_groups.png (each SVO in its own colour, triangles grey)"
 echo "  difference          $out/city_difference.png"
 lod_error=$(awk -v e="$(rmse "$out/city_compare_independent.json")" \
-  -v n="$(rmse "$out/city_noise_floor.json")" 'BEGIN { d = e * e - n * n; printf "%.4f", d > 0 ? sqrt(d) : 0 }')
+  -v n="$(rmse "$out/city_noise_floor.json")" 'BEGIN { d = e * e - n * n; printf "%.4f", (d > 0 ? sqrt(d) : 0) }')
 echo "  LOD error           $lod_error (RMSE $(rmse "$out/city_compare_independent.json") against lambda 0 of other random numbers, noise floor at $spp spp $(rmse "$out/city_noise_floor.json") taken out)"
 echo "  bake cache          $out/cache (run again: every group is a cache hit)"
