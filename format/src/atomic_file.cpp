@@ -154,4 +154,8 @@ void WriteFileAtomically(const std::filesystem::path& path, std::span<const std:
   }
 }
 
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view text) {
+  WriteFileAtomically(path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
+}
+
 }  // namespace svolod::format

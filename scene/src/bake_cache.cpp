@@ -77,8 +77,7 @@ std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
     }
     file.Verify();
     try {
-      format::WriteFileAtomically(
-          record, {reinterpret_cast<const std::byte*>(identity.data()), identity.size()});
+      format::WriteFileAtomically(record, identity);
     } catch (const format::IoError&) {
       // A read-only cache still serves verified hits; they are verified again next time.
     }

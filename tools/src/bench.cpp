@@ -258,8 +258,9 @@ class AssetBench {
                             log_.string());
     const runtime::Image full = ReadLinearImage(dir_ / "full.exr");
     floor_ = runtime::CompareImages(full, reference_).rmse_srgb;
-    floor_object_ =
-        runtime::CompareImages(full, reference_, ObjectMask(full, reference_)).rmse_srgb;
+    const runtime::ImageError full_object =
+        runtime::CompareImages(full, reference_, ObjectMask(full, reference_));
+    floor_object_ = full_object.rmse_srgb;
     Advance("full");
     BenchRow row = NewRow("full");
     const json full_stats = ReadJson(dir_ / "full.json");
@@ -268,8 +269,7 @@ class AssetBench {
     row.render_s = Member(full_stats, "time").value("render_s", 0.0);
     row.rmse = floor_, row.rmse_object = floor_object_;
     row.noise_floor = floor_, row.noise_floor_object = floor_object_;
-    row.object_pixels =
-        runtime::CompareImages(full, reference_, ObjectMask(full, reference_)).pixels;
+    row.object_pixels = full_object.pixels;
     rows_.push_back(row);
   }
 

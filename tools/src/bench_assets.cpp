@@ -18,10 +18,6 @@ using baker::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  format::WriteFileAtomically(path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
-}
-
 baker::Material NamedMaterial(const char* name, float r, float g, float b, float roughness,
                               float metallic = 0) {
   baker::Material m;
@@ -127,8 +123,8 @@ TriangleMesh Tube(const Vec3& p0, const Vec3& p1, float radius, int sides) {
 BenchAsset WriteMesh(const std::filesystem::path& dir, const std::string& name,
                      const TriangleMesh& mesh) {
   const std::filesystem::path obj = dir / (name + ".obj");
-  WriteText(obj, baker::ObjText(mesh, name + ".mtl"));
-  WriteText(dir / (name + ".mtl"), baker::MtlText(mesh.materials));
+  format::WriteFileAtomically(obj, baker::ObjText(mesh, name + ".mtl"));
+  format::WriteFileAtomically(dir / (name + ".mtl"), baker::MtlText(mesh.materials));
   return {name, obj};
 }
 
@@ -167,8 +163,8 @@ BenchAsset DisplacedCage(const std::filesystem::path& dir, bool quick) {
   obj +=
       "f 1/1 3/2 4/3 2/4\nf 5/1 6/2 8/3 7/4\nf 1/1 2/2 6/3 5/4\nf 3/1 7/2 8/3 4/4\n"
       "f 1/1 5/2 7/3 3/4\nf 2/1 4/2 8/3 6/4\n";
-  WriteText(dir / "displaced_cage.obj", obj);
-  WriteText(
+  format::WriteFileAtomically(dir / "displaced_cage.obj", obj);
+  format::WriteFileAtomically(
       dir / "displaced_cage.mtl",
       "newmtl stone\nKd 0.6 0.6 0.55\nPr 0.7\ndisp -mm -0.04 0.08 displaced_cage_height.png\n");
   return {"displaced_cage", dir / "displaced_cage.obj"};

@@ -13,10 +13,6 @@
 namespace svolod::tools {
 namespace {
 
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  format::WriteFileAtomically(path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
-}
-
 std::string Format(const char* format, auto... values) {
   char text[512];
   std::snprintf(text, sizeof text, format, values...);
@@ -99,7 +95,7 @@ std::string Charts(const std::filesystem::path& dir, const std::deque<BenchRow>&
     std::string plot_memory, plot_time;
     for (const auto& [method, text] : data) {
       const std::filesystem::path file = dir / "charts" / (asset + "." + method + ".csv");
-      WriteText(file, text);
+      format::WriteFileAtomically(file, text);
       const std::string sep = plot_memory.empty() ? "plot " : ", ";
       plot_memory +=
           sep + "'" + file.string() + "' using 1:2 with linespoints title '" + method + "'";
@@ -125,7 +121,7 @@ std::string Charts(const std::filesystem::path& dir, const std::deque<BenchRow>&
     if (r.method.rfind("svo_", 0) == 0 && r.vres > 0)
       bakes += Format("%u,%.4f\n", r.vres, r.bake_s);
   if (!bakes.empty()) {
-    WriteText(dir / "charts" / "bakes.csv", bakes);
+    format::WriteFileAtomically(dir / "charts" / "bakes.csv", bakes);
     script +=
         "set logscale y\nset title 'bake time against vres'\nset xlabel 'vres'\n"
         "set ylabel 'bake s'\nset output '" +
@@ -133,7 +129,7 @@ std::string Charts(const std::filesystem::path& dir, const std::deque<BenchRow>&
         (dir / "charts" / "bakes.csv").string() + "' using 1:2 with points title 'bakes'\n";
     markdown += "![bake time against vres](charts/bake_vs_vres.png)\n";
   }
-  WriteText(dir / "charts" / "charts.gp", script);
+  format::WriteFileAtomically(dir / "charts" / "charts.gp", script);
   if (std::system(
           ("gnuplot '" + (dir / "charts" / "charts.gp").string() + "' 2>/dev/null").c_str()) != 0)
     return "(gnuplot failed on charts/charts.gp)\n";
@@ -210,7 +206,7 @@ std::string Table2(const std::vector<Table2Row>& table, const std::string& setup
 
 void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows,
                       const PaperTables& tables, int spp) {
-  WriteText(dir / "results.csv", Csv(rows));
+  format::WriteFileAtomically(dir / "results.csv", Csv(rows));
   std::string md = "# svolod bench\n\n";
   md += Format("Each asset framed to N px (in a 2N x 2N image), %d spp, lit by a sky and a sun. ",
                spp);
@@ -228,7 +224,7 @@ void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRo
   md += Table1(tables.table1, tables.table1_asset);
   md += Table2(tables.table2, tables.table2_setup);
   md += "## All rows\n\nSee results.csv.\n";
-  WriteText(dir / "report.md", md);
+  format::WriteFileAtomically(dir / "report.md", md);
 }
 
 }  // namespace svolod::tools

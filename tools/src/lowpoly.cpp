@@ -180,8 +180,7 @@ Command RegisterLowpoly(CLI::App& app) {
         const std::string mtl_text = baker::MtlText(low.materials);
         for (const auto& [path, text] : {std::pair{obj, &obj_text}, std::pair{mtl, &mtl_text}})
           outputs.Stage(path, [text](const std::filesystem::path& temporary) {
-            format::WriteFileAtomically(
-                temporary, {reinterpret_cast<const std::byte*>(text->data()), text->size()});
+            format::WriteFileAtomically(temporary, *text);
           });
         outputs.Commit();
         const nlohmann::json j = {{"input", o->input},

@@ -539,10 +539,8 @@ Command RegisterRender(CLI::App& app) {
         try {
           if (!o->stats_json.empty()) {
             const std::string text = report.dump(2) + "\n";
-            outputs.Stage(o->stats_json, [&](const auto& path) {
-              format::WriteFileAtomically(
-                  path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
-            });
+            outputs.Stage(o->stats_json,
+                          [&](const auto& path) { format::WriteFileAtomically(path, text); });
           }
           outputs.Commit();
         } catch (const format::IoError& e) {

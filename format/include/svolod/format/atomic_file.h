@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <span>
+#include <string_view>
 
 namespace svolod::format {
 
@@ -13,6 +14,8 @@ namespace svolod::format {
 // temporary is named .NAME.tmp.HOST.PID.XXXXXX; those left behind in a directory by processes of
 // this host that no longer run (killed by SIGKILL) are removed by a process's first write there.
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
+// The same for text (JSON, CSV, OBJ, scripts).
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
 
 // Removes the temporaries of WriteFileAtomically in `dir` whose writer, a process of this host,
 // no longer runs (SIGKILL leaves them); returns how many (that would be removed, with dry_run).
