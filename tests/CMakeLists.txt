@@ -6,9 +6,9 @@ include(GoogleTest)
 add_library(svolod_test_support STATIC support/random_octree.cpp support/file_bytes.cpp
   support/cli.cpp support/statistics.cpp support/process_memory.cpp)
 if(NOT SVOLOD_FORMAT_ONLY)
-  add_library(svolod_test_shapes STATIC support/shapes.cpp)
-  target_include_directories(svolod_test_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(svolod_test_shapes PUBLIC svolod::baker)
+  add_library(svolod_test_shapes INTERFACE)  # support/shapes.h: the evaluation's shapes
+  target_include_directories(svolod_test_shapes INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(svolod_test_shapes INTERFACE svolod::evaluation)
 endif()
 target_include_directories(svolod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(svolod_test_support PUBLIC svolod::format PRIVATE XXHash::xxhash)
@@ -60,6 +60,7 @@ if(NOT SVOLOD_FORMAT_ONLY)
   # The lights test writes environment maps with OpenImageIO.
   svolod_add_test(test_lights runtime svolod::runtime svolod_test_shapes OpenImageIO::OpenImageIO)
   svolod_add_test(test_textures runtime svolod::runtime OpenImageIO::OpenImageIO)
+  svolod_add_test(test_stability runtime svolod::evaluation)
   svolod_add_test(test_lod_selection scene svolod::scene)
   svolod_add_test(test_scene scene svolod::scene nlohmann_json::nlohmann_json
     OpenImageIO::OpenImageIO)

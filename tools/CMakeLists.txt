@@ -9,6 +9,14 @@ add_library(svolod_executable_memory OBJECT src/huge_page_new.cpp src/mmap_thres
 add_library(svolod::executable_memory ALIAS svolod_executable_memory)
 svolod_target_warnings(svolod_executable_memory)
 
+# The evaluation's library: procedural shapes and the stability suite, which `svolod bench`
+# reports and the tests (tests/test_stability.cpp) assert.
+add_library(svolod_evaluation STATIC src/evaluation/shapes.cpp src/evaluation/stability.cpp)
+add_library(svolod::evaluation ALIAS svolod_evaluation)
+target_include_directories(svolod_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(svolod_evaluation PUBLIC svolod::baker svolod::runtime PRIVATE svolod::scene)
+svolod_target_warnings(svolod_evaluation)
+
 add_executable(svolod
   src/main.cpp
   src/bake.cpp
@@ -30,7 +38,7 @@ add_executable(svolod
   src/svo_report.cpp)
 find_package(OpenImageIOFixed REQUIRED)
 find_package(TBB REQUIRED)
-target_link_libraries(svolod PRIVATE svolod::executable_memory svolod::format svolod::baker svolod::runtime svolod::scene CLI11::CLI11 TBB::tbb
+target_link_libraries(svolod PRIVATE svolod::executable_memory svolod::evaluation svolod::format svolod::baker svolod::runtime svolod::scene CLI11::CLI11 TBB::tbb
   OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 target_compile_definitions(svolod PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")

@@ -29,6 +29,7 @@
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/group_view.h"
+#include "svolod/runtime/normal_divergence.h"
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/prepare.h"
 
@@ -72,6 +73,8 @@ struct Options {
   std::string distribution = "vmf";
   std::string subdiv = "auto";
   std::string camera_node;
+  std::string normal_divergence, normal_divergence_map;
+  int divergence_rays = 512;
   std::string sampling = "first-hit";
   float env_intensity = 1, env_rotation = 0;
   std::optional<double> lambda, offscreen_multiplier, vmax, max_svo_fraction;
@@ -238,6 +241,23 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
   return out;
 }
 
+// --normal-divergence: the rendered scene against the ground truth, the mesh tessellated for this
+// camera to micro-edges of a quarter pixel (at most level 6), so that each pixel sees the normals
+// of about 16 facets of the displaced surface (the paper's ground truth is its five times
+// subdivided mesh).
+runtime::NormalDivergence MeasureDivergence(const Options& o, const runtime::RenderScene& scene,
+                                            const runtime::Camera& camera,
+                                            const runtime::RenderSettings& settings) {
+  runtime::RenderScene reference;
+  SceneInputStats stats;
+  ReadInputs read = ReadRenderInputs({o.normal_divergence}, reference, stats);
+  AddRenderMeshes(read, camera, settings.width, settings.height, -1, reference, stats,
+                  {.micro_edge_pixels = 0.25, .max_level = 6});
+  reference.Commit();
+  return runtime::MeasureNormalDivergence(scene, reference, camera, settings.width, settings.height,
+                                          o.divergence_rays, settings.seed);
+}
+
 }  // namespace
 
 Command RegisterRender(CLI::App& app) {
@@ -298,6 +318,15 @@ Command RegisterRender(CLI::App& app) {
       ->check(CLI::IsMember({"first-hit", "all-hits"}));
   sub->add_option("--show-groups", o->show_groups,
                   "also write an image with each LOD group in its own colour, triangles grey");
+  sub->add_option("--normal-divergence", o->normal_divergence,
+                  "a ground-truth mesh: also measure, per pixel, the Jensen-Shannon divergence "
+                  "of the normals the rays find in the inputs and in it (the paper's Figure 5)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--normal-divergence-map", o->normal_divergence_map,
+                  "the divergence's heat map image (blue 0, green 0.5, red 1)");
+  sub->add_option("--divergence-rays", o->divergence_rays,
+                  "camera rays per pixel for --normal-divergence (default 512, the paper's)")
+      ->check(CLI::Range(1, 65536));
 
   return {
       sub, [o, width, height]() -> int {
@@ -387,6 +416,10 @@ Command RegisterRender(CLI::App& app) {
         }
         const std::optional<int> parsed_subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
         const int subdiv_level = *parsed_subdiv;
+        if (!o->normal_divergence_map.empty() && o->normal_divergence.empty()) {
+          PrintError("--normal-divergence-map needs --normal-divergence REFERENCE");
+          return kExitBadInput;
+        }
         if (!is_scene && !o->camera_node.empty()) {
           PrintError("--camera-node needs a glTF scene input");
           return kExitBadInput;
@@ -408,8 +441,9 @@ Command RegisterRender(CLI::App& app) {
           if (png == std::filesystem::path(o->output)) png.clear();  // -o x.png: one file
           std::vector<std::filesystem::path> inputs(o->inputs.begin(), o->inputs.end());
           inputs.push_back(o->env_map);
-          const std::vector<std::filesystem::path> outputs = {o->output, png, o->stats_json,
-                                                              o->show_groups};
+          inputs.push_back(o->normal_divergence);
+          const std::vector<std::filesystem::path> outputs = {
+              o->output, png, o->stats_json, o->show_groups, o->normal_divergence_map};
           for (std::size_t i = 0; i < outputs.size(); ++i) {
             if (outputs[i].empty()) continue;
             std::vector<std::filesystem::path> others(outputs.begin(), outputs.begin() + i);
@@ -424,6 +458,7 @@ Command RegisterRender(CLI::App& app) {
           }
         }
         Loaded loaded;
+        std::optional<runtime::NormalDivergence> divergence;
         runtime::Camera camera;
         ProgressBar bar;
         try {
@@ -443,6 +478,8 @@ Command RegisterRender(CLI::App& app) {
             loaded.lod["groups"] = inputs.svos;
             loaded.subdiv_levels = std::move(inputs.subdiv_levels);
           }
+          if (!o->normal_divergence.empty())
+            divergence = MeasureDivergence(*o, *loaded.scene, camera, settings);
         } catch (const baker::InputError& e) {
           PrintError(e.what());
           return kExitBadInput;
@@ -504,12 +541,16 @@ Command RegisterRender(CLI::App& app) {
               WriteSrgbImage(path, runtime::RenderGroupView(*loaded.scene, camera, settings.width,
                                                             settings.height));
             });
+          if (divergence && !o->normal_divergence_map.empty())
+            outputs.Stage(o->normal_divergence_map, [&](const auto& path) {
+              WriteSrgbImage(path, runtime::NormalDivergenceHeatMap(*divergence));
+            });
         } catch (const format::IoError& e) {
           PrintError(e.what());
           return kExitIoError;
         }
         const runtime::SceneMemory memory = loaded.scene->memory();
-        const json report = {
+        json report = {
             {"rays", stats.rays},
             {"time",
              {{"load_s", load_s - loaded.bake_s},
@@ -536,6 +577,11 @@ Command RegisterRender(CLI::App& app) {
               {"height", image.height},
               {"spp", settings.spp}}},
         };
+        if (divergence)
+          report["normal_divergence"] = {
+              {"reference", o->normal_divergence}, {"rays_per_pixel", o->divergence_rays},
+              {"mean_jsd", divergence->mean_jsd},  {"mean_jsd_floor", divergence->mean_jsd_floor},
+              {"pixels", divergence->pixels},      {"map", o->normal_divergence_map}};
         try {
           if (!o->stats_json.empty()) {
             const std::string text = report.dump(2) + "\n";
@@ -568,6 +614,11 @@ Command RegisterRender(CLI::App& app) {
                     static_cast<double>(stats.rays), stats.render_s,
                     static_cast<double>(stats.rays) / std::max(stats.render_s, 1e-9));
         if (!o->show_groups.empty()) std::printf("groups: %s\n", o->show_groups.c_str());
+        if (divergence)
+          std::printf(
+              "normal divergence: mean JSD %.4f against %s (floor %.4f), %zu pixels x %d rays\n",
+              divergence->mean_jsd, o->normal_divergence.c_str(), divergence->mean_jsd_floor,
+              divergence->pixels, o->divergence_rays);
         return kExitOk;
       }};
 }

@@ -15,10 +15,6 @@ namespace svolod::tools {
 
 namespace {
 
-// The finest level auto picks for a mesh the eye is inside (no nearest point to size a pixel
-// at): each level quadruples the triangles.
-constexpr int kMaxAutoSubdivLevel = 4;
-
 void Grow(ReadInputs& read, runtime::Vec3 lo, runtime::Vec3 hi) {
   runtime::Vec3& a = read.bounds_min;
   runtime::Vec3& b = read.bounds_max;
@@ -53,7 +49,8 @@ ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::Ren
 }
 
 void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
-                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats) {
+                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats,
+                     const AutoSubdiv& automatic) {
   const scene::LodView view = scene::MakeLodView(camera, width, height);
   baker::TextureCache textures;  // displacement maps, read where the tessellation displaces
   for (std::size_t i = 0; i < read.cages.size(); ++i) {
@@ -64,8 +61,9 @@ void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width,
       tess.level = subdiv_level;
       tess.max_level = subdiv_level;
     } else {
-      tess.level =
-          scene::PixelSubdivLevel(cage, view, read.cage_bounds[i], 1.0, kMaxAutoSubdivLevel);
+      // A finer target reads as a larger object.
+      tess.level = scene::PixelSubdivLevel(cage, view, read.cage_bounds[i],
+                                           1.0 / automatic.micro_edge_pixels, automatic.max_level);
       tess.max_level = tess.level;
     }
     baker::TessellateReport report;

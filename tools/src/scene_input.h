@@ -36,11 +36,20 @@ struct ReadInputs {
 ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::RenderScene& scene,
                             SceneInputStats& stats);
 
-// Tessellates each mesh and adds it to `scene`. `subdiv_level` < 0 (auto): micro-edges of about
-// one pixel at the mesh's nearest point for this camera and image height, never finer than the
-// mesh is (scene::PixelSubdivLevel, as scenes do); otherwise that uniform level.
+// How finely mesh inputs tessellate at --subdiv auto: micro-edges of about `micro_edge_pixels`
+// at the mesh's nearest point, at most `max_level` (also the level of a mesh the eye is inside,
+// which has no nearest point to size a pixel at; each level quadruples the triangles).
+struct AutoSubdiv {
+  double micro_edge_pixels = 1.0;
+  int max_level = 4;
+};
+
+// Tessellates each mesh and adds it to `scene`. `subdiv_level` < 0 (auto): the level `automatic`
+// asks for this camera and image height, never finer than the mesh is (scene::PixelSubdivLevel,
+// as scenes do); otherwise that uniform level.
 void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width, int height,
-                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats);
+                     int subdiv_level, runtime::RenderScene& scene, SceneInputStats& stats,
+                     const AutoSubdiv& automatic = {});
 
 // --subdiv's value: "auto" is -1, else a level from 0 to 8; nullopt for anything else.
 std::optional<int> ParseSubdivLevel(const std::string& text);

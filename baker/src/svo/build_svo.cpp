@@ -304,7 +304,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
       format::MortonDecode(topo.cells[i], &cell[0], &cell[1], &cell[2]);
       double centre[3];
       for (int a = 0; a < 3; ++a) centre[a] = options.root_min[a] + (cell[a] + 0.5) * size;
-      double lo = 1e300, hi = -1e300;
+      double lo = 1e300, hi = -1e300, sum = 0;
       for (std::size_t k = begin; k < end; ++k) {
         const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
         double d = 0, cos_theta = 0;
@@ -316,7 +316,9 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         const double margin = 0.5 * options.sample_spacing * sin_theta;
         lo = std::min(lo, d - margin);
         hi = std::max(hi, d + margin);
+        sum += d;
       }
+      if (options.single_plane && end > begin) lo = hi = sum / static_cast<double>(end - begin);
       g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
       g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
     }

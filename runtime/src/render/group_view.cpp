@@ -44,11 +44,7 @@ Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width,
   image.width = width;
   image.height = height;
   image.rgb.assign(static_cast<std::size_t>(width) * height * 3, 0.0f);
-  const Vec3 forward = Normalize(camera.target - camera.eye);
-  const Vec3 right = Normalize(Cross(forward, camera.up));
-  const Vec3 up = Cross(right, forward);
-  const float tan_half = std::tan(0.5f * camera.vertical_fov_degrees * kPi / 180);
-  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  const PinholeRays pinhole(camera, width, height);
   const int n = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<float>(spp)))));
   oneapi::tbb::parallel_for(0, height, [&](int py) {
     for (int px = 0; px < width; ++px) {
@@ -56,14 +52,8 @@ Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width,
       for (int s = 0; s < n * n; ++s) {  // a stratified grid: deterministic, no noise to read
         const float jx = (static_cast<float>(s % n) + 0.5f) / static_cast<float>(n);
         const float jy = (static_cast<float>(s / n) + 0.5f) / static_cast<float>(n);
-        const float sx =
-            (2 * (static_cast<float>(px) + jx) / static_cast<float>(width) - 1) * tan_half * aspect;
-        const float sy =
-            (1 - 2 * (static_cast<float>(py) + jy) / static_cast<float>(height)) * tan_half;
-        SceneRay ray;
-        ray.origin = camera.eye;
-        ray.direction = Normalize(forward + right * sx + up * sy);
-        ray.spread = 2 * tan_half / static_cast<float>(height);
+        const SceneRay ray =
+            pinhole.Through(static_cast<float>(px) + jx, static_cast<float>(py) + jy);
         const auto hit = scene.Intersect(ray);
         if (!hit) {
           sum += Vec3{0.08f, 0.08f, 0.1f};

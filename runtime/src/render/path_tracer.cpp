@@ -8,6 +8,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "pcg32.h"
 #include "svolod/format/limits.h"
 #include "svolod/runtime/disney_brdf.h"
 #include "svolod/runtime/normal_distribution.h"
@@ -15,29 +16,6 @@
 namespace svolod::runtime {
 
 namespace {
-
-// PCG32 (O'Neill 2014): small, fast, and seeded per pixel and sample so that the image does not
-// depend on the thread count or the tile order.
-class Pcg32 {
- public:
-  Pcg32(std::uint64_t seed, std::uint64_t stream) : inc_((stream << 1u) | 1u) {
-    Next();
-    state_ += seed;
-    Next();
-  }
-  std::uint32_t Next() {
-    const std::uint64_t old = state_;
-    state_ = old * 6364136223846793005ull + inc_;
-    const auto xorshifted = static_cast<std::uint32_t>(((old >> 18u) ^ old) >> 27u);
-    const auto rot = static_cast<std::uint32_t>(old >> 59u);
-    return (xorshifted >> rot) | (xorshifted << ((32 - rot) & 31));
-  }
-  float Uniform() { return std::min(0.99999994f, static_cast<float>(Next()) * 0x1p-32f); }
-  Vec2 Uniform2() { return {Uniform(), Uniform()}; }
-
- private:
-  std::uint64_t state_ = 0, inc_;
-};
 
 float PowerHeuristic(float a, float b) {
   return a * a / (a * a + b * b);
@@ -70,26 +48,11 @@ Vec3 RotateY(Vec3 d, float cos_a, float sin_a) {
   return {cos_a * d.x + sin_a * d.z, d.y, -sin_a * d.x + cos_a * d.z};
 }
 
-// Draws n_shade at an SVO hit from the voxel's distribution (Section 5.3), in the SVO's object
-// space, then moves it to world space.
+// Draws n_shade at an SVO hit (SampleHitNormal), with three uniforms for the Gauss and two for
+// the others.
 Vec3 SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
-  const Vec3 mean = h.n_geom_object;
-  const auto& p = h.normal_params;
-  Vec3 n = mean;
-  switch (h.distribution) {
-    case 0:
-      n = SampleVmf(mean, p[0], rng.Uniform2());
-      break;
-    case 1:
-      n = SampleEllipse(mean, p[0], p[1], p[2], rng.Uniform2());
-      break;
-    case 2: {
-      const Vec3 u3 = {rng.Uniform(), rng.Uniform(), rng.Uniform()};
-      n = SampleGauss(mean, p.data(), u3);
-      break;
-    }
-  }
-  return h.to_world ? h.to_world->Normal(n) : n;
+  const Vec2 u = rng.Uniform2();
+  return SampleHitNormal(h, {u.x, u.y, h.distribution == 2 ? rng.Uniform() : 0.0f});
 }
 
 // What the viewer sees of a voxel's normal distribution is its visible part: normals facing wo,
@@ -197,6 +160,27 @@ Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees) {
   return c;
 }
 
+PinholeRays::PinholeRays(const Camera& camera, int image_width, int image_height)
+    : eye(camera.eye),
+      forward(Normalize(camera.target - camera.eye)),
+      right(Normalize(Cross(forward, camera.up))),
+      up(Cross(right, forward)),
+      tan_half(std::tan(0.5f * camera.vertical_fov_degrees * kPi / 180)),
+      aspect(static_cast<float>(image_width) / static_cast<float>(image_height)),
+      pixel_spread(2 * tan_half / static_cast<float>(image_height)),
+      width(image_width),
+      height(image_height) {}
+
+SceneRay PinholeRays::Through(float x, float y) const {
+  const float sx = (2 * x / static_cast<float>(width) - 1) * tan_half * aspect;
+  const float sy = (1 - 2 * y / static_cast<float>(height)) * tan_half;
+  SceneRay ray;
+  ray.origin = eye;
+  ray.direction = Normalize(forward + right * sx + up * sy);
+  ray.spread = pixel_spread;
+  return ray;
+}
+
 Image RenderImage(const RenderScene& scene, const Camera& camera, const Environment& environment,
                   const Sun& sun, const RenderSettings& settings, RenderStats* stats,
                   const std::function<void(double)>& progress) {
@@ -206,13 +190,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
   image.height = settings.height;
   image.rgb.assign(static_cast<std::size_t>(settings.width) * settings.height * 3, 0.0f);
 
-  const Vec3 forward = Normalize(camera.target - camera.eye);
-  const Vec3 right = Normalize(Cross(forward, camera.up));
-  const Vec3 up = Cross(right, forward);
-  const float tan_half = std::tan(0.5f * camera.vertical_fov_degrees * kPi / 180);
-  const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
-  // One pixel's angle: the primary rays' cone spread (Igehy's isotropic ray differential).
-  const float pixel_spread = 2 * tan_half / static_cast<float>(settings.height);
+  const PinholeRays pinhole(camera, settings.width, settings.height);
   const float extent = Length(scene.bounds_max() - scene.bounds_min());
   const float epsilon = 1e-5f * std::max(extent, 1e-3f);
   const Vec3 sun_dir =
@@ -236,26 +214,19 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
               static_cast<std::uint64_t>(py) * static_cast<std::uint64_t>(settings.width) +
                   static_cast<std::uint64_t>(px));
     const Vec2 jitter = rng.Uniform2();
-    const float sx =
-        (2 * (static_cast<float>(px) + jitter.x) / static_cast<float>(settings.width) - 1) *
-        tan_half * aspect;
-    const float sy =
-        (1 - 2 * (static_cast<float>(py) + jitter.y) / static_cast<float>(settings.height)) *
-        tan_half;
-    SceneRay ray;
-    ray.origin = camera.eye;
-    ray.direction = Normalize(forward + right * sx + up * sy);
+    SceneRay ray =
+        pinhole.Through(static_cast<float>(px) + jitter.x, static_cast<float>(py) + jitter.y);
     if (lens_radius > 0) {
       // Thin lens: from a point on the lens towards where the pinhole ray meets the plane of
       // focus (PBR 4th ed. Section 5.2.3). Every lens point sees that point of the plane in
       // the same pixel, so the plane is sharp.
       const Vec2 lens = SampleUniformDiskConcentric(rng.Uniform2());
       const Vec3 focus =
-          camera.eye + ray.direction * (focus_distance / Dot(ray.direction, forward));
-      ray.origin = camera.eye + (right * lens.x + up * lens.y) * lens_radius;
+          camera.eye + ray.direction * (focus_distance / Dot(ray.direction, pinhole.forward));
+      ray.origin = camera.eye + (pinhole.right * lens.x + pinhole.up * lens.y) * lens_radius;
       ray.direction = Normalize(focus - ray.origin);
     }
-    ray.spread = settings.footprint_lod ? pixel_spread : 0;
+    if (!settings.footprint_lod) ray.spread = 0;
     Vec3 radiance{0, 0, 0}, throughput{1, 1, 1};
     float previous_pdf = 0;  // 0: the previous vertex was the camera (no MIS)
     for (int bounce = 0; bounce <= settings.max_bounces; ++bounce) {

@@ -2,6 +2,7 @@
 
 #include "alias_table.h"
 #include "svolod/format/split_mix.h"
+#include "svolod/runtime/normal_distribution.h"
 #include "texture_lookup.h"
 
 #include <embree3/rtcore.h>
@@ -725,6 +726,25 @@ float RenderScene::EmitterPdfArea(const SceneHit& hit) const {
   if (hit.emitter < 0 || static_cast<std::size_t>(hit.emitter) >= impl_->emitter_pdf_area.size())
     return 0;
   return impl_->emitter_pdf_area[static_cast<std::size_t>(hit.emitter)];
+}
+
+Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u) {
+  if (!hit.svo) return hit.n_shade;
+  const Vec3 mean = hit.n_geom_object;
+  const auto& p = hit.normal_params;
+  Vec3 n = mean;
+  switch (hit.distribution) {
+    case 0:
+      n = SampleVmf(mean, p[0], {u.x, u.y});
+      break;
+    case 1:
+      n = SampleEllipse(mean, p[0], p[1], p[2], {u.x, u.y});
+      break;
+    case 2:
+      n = SampleGauss(mean, p.data(), u);
+      break;
+  }
+  return hit.to_world ? hit.to_world->Normal(n) : n;
 }
 
 Vec3 RenderScene::bounds_min() const {

@@ -6,6 +6,7 @@ target_sources(svolod_runtime PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/environment_map.cpp
   ${CMAKE_CURRENT_LIST_DIR}/group_view.cpp
   ${CMAKE_CURRENT_LIST_DIR}/image_error.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/normal_divergence.cpp
   ${CMAKE_CURRENT_LIST_DIR}/path_tracer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/render_scene.cpp
   ${CMAKE_CURRENT_LIST_DIR}/texture_lookup.cpp)

@@ -25,7 +25,11 @@ struct SvoBuildOptions {
   float root_size = 1;
   Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
   format::Distribution distribution = format::Distribution::kVmf;
-  bool contours = true;      // false: slabs span whole voxels (the paper's Figure 2, middle)
+  bool contours = true;  // false: slabs span whole voxels (the paper's Figure 2, middle)
+  // With contours: one plane per node instead of two, at the samples' mean offset along n_geom
+  // (a zero-thickness slab: the plane-only approximation the stability suite holds the two
+  // contour planes against).
+  bool single_plane = false;
   float sample_spacing = 0;  // SampleSet::sample_spacing, widens slabs by each sample's patch
   // Samples closer than slab_dilation * sample_spacing to a neighbouring occupied voxel also
   // bound that voxel's slab, so neighbouring slabs overlap at their common face (watertight).

@@ -32,6 +32,21 @@ struct Camera {
   float focus_distance = 0;
 };
 
+// The pinhole rays of a camera through an image: the primary rays of the path tracer, the group
+// view and the normal divergence, which therefore see the same pixels at the same footprint.
+struct PinholeRays {
+  PinholeRays(const Camera& camera, int width, int height);
+  // The ray from the eye through image position (x, y), in pixels from the top left (a pixel's
+  // centre is its index + 0.5), with the cone spread of one pixel's angle (Igehy's isotropic ray
+  // differential).
+  SceneRay Through(float x, float y) const;
+
+  Vec3 eye, forward, right, up;
+  float tan_half = 0, aspect = 1;
+  float pixel_spread = 0;
+  int width = 0, height = 0;
+};
+
 // What makes a camera untraceable, as a phrase ("the eye equals the target"), or "" for none:
 // non-finite or out-of-range values (beyond format::kMaxCoordinate), eye at the target, an up
 // vector of zero length or along the view, a field of view outside (0, 180) degrees, a negative

@@ -54,6 +54,11 @@ struct SceneHit {
   int emitter = -1;  // emissive triangles: the index in the scene's light list (EmitterPdfArea)
 };
 
+// The shading normal a hit shows, in world space: a triangle's n_shade; at an SVO hit one drawn
+// from the voxel's normal distribution (the paper's Section 5.3) with the uniforms u (the Gauss
+// uses all three, vMF and ellipse u.x and u.y).
+Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u);
+
 // A point drawn on the scene's emissive triangles (RenderScene::SampleEmitter).
 struct EmitterSample {
   Vec3 p;              // world space

@@ -1,4 +1,4 @@
-#include "shapes.h"
+#include "svolod/tools/shapes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "svolod/baker/build_svo.h"
 #include "svolod/format/writer.h"
 
-namespace svolod::test_support {
+namespace svolod::tools {
 
 using baker::TriangleMesh;
 using baker::Vec3;
@@ -101,7 +101,8 @@ void Append(TriangleMesh& a, const TriangleMesh& b) {
 
 std::filesystem::path BakeTriangleMesh(const TriangleMesh& mesh, std::uint32_t depth, float lo,
                                        float size, const std::filesystem::path& path,
-                                       baker::SamplingMode mode, bool contours) {
+                                       baker::SamplingMode mode, bool contours, bool single_plane,
+                                       format::Distribution distribution) {
   baker::SampleOptions so;
   so.vres = 1u << depth;
   so.root_min = {lo, lo, lo};
@@ -116,8 +117,10 @@ std::filesystem::path BakeTriangleMesh(const TriangleMesh& mesh, std::uint32_t d
   bo.bbox_max = {lo + size, lo + size, lo + size};
   bo.sample_spacing = set.sample_spacing;
   bo.contours = contours;
+  bo.single_plane = single_plane;
+  bo.distribution = distribution;
   format::WriteSvo(path, baker::BuildSvo(set.samples, mesh.materials, nullptr, bo).contents("{}"));
   return path;
 }
 
-}  // namespace svolod::test_support
+}  // namespace svolod::tools
