@@ -4,7 +4,8 @@
 # a positive noise floor; every error is finite and not negative; each row covers some of the
 # image but not all of it (an all-black or empty render fails here); the low-poly lands within
 # 10% under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
-# the low-poly of the LOD's memory; report.md holds the verdict table and the paper's Tables 1 and 2.
+# the low-poly of the LOD's memory; report.md holds the verdict table, the paper's Tables 1 and 2
+# and Figure 5, and the stability suite with every criterion holding.
 #   bench_quick.sh SVOLOD WORK_DIR
 set -euo pipefail
 svolod=${1:?usage: bench_quick.sh SVOLOD WORK_DIR}
@@ -63,4 +64,23 @@ awk -F'|' '/^\| [0-9] \| [0-9]+ \| [0-9.]+ \(/ {
     if (lod[0] != 0) { print "bench_quick: Table 2 lambda 0 has a LOD error"; exit 1 }
     if (!(geometry[5] < geometry[0])) { print "bench_quick: Table 2 lambda 5 saves no geometry"; exit 1 }
   }' "$work/report.md"
+# The paper's Figure 5: the low-poly and the three distributions, each mean JSD above the floor
+# and at most 1, with its heat map written.
+awk -F'|' '/^\| (lowpoly|svo_vmf|svo_ellipse|svo_gauss) \| [0-9.]+ \| [0-9.]+ \|$/ {
+    gsub(/ /, "", $2); jsd = $3 + 0; floor = $4 + 0
+    if (!(jsd > floor && jsd <= 1)) { print "bench_quick: Figure 5 " $2 " JSD " jsd " floor " floor; exit 1 }
+    ++rows }
+  END { if (rows != 4) { print "bench_quick: Figure 5 has " rows " rows, not 4"; exit 1 } }' "$work/report.md"
+for method in lowpoly svo_vmf svo_ellipse svo_gauss; do
+  [ -s "$work/runs/figure5/${method}_jsd.png" ] || { echo "bench_quick: no $method heat map"; exit 1; }
+done
+# The stability suite: eight failure modes, each criterion holding, Figure 4 written.
+[ "$(grep -Ec '^\| [^|]+ \| [^|]+ \| [^|]+ \| yes \|$' "$work/report.md")" -eq 8 ] ||
+  { echo "bench_quick: the stability table lacks eight holding rows"; exit 1; }
+[ -s "$work/figure4.png" ] && [ -s "$work/stability.csv" ] ||
+  { echo "bench_quick: figure4.png or stability.csv missing"; exit 1; }
+# Every method's noise floor is its own (two renders of it), so none is 0.
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  !($col["noise_floor"] > 0) { print "bench_quick: no noise floor in " $0; bad = 1 }
+  END { exit bad }' "$csv"
 echo "bench_quick: results.csv and report.md hold"

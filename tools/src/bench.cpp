@@ -99,6 +99,22 @@ void RemoveOutputs(const std::filesystem::path& dir, const std::string& name) {
     std::filesystem::remove(dir / (name + extension), error);
 }
 
+// A render's arguments with its outputs renamed to `name` (-o and --stats-json in the same
+// folder) and another --seed.
+std::vector<std::string> WithOutputsAndSeed(std::vector<std::string> args, const std::string& name,
+                                            int seed) {
+  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+    const std::filesystem::path value = args[i + 1];
+    if (args[i] == "-o")
+      args[i + 1] = (value.parent_path() / (name + ".exr")).string();
+    else if (args[i] == "--stats-json")
+      args[i + 1] = (value.parent_path() / (name + ".json")).string();
+    else if (args[i] == "--seed")
+      args[i + 1] = std::to_string(seed);
+  }
+  return args;
+}
+
 // The camera that frames the asset's bounding sphere at `size` px in a (2 size)^2 image.
 std::string FramingCamera(const baker::Bounds3& b) {
   double c[3], r2 = 0;
@@ -169,6 +185,49 @@ class AssetBench {
     }
   }
 
+  // The paper's Figure 5 at `size` px (after Run(size)): the low-poly of the LOD's memory and
+  // SVOs of each distribution at the run's vres, each against the mesh by normal divergence.
+  std::vector<Figure5Row> Figure5(int size) {
+    size_ = size;
+    const std::filesystem::path run = out_ / "runs" / asset_.name / std::to_string(size);
+    dir_ = out_ / "runs" / "figure5";
+    std::filesystem::create_directories(dir_);
+    log_ = dir_ / "log.txt";
+    std::uint32_t vres = PowerOfTwoAtLeast(size);
+    for (const BenchRow& r : rows_)
+      if (r.asset == asset_.name && r.size_px == size && r.method == "svo_vmf") vres = r.vres;
+    std::vector<Figure5Row> figure;
+    const auto measure = [&](const std::string& method, const std::filesystem::path& input,
+                             std::vector<std::string> extra) {
+      std::vector<std::string> args = RenderArgs(input, method, 0);
+      const std::string map = method + "_jsd.png";
+      args.insert(args.end(), {"--normal-divergence", asset_.mesh.string(),
+                               "--normal-divergence-map", (dir_ / map).string()});
+      args.insert(args.end(), extra.begin(), extra.end());
+      if (RunSelf(args, log_) != 0) {
+        std::fprintf(stderr, "bench: Figure 5 %s failed, see %s\n", method.c_str(), log_.c_str());
+        return;
+      }
+      const json stats = ReadJson(dir_ / (method + ".json"));
+      const json& d = Member(stats, "normal_divergence");
+      figure.push_back({method, d.value("mean_jsd", 0.0), d.value("mean_jsd_floor", 0.0),
+                        "runs/figure5/" + map, "runs/figure5/" + method + ".png"});
+    };
+    for (const char* method : {"lowpoly", "svo_vmf", "svo_ellipse", "svo_gauss"})
+      RemoveOutputs(dir_, method);
+    if (std::filesystem::is_regular_file(run / "lowpoly.obj"))
+      measure("lowpoly", run / "lowpoly.obj", {"--subdiv", "0"});
+    for (const char* distribution : {"vmf", "ellipse", "gauss"}) {
+      const std::string method = std::string("svo_") + distribution;
+      const std::filesystem::path svo = dir_ / (method + ".svo");
+      if (RunSelf({"bake", asset_.mesh.string(), "-o", svo.string(), "--vres", std::to_string(vres),
+                   "--distribution", distribution},
+                  log_) == 0)
+        measure(method, svo, {});
+    }
+    return figure;
+  }
+
  private:
   static std::uint32_t PowerOfTwoAtLeast(int n) {
     std::uint32_t v = 1;
@@ -211,19 +270,38 @@ class AssetBench {
     row.svo_bytes = Member(stats, "memory").value("svo_bytes", std::uint64_t{0});
     row.memory_bytes = row.triangle_bytes + row.svo_bytes;
     row.render_s = Member(stats, "time").value("render_s", 0.0);
+    // The same render with other random numbers: the method's own noise.
+    const std::string again = row.method + "_seed2";
+    RemoveOutputs(dir_, again);
+    if (RunSelf(WithOutputsAndSeed(args, again, 2), log_) != 0) {
+      std::fprintf(stderr, "bench: %s %d px %s (seed 2) failed, see %s\n", asset_.name.c_str(),
+                   size_, row.method.c_str(), log_.c_str());
+      return nullptr;
+    }
     const runtime::Image test = ReadLinearImage(dir_ / (row.method + ".exr"));
+    const runtime::Image other = ReadLinearImage(dir_ / (again + ".exr"));
     const runtime::Image& reference = reference_;
+    const std::vector<std::uint8_t> mask = ObjectMask(test, reference);
     const runtime::ImageError all = runtime::CompareImages(test, reference);
-    const runtime::ImageError object =
-        runtime::CompareImages(test, reference, ObjectMask(test, reference));
+    const runtime::ImageError object = runtime::CompareImages(test, reference, mask);
     row.rmse = all.rmse_srgb;
     row.rmse_object = object.rmse_srgb;
-    row.noise_floor = floor_, row.noise_floor_object = floor_object_;
-    // MSE = LOD bias^2 + both renders' noise variances; the floor (the full mesh against itself,
-    // other random numbers) is the latter: what remains is the LOD's own error.
-    row.lod_error = std::sqrt(std::max(0.0, all.rmse_srgb * all.rmse_srgb - floor_ * floor_));
-    row.lod_error_object = std::sqrt(
-        std::max(0.0, object.rmse_srgb * object.rmse_srgb - floor_object_ * floor_object_));
+    // MSE = LOD bias^2 + the method's noise variance + the reference's. Two renders of the
+    // method differ by twice its variance, the full mesh and the reference by twice the
+    // reference's: the floor is half of each, and what remains is the LOD's own error. (One
+    // floor for all, the full mesh's, read a method less noisy than the full mesh, such as a
+    // smooth SVO, as better than exact.)
+    const auto floor = [&](double own_rmse, double full_floor) {
+      return std::sqrt(0.5 * own_rmse * own_rmse + 0.5 * full_floor * full_floor);
+    };
+    row.noise_floor = floor(runtime::CompareImages(test, other).rmse_srgb, floor_);
+    row.noise_floor_object =
+        floor(runtime::CompareImages(test, other, mask).rmse_srgb, floor_object_);
+    row.lod_error =
+        std::sqrt(std::max(0.0, all.rmse_srgb * all.rmse_srgb - row.noise_floor * row.noise_floor));
+    row.lod_error_object =
+        std::sqrt(std::max(0.0, object.rmse_srgb * object.rmse_srgb -
+                                    row.noise_floor_object * row.noise_floor_object));
     row.object_pixels = object.pixels;
     rows_.push_back(row);
     return &rows_.back();
@@ -505,11 +583,28 @@ Command RegisterBench(CLI::App& app) {
             3 + (plan.all_distributions ? 4 : 0) + 1 + static_cast<int>(plan.lowpoly_ratios.size());
         const double step = 1.0 / static_cast<double>(assets.size() * plan.sizes.size() *
                                                       static_cast<std::size_t>(per_size));
-        for (const BenchAsset& asset : assets) {
-          AssetBench bench(asset, out, plan, rows, bar, &progress, step);
-          for (const int size : plan.sizes) bench.Run(size);
-        }
         PaperTables tables;
+        // Figure 5 on the displaced cage (the paper's is a displaced T-Rex), else the first.
+        const int figure5_size = o->quick ? 64 : 128;
+        std::size_t figure5_asset = 0;
+        for (std::size_t i = 0; i < assets.size(); ++i)
+          if (assets[i].name == "displaced_cage") figure5_asset = i;
+        for (std::size_t i = 0; i < assets.size(); ++i) {
+          AssetBench bench(assets[i], out, plan, rows, bar, &progress, step);
+          for (const int size : plan.sizes) bench.Run(size);
+          if (i == figure5_asset) {
+            bar.Update("figure 5", progress);
+            tables.figure5 = bench.Figure5(figure5_size);
+            tables.figure5_setup = assets[i].name + " at " + std::to_string(figure5_size) + " px";
+          }
+        }
+        bar.Update("stability", progress);
+        runtime::Image figure4;
+        tables.stability = RunStabilitySuite(out / "runs" / "stability", &figure4);
+        if (!figure4.rgb.empty()) {
+          WriteSrgbImage(out / "figure4.png", figure4);
+          tables.figure4 = "figure4.png";
+        }
         tables.table1 = PaperTable1(assets.front(), out);
         tables.table1_asset = assets.front().name;
         bar.Update("table 2", 1);

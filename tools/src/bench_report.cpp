@@ -202,6 +202,63 @@ std::string Table2(const std::vector<Table2Row>& table, const std::string& setup
   return out + "\n";
 }
 
+// The paper's Figure 5: the JSD heat maps (blue 0, red 1) and renders side by side.
+std::string Figure5(const std::vector<Figure5Row>& figure, const std::string& setup) {
+  if (figure.empty()) return "";
+  std::string out = "## The paper's Figure 5: normal divergence\n\n";
+  out += setup +
+         ": per pixel, 512 camera rays into each method and the same rays into the ground truth "
+         "(the mesh tessellated to quarter-pixel micro-edges); the Jensen-Shannon divergence of "
+         "the histograms of the normals they find (misses in a cell of their own), in bits. The "
+         "floor is the ground truth against itself with other rays. The paper: the low-poly has "
+         "the highest JSD; ellipse and Gauss are close and below it.\n\n";
+  out += "| method | mean JSD | floor |\n| --- | ---: | ---: |\n";
+  for (const Figure5Row& r : figure)
+    out += Format("| %s | %.4f | %.4f |\n", r.method.c_str(), r.mean_jsd, r.mean_jsd_floor);
+  out += "\n|";
+  for (const Figure5Row& r : figure) out += " " + r.method + " |";
+  out += "\n|";
+  for (std::size_t i = 0; i < figure.size(); ++i) out += " --- |";
+  out += "\n|";
+  for (const Figure5Row& r : figure) out += " ![](" + r.heat_map + ") |";
+  out += "\n|";
+  for (const Figure5Row& r : figure) out += " ![](" + r.render + ") |";
+  return out + "\n\n";
+}
+
+// The stability suite (svolod/tools/stability.h), one row per failure mode.
+std::string Stability(const std::vector<StabilityCase>& cases, const std::string& figure4) {
+  if (cases.empty()) return "";
+  std::string out =
+      "## Stability where methods fail\n\nOne case per known failure mode; "
+      "tests/test_stability.cpp asserts each criterion on the same scenes.\n\n"
+      "| failure mode | criterion | measured | holds |\n| --- | --- | --- | --- |\n";
+  for (const StabilityCase& c : cases) {
+    std::string figures;
+    for (const StabilityFigure& f : c.figures)
+      figures += (figures.empty() ? "" : ", ") + f.name + Format(" %.4g", f.value);
+    if (!c.detail.empty()) figures += " (" + c.detail + ")";
+    out += "| " + c.failure_mode + " | " + c.criterion + " | " + figures + " | " +
+           (c.passed ? "yes" : "**no**") + " |\n";
+  }
+  if (!figure4.empty())
+    out +=
+        "\nThe paper's Figure 4: tangent-plane histograms of grooved normals (input, then "
+        "normals drawn from the fitted vMF, ellipse and Gauss; brightness the square root of "
+        "the count). vMF is isotropic and cannot hold the grooves; ellipse and Gauss do.\n\n![](" +
+        figure4 + ")\n";
+  return out + "\n";
+}
+
+std::string StabilityCsv(const std::vector<StabilityCase>& cases) {
+  std::string out = "failure_mode,figure,value,passed\n";
+  for (const StabilityCase& c : cases)
+    for (const StabilityFigure& f : c.figures)
+      out +=
+          "\"" + c.failure_mode + "\"," + f.name + Format(",%.6g,%d\n", f.value, c.passed ? 1 : 0);
+  return out;
+}
+
 }  // namespace
 
 void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRow>& rows,
@@ -212,7 +269,8 @@ void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRo
                spp);
   md +=
       "Errors are sRGB RMSE against the full mesh rendered with other random numbers, with the "
-      "noise floor (the full mesh against itself) taken out in quadrature, over the asset's own "
+      "noise floor (each method's own noise, from a second render with other random numbers, "
+      "and the reference's) taken out in quadrature, over the asset's own "
       "pixels (and whatever a method adds around them). Memory is what render reports "
       "(triangle_bytes + svo_bytes); `lowpoly` has the memory of `lod` (or of `svo_vmf` where "
       "the LOD kept triangles).\n\n";
@@ -223,6 +281,10 @@ void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRo
   md += "## Charts\n\n" + Charts(dir, rows) + "\n";
   md += Table1(tables.table1, tables.table1_asset);
   md += Table2(tables.table2, tables.table2_setup);
+  md += Figure5(tables.figure5, tables.figure5_setup);
+  md += Stability(tables.stability, tables.figure4);
+  if (!tables.stability.empty())
+    format::WriteFileAtomically(dir / "stability.csv", StabilityCsv(tables.stability));
   md += "## All rows\n\nSee results.csv.\n";
   format::WriteFileAtomically(dir / "report.md", md);
 }

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "svolod/tools/stability.h"
+
 namespace svolod::tools {
 
 struct BenchRow {
@@ -45,11 +47,23 @@ struct Table2Row {
   double bake_s = 0, render_s = 0, rmse = 0, lod_error = 0;
 };
 
+// The paper's Figure 5 with our figures: the mean normal JSD of each method against the densely
+// displaced mesh, and where its heat map and render are (relative to the report).
+struct Figure5Row {
+  std::string method;
+  double mean_jsd = 0, mean_jsd_floor = 0;
+  std::string heat_map, render;
+};
+
 struct PaperTables {
   std::vector<Table1Row> table1;
   std::string table1_asset;
   std::vector<Table2Row> table2;
   std::string table2_setup;  // the city, image size and spp
+  std::vector<Figure5Row> figure5;
+  std::string figure5_setup;  // the asset and size
+  std::vector<StabilityCase> stability;
+  std::string figure4;  // the image of Figure 4's histograms, relative to the report; "" for none
 };
 
 // Writes DIR/results.csv, DIR/report.md and, when gnuplot is installed, DIR/charts/*.png.
