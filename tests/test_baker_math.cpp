@@ -42,12 +42,12 @@ TEST(Resolution, EquationTwoAndBakeResolution) {
   EXPECT_FALSE(PassesLodTest(257, 1, 256));
   EXPECT_TRUE(PassesLodTest(700, 3, 256));
   EXPECT_FALSE(PassesLodTest(1, 0, 256));  // lambda 0: ground truth, nothing passes
-  EXPECT_EQ(BakeResolution(50, 1, 256), 64u);
-  EXPECT_EQ(BakeResolution(700, 3, 256), 256u);  // 233 -> 256
-  EXPECT_EQ(BakeResolution(100, 4, 256), 32u);   // 25 -> 32
+  EXPECT_EQ(BakeResolution(50, 1, 256), 50u);
+  EXPECT_EQ(BakeResolution(700, 3, 256), 234u);  // 233.3 rounded up
+  EXPECT_EQ(BakeResolution(100, 4, 256), 25u);
   EXPECT_EQ(BakeResolution(0.1, 1, 256), 1u);
-  EXPECT_EQ(BakeResolution(200, 1, 300), 256u);
-  EXPECT_EQ(BakeResolution(290, 1, 300), 256u);  // never above vmax, still a power of two
+  EXPECT_EQ(BakeResolution(200, 1, 300), 200u);
+  EXPECT_EQ(BakeResolution(290, 1, 256), 256u);  // never above vmax
 }
 
 // Samples a vMF around +z with Jakob's stable inversion (Jakob 2012, "Numerically stable sampling

@@ -46,11 +46,11 @@ TEST(LodSelection, EquationsOneAndTwoByHand) {
   EXPECT_TRUE(scene::TestGroup(view, s, 1, g));
   EXPECT_NEAR(g.vres, 10, 1e-9);
   EXPECT_FALSE(g.offscreen);
-  EXPECT_EQ(g.bake_vres, 16u);  // voxels of at most one pixel: 10 rounded up to a power of two
+  EXPECT_EQ(g.bake_vres, 10u);  // voxels of one pixel: exactly Eq. 1's vres
   s.vmax = 8;                   // 10 <= 1 * 8 fails (Eq. 2) ...
   EXPECT_FALSE(scene::TestGroup(view, s, 1, g));
   EXPECT_TRUE(scene::TestGroup(view, s, 2, g));  // ... 10 <= 2 * 8 passes
-  EXPECT_EQ(g.bake_vres, 8u);                    // vres / lambda = 5 -> 8, within vmax
+  EXPECT_EQ(g.bake_vres, 5u);                    // vres / lambda = 5, within vmax
   // The eye inside the box needs infinite resolution and never passes.
   g.box = Cube(0, 0, 0, 2);
   EXPECT_FALSE(scene::TestGroup(view, s, 100, g));

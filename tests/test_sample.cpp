@@ -11,6 +11,7 @@
 
 #include "support/file_bytes.h"
 #include "support/shapes.h"
+#include "svolod/baker/bake.h"
 #include "svolod/baker/build_svo.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
@@ -177,15 +178,38 @@ TEST(LeafVoxelLowerBound, CountsCoveredColumnsAndNeverExceedsTheSampledVoxels) {
   }
   for (const TriangleMesh& mesh :
        {test_support::UvSphere(1, 24, 48), rotated, test_support::Square(), box}) {
-    for (std::uint32_t vres : {8u, 32u, 64u}) {
+    for (std::uint32_t vres : {8u, 24u, 33u, 64u}) {
       SampleOptions fit;
-      FitRootCube(ComputeBounds(mesh.positions), fit);
-      fit.vres = vres;
+      FitRootCube(ComputeBounds(mesh.positions), vres, fit);
       const std::uint64_t bound = LeafVoxelLowerBound(mesh, fit, 1u << 30);
       const std::size_t occupied = OccupiedVoxels(SampleSixAxes(mesh, fit, nullptr), fit);
       EXPECT_LE(bound, occupied) << vres;
     }
   }
+}
+
+// Any vres gives voxels of extent / vres: the octree is the next power of two over a root cube
+// padded by as much, beyond the bounds' far corner, so the voxels a surface occupies scale with
+// vres^2 and not with the power of two (Eq. 1-2's vres, not up to 2.2x its voxels).
+TEST(FitRootCube, AnyVresGivesVoxelsOfExactlyThatSize) {
+  const Bounds3 bounds{{0, 0, 0}, {2, 1, 1}};
+  for (const std::uint32_t vres : {1u, 3u, 48u, 64u, 100u}) {
+    SampleOptions fit;
+    FitRootCube(bounds, vres, fit);
+    EXPECT_EQ(fit.vres, PowerOfTwoAtLeast(vres));
+    EXPECT_NEAR(fit.root_size / static_cast<float>(fit.vres), 2 * 1.001 / vres, 1e-6) << vres;
+    EXPECT_NEAR(fit.root_min[0], -0.001f, 1e-6);  // the padded extent, centred
+    EXPECT_NEAR(fit.root_min[1], -0.501f, 1e-6);
+  }
+  const TriangleMesh sphere = test_support::UvSphere(1, 48, 96);
+  const auto voxels = [&](std::uint32_t vres) {
+    SampleOptions fit;
+    FitRootCube(ComputeBounds(sphere.positions), vres, fit);
+    return static_cast<double>(OccupiedVoxels(SampleSixAxes(sphere, fit, nullptr), fit));
+  };
+  // A surface's voxels go as vres^2: 33 has (33/64)^2 of 64's, not all of them.
+  const double ratio = voxels(33) / voxels(64);
+  EXPECT_NEAR(ratio, (33.0 * 33) / (64.0 * 64), 0.03) << ratio;
 }
 
 TEST(BakedSlabs, ClosedSphereIsWatertightFromEveryDirection) {

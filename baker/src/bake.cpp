@@ -106,14 +106,13 @@ std::vector<std::byte> BakeTriangleMesh(
                        ArrayBytes(mesh.triangle_materials);
   const Bounds3 bounds = ComputeBounds(mesh.positions);
   SampleOptions sampling;
-  FitRootCube(bounds, sampling);
+  FitRootCube(bounds, options.vres, sampling);
   if (!(sampling.root_size > 0)) throw InputError(what + ": the mesh has no extent");
 
   // Sample from six axes (Section 5). Embree shares the vertex array when it may read 4 bytes
   // past its end (sample/embree_scene.cpp); reserved now, while the mesh is all there is.
   mesh.positions.reserve(mesh.positions.size() + 1);
   report("rays", 0);
-  sampling.vres = options.vres;
   sampling.samples_per_voxel = options.samples_per_voxel;
   sampling.mode = options.sampling;
   sampling.seed = options.seed;
@@ -145,7 +144,7 @@ std::vector<std::byte> BakeTriangleMesh(
   const auto start = Clock::now();
   report("filter", 0);
   SvoBuildOptions build;
-  build.depth = Log2(options.vres);
+  build.depth = Log2(sampling.vres);
   build.root_min = sampling.root_min;
   build.root_size = sampling.root_size;
   build.bbox_min = bounds.min;
@@ -172,11 +171,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   if (options.samples_per_voxel == 0 || options.samples_per_voxel > 4096)
     throw InputError("--samples-per-voxel must be from 1 to 4096");
   BakeSummary summary;
-  summary.vres = PowerOfTwoAtLeast(options.vres);
-  if (summary.vres != options.vres)
-    summary.warnings.push_back("vres " + std::to_string(options.vres) + " rounded up to " +
-                               std::to_string(summary.vres) +
-                               " (octree resolutions are powers of two)");
+  summary.vres = options.vres;  // any: FitRootCube pads the root cube to the octree's
 
   // Load.
   auto start = Clock::now();

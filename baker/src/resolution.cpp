@@ -37,10 +37,10 @@ std::uint32_t BakeResolution(double vres, double lambda, std::uint32_t vmax) {
   const double wanted = (lambda > 0 && std::isfinite(vres))
                             ? std::clamp(vres / lambda, 1.0, static_cast<double>(vmax))
                             : static_cast<double>(vmax);
-  std::uint32_t r = 1;
-  while (r < wanted) r <<= 1;
-  while (r > vmax && r > 1) r >>= 1;  // the largest power of two not above vmax
-  return r;
+  // Rounded up, less a rounding error's worth: Eq. 1 of a box 2 wide with d = 0.2 is 10 to the
+  // last bit, not 11.
+  return static_cast<std::uint32_t>(
+      std::clamp(std::ceil(wanted * (1 - 1e-9)), 1.0, static_cast<double>(std::max(1u, vmax))));
 }
 
 }  // namespace svolod::baker

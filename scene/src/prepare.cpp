@@ -47,8 +47,7 @@ bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptio
   const double stop = std::ceil(limit_bytes / kMinLeafVoxelBytes) + 1;
   if (!(stop < 1e18)) return false;
   baker::SampleOptions grid;
-  baker::FitRootCube(baker::ComputeBounds(merged.positions), grid);
-  grid.vres = bake.vres;
+  baker::FitRootCube(baker::ComputeBounds(merged.positions), bake.vres, grid);
   const auto stop_at = static_cast<std::uint64_t>(stop);
   return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
 }

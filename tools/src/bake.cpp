@@ -112,7 +112,9 @@ Command RegisterBake(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("bake", "Bake a mesh into an .svo file");
   sub->add_option("input", o->input, "mesh: .obj .ply .off .stl .drc .gltf .glb")->required();
   sub->add_option("-o,--output", o->output, "the .svo file to write")->required();
-  sub->add_option("--vres", o->bake.vres, "voxel resolution (a power of two; default 256)");
+  sub->add_option("--vres", o->bake.vres,
+                  "voxels across the mesh's largest extent, any from 1 (default 256; the octree "
+                  "pads its root cube to a power of two)");
   sub->add_option("--distribution", o->distribution, "normal distribution: vmf, ellipse, gauss")
       ->check(CLI::IsMember({"vmf", "ellipse", "gauss"}));
   sub->add_flag("--no-contours", o->no_contours, "voxels without contour planes (Figure 2)");

@@ -373,8 +373,8 @@ class AssetBench {
     back.bake_s = Member(Member(stats, "lod"), "time").value("bake_s", 0.0);
     const json& lod = Member(stats, "lod");
     if (const auto groups = lod.find("group_list"); groups != lod.end() && groups->is_array())
-      for (const json& g : *groups)
-        if (!g.value("kept_as_triangles", true)) back.vres = g.value("bake_vres", 0u);
+      for (const json& g : *groups)  // Eq. 1-2's vres, also where the group stayed triangles
+        back.vres = std::max(back.vres, g.value("bake_vres", 0u));
     return &back;
   }
 

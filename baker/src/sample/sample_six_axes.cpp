@@ -13,6 +13,7 @@
 
 #include "../release_freed_memory.h"
 #include "embree_scene.h"
+#include "svolod/baker/bake.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/split_mix.h"
@@ -189,16 +190,19 @@ struct RayGrid {
 
 }  // namespace
 
-void FitRootCube(const Bounds3& bounds, SampleOptions& options) {
+void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options) {
   float size = 0;
   for (int a = 0; a < 3; ++a) size = std::max(size, bounds.max[a] - bounds.min[a]);
+  options.vres = PowerOfTwoAtLeast(std::max(1u, vres));
   if (!(size > 0) || !std::isfinite(size)) {
     options.root_size = 0;
     return;
   }
-  options.root_size = size * 1.001f;
+  const float padded = size * 1.001f;
   for (int a = 0; a < 3; ++a)
-    options.root_min[a] = 0.5f * (bounds.min[a] + bounds.max[a]) - 0.5f * options.root_size;
+    options.root_min[a] = 0.5f * (bounds.min[a] + bounds.max[a]) - 0.5f * padded;
+  options.root_size = static_cast<float>(static_cast<double>(padded) * options.vres /
+                                         std::max(1u, std::min(vres, options.vres)));
 }
 
 std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options) {

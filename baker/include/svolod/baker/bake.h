@@ -61,7 +61,9 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress = {});
 // What sampling and filtering need besides the mesh: the fields of BakeOptions after the
 // tessellation stage.
 struct MeshBakeOptions {
-  std::uint32_t vres = 256;  // a power of two
+  // Voxels across the mesh's largest extent, 1 to 2^format::kMaxDepth (FitRootCube: the octree
+  // is the next power of two, its root cube padded).
+  std::uint32_t vres = 256;
   format::Distribution distribution = format::Distribution::kVmf;
   bool contours = true;
   std::uint32_t samples_per_voxel = 4;

@@ -31,9 +31,9 @@ double RequiredResolution(const PinholeView& view, const Box3& box);
 // (0 keeps everything as triangles). Off-screen nodes pass lambda * offscreen_multiplier.
 bool PassesLodTest(double vres, double lambda, double vmax);
 
-// The resolution to bake a node that passes Eq. (2) with: voxels of lambda pixels, vres / lambda,
-// rounded up to a power of two (the octree's), then lowered to the largest power of two not
-// above vmax; at least 1.
+// The resolution to bake a node that passes Eq. (2) with: voxels of lambda pixels, vres / lambda
+// rounded up, at most vmax, at least 1. Any integer: the bake pads the octree's root cube to the
+// next power of two (FitRootCube), so lambda keeps meaning voxel extent in pixels.
 std::uint32_t BakeResolution(double vres, double lambda, std::uint32_t vmax);
 
 }  // namespace svolod::baker

@@ -50,9 +50,15 @@ struct SurfaceSample {
   std::uint32_t material;
 };
 
-// The root cube a bake samples in: the bounds' largest extent, padded so that no sample sits on
-// its far faces, centred on the bounds. root_size is 0 for bounds without extent.
-void FitRootCube(const Bounds3& bounds, SampleOptions& options);
+// The root cube a bake samples in, for voxels of 1 / vres of the bounds' largest extent (padded
+// so that no sample sits on a far face of the voxels): any vres from 1 to 2^format::kMaxDepth,
+// not only a power of two. The octree's resolution options.vres is the power of two at or above
+// vres, and the root cube grows by that over vres, its surplus beyond the bounds' far corner: the
+// voxels are exactly the size asked for, and the empty space costs no voxel (the paper's Eq. 1-2
+// ask for vres; rounding it up to a power of two gave about 2.2x the voxels). The cube starts
+// where a cube of the padded extent centred on the bounds would. root_size is 0 for bounds
+// without extent.
+void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options);
 
 // The fewest leaf voxels a first-hit bake with these options can give the mesh, counted before
 // any work: along each axis, the voxel columns whose whole face one triangle's projection covers.
