@@ -297,9 +297,10 @@ TEST(NormalSampling, EllipseUsesTheFormatFrame) {
     const Frame f = Frame::FromNormal(mean);
     for (float alpha : {0.0f, 0.5f, 2.0f, -1.0f}) {
       const Vec3 axis = f.t * std::cos(alpha) + f.b * std::sin(alpha);
-      const Vec2 u{0.7f, 0.0f};  // phi = 0: g = (r, 0), r = sqrt(-2 ln 0.3)
-      const float r = std::sqrt(-2 * std::log(0.3f));
-      const Vec3 expected = Normalize(mean + axis * (0.25f * r));
+      const Vec2 u{0.7f, 0.0f};  // phi = 0: g = (0.25 rho, 0), rho from the truncated Rayleigh
+      const double kept = -std::expm1(-0.5 / (0.25 * 0.25));
+      const auto g = static_cast<float>(0.25 * std::sqrt(-2 * std::log1p(-0.7 * kept)));
+      const Vec3 expected = axis * g + mean * std::sqrt(1 - g * g);
       const Vec3 n = SampleEllipse(mean, alpha, 0.25f, 0.0f, u);
       EXPECT_NEAR(n.x, expected.x, 1e-5f);
       EXPECT_NEAR(n.y, expected.y, 1e-5f);
@@ -467,13 +468,9 @@ TEST(NormalSampling, ChiSquareRejectsSlightlyWrongPdfs) {
   {
     const SphereGrid grid(mean, std::atan(5.5 * 0.4), 40, 10, 64);
     auto sample = [&](Rng& rng) { return SampleEllipse(mean, 0.7f, 0.4f, 0.04f, rng.Uniform2()); };
-    // The density of the tangent-plane Gaussian without the gnomonic Jacobian 1 / cos^3.
+    // The density of the tangent-plane Gaussian without the orthographic Jacobian cos(theta).
     const auto no_jacobian = ChiSquare(
-        grid, sample,
-        [&](Vec3 n) {
-          const double c = Dot(n, mean);
-          return EllipsePdf(mean, 0.7f, 0.4f, 0.04f, n) * c * c * c;
-        },
+        grid, sample, [&](Vec3 n) { return EllipsePdf(mean, 0.7f, 0.4f, 0.04f, n) / Dot(n, mean); },
         901);
     EXPECT_LT(no_jacobian.p_value, 1e-6) << "ellipse without the Jacobian";
     const auto turned = ChiSquare(
@@ -568,11 +565,10 @@ double AxisAngleDifference(double a, double b) {
 }
 
 TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
-  // The sampler's (u, v) live on the tangent plane at distance 1 (gnomonic); the baker fits the
-  // orthographic projection n - (n.mean) mean = (u, v) / sqrt(1 + u^2 + v^2). Their second moments
-  // differ by a factor ~ 1 - 3 sigma_major^2 - sigma_minor^2, so the deviations come back
-  // ~(3 sigma_major^2 + sigma_minor^2) / 2 low: 2% at sigma 0.12, within tolerance only for the
-  // narrow distributions real voxels have. The wide case below shows the size of the bias.
+  // The sampler's (u, v) is the normal's tangential part (orthographic), which the baker's PCA
+  // fits: the deviations come back as drawn, less only what the truncation to the unit disk cuts
+  // off, also for the wide distributions (sigma 0.3 came back 10% low when the sampler placed
+  // (u, v) on the tangent plane at distance 1).
   const EllipseCase cases[] = {
       {0.0f, 0.08f, 0.08f}, {0.6f, 0.1f, 0.03f}, {-2.5f, 0.12f, 0.02f}, {1.4f, 0.05f, 0.005f}};
   const int count = 400000;
@@ -586,21 +582,24 @@ TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
     const baker::EllipseFit fit = baker::FitEllipse(m, ToBaker(mean));
     std::printf("[fit] ellipse (%.2f, %.3f, %.3f) -> (%.3f, %.4f, %.4f)\n", e.alpha, e.sigma_major,
                 e.sigma_minor, fit.alpha, fit.sigma_major, fit.sigma_minor);
-    EXPECT_NEAR(fit.sigma_major, e.sigma_major, 0.03f * e.sigma_major);
-    EXPECT_NEAR(fit.sigma_minor, e.sigma_minor, 0.03f * e.sigma_minor);
+    EXPECT_NEAR(fit.sigma_major, e.sigma_major, 0.01f * e.sigma_major);
+    EXPECT_NEAR(fit.sigma_minor, e.sigma_minor, 0.01f * e.sigma_minor);
     if (e.sigma_major > 1.2f * e.sigma_minor) {
       EXPECT_LT(AxisAngleDifference(fit.alpha, e.alpha), 0.02) << e.alpha;
     }
   }
-  // Wide: the bias of the projection mismatch, reported, not asserted.
+  // Wide: within 2% too.
   Rng rng(599);
   baker::NormalMoments m;
   const Vec3 mean = kMeans[0];
   for (int i = 0; i < count; ++i)
     m.Add(ToBaker(SampleEllipse(mean, 0.3f, 0.3f, 0.1f, rng.Uniform2())));
   const baker::EllipseFit wide = baker::FitEllipse(m, ToBaker(mean));
-  std::printf("[fit] ellipse (0.30, 0.300, 0.100) -> (%.3f, %.4f, %.4f): projection bias %.1f%%\n",
-              wide.alpha, wide.sigma_major, wide.sigma_minor, 100 * (wide.sigma_major / 0.3 - 1));
+  std::printf("[fit] ellipse (0.30, 0.300, 0.100) -> (%.3f, %.4f, %.4f)\n", wide.alpha,
+              wide.sigma_major, wide.sigma_minor);
+  EXPECT_NEAR(wide.sigma_major, 0.3f, 0.02f * 0.3f);
+  EXPECT_NEAR(wide.sigma_minor, 0.1f, 0.02f * 0.1f);
+  EXPECT_LT(AxisAngleDifference(wide.alpha, 0.3f), 0.02);
 }
 
 TEST(NormalSampling, GaussRoundTripsThroughTheBakerFit) {

@@ -70,38 +70,61 @@ float VmfPdf(Vec3 mean, float kappa, Vec3 n) {
 
 // ---- ellipse ------------------------------------------------------------------------------
 
+namespace {
+
+// The ellipse's quadratic form and the mass its Gaussian keeps inside the unit disk along the ray
+// of polar angle phi in its normalized coordinates (x, y) = (g_major / s1, g_minor / s2): the
+// disk's edge is at rho_max^2 = 1 / ((s1 cos phi)^2 + (s2 sin phi)^2), and a Rayleigh rho keeps
+// 1 - exp(-rho_max^2 / 2) of its mass below it.
+double KeptMass(double s1_cos, double s2_sin) {
+  const double q = s1_cos * s1_cos + s2_sin * s2_sin;
+  return q > 0 ? -std::expm1(-0.5 / q) : 1.0;
+}
+
+}  // namespace
+
 Vec3 SampleEllipse(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec2 u) {
-  // Box-Muller: two independent standard normals from two uniforms (1 - u.x is in (0, 1]).
-  const double r = std::sqrt(-2 * std::log(1 - std::clamp(double{u.x}, 0.0, 1.0 - 0x1p-32)));
+  // Polar Box-Muller in the normalized coordinates, the radius truncated to the unit disk of the
+  // tangent plane along each direction: inverting the truncated Rayleigh CDF,
+  // rho^2 = -2 ln(1 - u.x * kept).
+  const double s1 = std::max(0.0, static_cast<double>(sigma_major));
+  const double s2 = std::max(0.0, static_cast<double>(sigma_minor));
   const double phi = kTwoPi * static_cast<double>(u.y);
-  const double g_major = sigma_major * r * std::cos(phi);
-  const double g_minor = sigma_minor * r * std::sin(phi);
+  const double c = std::cos(phi), sn = std::sin(phi);
+  const double kept = KeptMass(s1 * c, s2 * sn);
+  const double rho =
+      std::sqrt(-2 * std::log1p(-std::clamp(double{u.x}, 0.0, 1.0 - 0x1p-32) * kept));
+  const double g_major = s1 * rho * c, g_minor = s2 * rho * sn;
   // Rotate from the ellipse's axes to (t, b): the major axis is cos(alpha) t + sin(alpha) b.
   const double ca = std::cos(double{alpha}), sa = std::sin(double{alpha});
   const double pu = ca * g_major - sa * g_minor;
   const double pv = sa * g_major + ca * g_minor;
-  const double len = std::sqrt(1 + pu * pu + pv * pv);
-  return FromLocal(mean, pu / len, pv / len, 1 / len);
+  // Orthographic: (pu, pv) is the normal's own tangential part, as the baker's fit measures it.
+  const double z = std::sqrt(std::max(0.0, 1 - pu * pu - pv * pv));
+  const double len = std::sqrt(pu * pu + pv * pv + z * z);
+  return FromLocal(mean, pu / len, pv / len, z / len);
 }
 
 float EllipsePdf(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec3 n) {
   const Frame f = Frame::FromNormal(mean);
-  const double nt = Dot(n, f.t), nb = Dot(n, f.b), nn = Dot(n, f.n);
+  double nt = Dot(n, f.t), nb = Dot(n, f.b), nn = Dot(n, f.n);
   if (!(nn > 0)) return 0;
   const double len = std::sqrt(nt * nt + nb * nb + nn * nn);
-  const double cos_theta = nn / len;
-  // Gnomonic projection back to the tangent plane at distance 1 along mean.
-  const double pu = nt / nn, pv = nb / nn;
+  nt /= len, nb /= len, nn /= len;
+  // Orthographic projection back to the tangent plane: (u, v) = (n.t, n.b).
   const double ca = std::cos(double{alpha}), sa = std::sin(double{alpha});
-  const double g_major = ca * pu + sa * pv;
-  const double g_minor = -sa * pu + ca * pv;
+  const double g_major = ca * nt + sa * nb;
+  const double g_minor = -sa * nt + ca * nb;
   const double s1 = std::max(1e-6, static_cast<double>(sigma_major));
   const double s2 = std::max(1e-6, static_cast<double>(sigma_minor));
-  const double e = g_major * g_major / (s1 * s1) + g_minor * g_minor / (s2 * s2);
-  const double p2d = std::exp(-0.5 * e) / (kTwoPi * s1 * s2);
-  // dA = domega / cos^3(theta): the plane element at (u, v) is 1/cos^2 farther away and tilted by
-  // theta against the line of sight.
-  return static_cast<float>(p2d / (cos_theta * cos_theta * cos_theta));
+  const double x = g_major / s1, y = g_minor / s2;
+  const double e = x * x + y * y;
+  // The polar angle's kept mass (KeptMass); any direction at the centre itself.
+  const double rho = std::sqrt(e);
+  const double kept = rho > 0 ? KeptMass(s1 * x / rho, s2 * y / rho) : KeptMass(s1, 0);
+  const double p2d = std::exp(-0.5 * e) / (kTwoPi * s1 * s2 * kept);
+  // dA = cos(theta) domega: the disk seen from along the mean.
+  return static_cast<float>(p2d * nn);
 }
 
 // ---- 3D Gauss -----------------------------------------------------------------------------

@@ -22,14 +22,17 @@ float VmfPdf(Vec3 mean, float kappa, Vec3 n);
 
 // ---- ellipse ------------------------------------------------------------------------------
 // (u, v) ~ N(0, R(alpha) diag(sigma_major^2, sigma_minor^2) R(alpha)^T) in the tangent frame
-// (t, b) of Frame::FromNormal(mean), drawn by Box-Muller from u; n = normalize(mean + u t + v b).
+// (t, b) of Frame::FromNormal(mean), truncated to the unit disk, is the normal's tangential part:
+// n = u t + v b + sqrt(1 - u^2 - v^2) mean (an orthographic projection, the one the baker's PCA
+// of n - (n.mean) mean fits, so that fitted and sampled sigmas agree). Drawn by polar Box-Muller
+// from u, the radius truncated per direction (u.y the angle), so two uniforms suffice.
 Vec3 SampleEllipse(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec2 u);
-// The solid-angle density of SampleEllipse. (u, v) is the gnomonic (central) projection of n onto
-// the tangent plane at distance 1: (u, v) = (n.t, n.b) / (n.mean). That plane element and solid
-// angle are related by dA = domega / cos^3(theta) (cos theta = n.mean), so
-// p(n) = p_2D(u, v) / cos^3(theta), and 0 on the far hemisphere (n.mean <= 0), which the map
-// never reaches. Zero sigmas make the distribution singular (a curve or a point); they are
-// floored at 1e-6 here, so the density is finite but very large on that set.
+// The solid-angle density of SampleEllipse: with (u, v) = (n.t, n.b) and dA = cos(theta) domega
+// (cos theta = n.mean), p(n) = p_2D(u, v) cos(theta) / K(phi), K the mass the Gaussian keeps
+// inside the disk along the polar angle phi of (u, v) in the ellipse's normalized coordinates;
+// 0 on the far hemisphere (n.mean <= 0), which the map never reaches. Zero sigmas make the
+// distribution singular (a curve or a point); they are floored at 1e-6 here, so the density is
+// finite but very large on that set.
 float EllipsePdf(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec3 n);
 
 // ---- 3D Gauss -----------------------------------------------------------------------------
