@@ -92,8 +92,9 @@ std::vector<std::byte> BakeTriangleMesh(
 // differences). 4: the filter sums BRDF parameters in float. 5: area-weighted normals sum in
 // float; dense first-hit bakes trace their BVH in parts (ties between parts may pick another
 // triangle). 6: BRDF sets are clustered from their encoded bytes (the metadata's clustering
-// error no longer counts the file's own rounding).
-inline constexpr int kBakeRevision = 6;
+// error no longer counts the file's own rounding). 7: any vres is exact, not rounded up to a
+// power of two (FitRootCube pads the root cube).
+inline constexpr int kBakeRevision = 7;
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth.
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);
