@@ -77,12 +77,6 @@ std::uint64_t ArrayBytes(const std::vector<T>& v) {
 
 }  // namespace
 
-std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
-  std::uint32_t r = 1;
-  while (r < v && r < (1u << format::kMaxDepth)) r <<= 1;
-  return r;
-}
-
 MeshBakeOptions MeshOptionsOf(const BakeOptions& o, std::uint32_t vres) {
   MeshBakeOptions m;
   m.vres = vres;

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "svolod/format/spec.h"
+
 namespace svolod::baker {
 
 double DistanceToBox(const double point[3], const Box3& box) {
@@ -41,6 +43,12 @@ std::uint32_t BakeResolution(double vres, double lambda, std::uint32_t vmax) {
   // last bit, not 11.
   return static_cast<std::uint32_t>(
       std::clamp(std::ceil(wanted * (1 - 1e-9)), 1.0, static_cast<double>(std::max(1u, vmax))));
+}
+
+std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
+  std::uint32_t r = 1;
+  while (r < v && r < (1u << format::kMaxDepth)) r <<= 1;
+  return r;
 }
 
 }  // namespace svolod::baker

@@ -25,6 +25,7 @@
 #include "image_io.h"
 #include "progress.h"
 #include "svolod/baker/import.h"
+#include "svolod/baker/resolution.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/image_error.h"
 
@@ -165,7 +166,9 @@ class AssetBench {
     log_ = dir_ / "log.txt";
     Full();
     const BenchRow* lod = Lod();
-    const std::uint32_t vres = lod && lod->vres > 0 ? lod->vres : PowerOfTwoAtLeast(size);
+    const std::uint32_t vres = lod && lod->vres > 0
+                                   ? lod->vres
+                                   : baker::PowerOfTwoAtLeast(static_cast<std::uint32_t>(size));
     const BenchRow* svo = Svo("svo_vmf", {"--vres", std::to_string(vres)});
     if (plan_.all_distributions) {
       Svo("svo_ellipse", {"--vres", std::to_string(vres), "--distribution", "ellipse"});
@@ -193,7 +196,7 @@ class AssetBench {
     dir_ = out_ / "runs" / "figure5";
     std::filesystem::create_directories(dir_);
     log_ = dir_ / "log.txt";
-    std::uint32_t vres = PowerOfTwoAtLeast(size);
+    std::uint32_t vres = baker::PowerOfTwoAtLeast(static_cast<std::uint32_t>(size));
     for (const BenchRow& r : rows_)
       if (r.asset == asset_.name && r.size_px == size && r.method == "svo_vmf") vres = r.vres;
     std::vector<Figure5Row> figure;
@@ -229,12 +232,6 @@ class AssetBench {
   }
 
  private:
-  static std::uint32_t PowerOfTwoAtLeast(int n) {
-    std::uint32_t v = 1;
-    while (v < static_cast<std::uint32_t>(n)) v *= 2;
-    return v;
-  }
-
   void Advance(const char* stage) {
     *progress_ += step_;
     bar_.Update(stage, *progress_);

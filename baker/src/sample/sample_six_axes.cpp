@@ -13,7 +13,7 @@
 
 #include "../release_freed_memory.h"
 #include "embree_scene.h"
-#include "svolod/baker/bake.h"
+#include "svolod/baker/resolution.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/split_mix.h"

@@ -11,6 +11,7 @@
 
 #include "svolod/baker/build_svo.h"
 #include "svolod/baker/mesh.h"
+#include "svolod/baker/resolution.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/spec.h"
@@ -95,9 +96,6 @@ std::vector<std::byte> BakeTriangleMesh(
 // error no longer counts the file's own rounding). 7: any vres is exact, not rounded up to a
 // power of two (FitRootCube pads the root cube).
 inline constexpr int kBakeRevision = 7;
-
-// The smallest power of two >= v, at most 2^format::kMaxDepth.
-std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);
 
 // The bake parameters and source hashes recorded in the file's METADATA section (and used by
 // content-addressed caches): the same inputs and options give the same string.
