@@ -72,10 +72,10 @@ float VmfPdf(Vec3 mean, float kappa, Vec3 n) {
 
 namespace {
 
-// The ellipse's quadratic form and the mass its Gaussian keeps inside the unit disk along the ray
-// of polar angle phi in its normalized coordinates (x, y) = (g_major / s1, g_minor / s2): the
-// disk's edge is at rho_max^2 = 1 / ((s1 cos phi)^2 + (s2 sin phi)^2), and a Rayleigh rho keeps
-// 1 - exp(-rho_max^2 / 2) of its mass below it.
+// The mass the ellipse's Gaussian keeps inside the unit disk along the ray of polar angle phi in
+// its normalized coordinates (x, y) = (g_major / s1, g_minor / s2), from s1 cos(phi) and
+// s2 sin(phi): the disk's edge is at rho_max^2 = 1 / ((s1 cos phi)^2 + (s2 sin phi)^2), and a
+// Rayleigh rho keeps 1 - exp(-rho_max^2 / 2) of its mass below it.
 double KeptMass(double s1_cos, double s2_sin) {
   const double q = s1_cos * s1_cos + s2_sin * s2_sin;
   return q > 0 ? -std::expm1(-0.5 / q) : 1.0;

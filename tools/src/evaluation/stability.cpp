@@ -373,13 +373,23 @@ StabilityCase Cavity() {
 
 namespace {
 
+// A UV sphere of `radius` centred at `c`.
+TriangleMesh SphereAt(float radius, int rings, int segments, baker::Vec3 c) {
+  TriangleMesh m = UvSphere(radius, rings, segments);
+  for (auto& p : m.positions)
+    for (int a = 0; a < 3; ++a) p[a] += c[a];
+  return m;
+}
+
+// `mesh` with `other` appended.
+TriangleMesh With(TriangleMesh mesh, const TriangleMesh& other) {
+  Append(mesh, other);
+  return mesh;
+}
+
 // A sphere resting on a ground slab: bounce and shadow rays from either hit the other.
 TriangleMesh SphereOnGround() {
-  TriangleMesh m = Box({-1.5f, -0.1f, -1.5f}, {1.5f, 0, 1.5f});
-  TriangleMesh ball = UvSphere(0.5f, 32, 64);
-  for (auto& p : ball.positions) p[1] += 0.5f;
-  Append(m, ball);
-  return m;
+  return With(Box({-1.5f, -0.1f, -1.5f}, {1.5f, 0, 1.5f}), SphereAt(0.5f, 32, 64, {0, 0.5f, 0}));
 }
 
 }  // namespace
@@ -543,28 +553,23 @@ StabilityCase Extremes(const std::filesystem::path& dir) {
   };
   // A sphere of a hundredth of the voxel next to a box: one voxel holds all of it.
   run("sub_voxel_object", [&] {
-    TriangleMesh mesh = Box({-1, -1, -1}, {1, 1, 1});
-    TriangleMesh dot = UvSphere(0.001f, 8, 16);
-    for (auto& p : dot.positions) p[0] += 1.05f;
-    Append(mesh, dot);
+    const TriangleMesh mesh =
+        With(Box({-1, -1, -1}, {1, 1, 1}), SphereAt(0.001f, 8, 16, {1.05f, 0, 0}));
     return RendersFinite(*SvoScene(Bake(mesh, 4, dir, "sub_voxel")),
                          LookAt({2, 1, 5}, {0, 0, 0}, 40));
   });
   // A kilometre box and a millimetre sphere in one bake.
   run("scale_range_1e6", [&] {
-    TriangleMesh mesh = Box({-500, -500, -500}, {500, 500, 500});
-    TriangleMesh dot = UvSphere(0.001f, 8, 16);
-    for (auto& p : dot.positions) p[0] += 501;
-    Append(mesh, dot);
+    const TriangleMesh mesh =
+        With(Box({-500, -500, -500}, {500, 500, 500}), SphereAt(0.001f, 8, 16, {501, 0, 0}));
     return RendersFinite(*SvoScene(Bake(mesh, 8, dir, "scale_range")),
                          LookAt({1000, 600, 2500}, {0, 0, 0}, 40));
   });
   // lambda 10^6: everything one coarse group.
   run("lambda_1e6", [&] {
-    TriangleMesh far = UvSphere(0.5f, 16, 32);
-    for (auto& p : far.positions) p[0] += 1.5f;
-    return SceneRendersFinite(dir, "huge_lambda", {{"near", UvSphere(0.5f, 16, 32)}, {"far", far}},
-                              1e6);
+    return SceneRendersFinite(
+        dir, "huge_lambda",
+        {{"near", UvSphere(0.5f, 16, 32)}, {"far", SphereAt(0.5f, 16, 32, {1.5f, 0, 0})}}, 1e6);
   });
   // Three quads sharing one edge: tessellation keeps the cage as it is, the bake takes it.
   run("non_manifold_cage", [&] {
