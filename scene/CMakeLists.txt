@@ -8,6 +8,7 @@ file(GLOB svolod_scene_example_sources CONFIGURE_DEPENDS src/example_city*.cpp)
 add_library(svolod_scene
   src/bake_cache.cpp
   src/bake_cache_clean.cpp
+  src/group_bake.cpp
   src/lod_selection.cpp
   src/prepare.cpp
   src/scene.cpp

@@ -34,6 +34,7 @@ add_executable(svolod
   src/quiet_stderr.cpp
   src/render.cpp
   src/scene_input.cpp
+  src/scene_view.cpp
   src/staged_outputs.cpp
   src/svo_report.cpp)
 find_package(OpenImageIOFixed REQUIRED)

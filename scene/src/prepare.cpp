@@ -8,17 +8,14 @@
 #include <cmath>
 #include <map>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <set>
 
 #include "scene_internal.h"
-#include "svolod/baker/error.h"
-#include "svolod/baker/sample.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
-#include "svolod/format/spec.h"
 #include "svolod/runtime/svo_object.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/group_bake.h"
 
 namespace svolod::scene {
 
@@ -26,101 +23,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What one triangle costs the renderer, measured on the example city at lambda 0 (RenderScene's
-// memory(): 10.2 M triangles in 1,104 MB of vertices, indices, normals and Embree's BVH, plus
-// 3.5 B of material index): about 108 B. The estimate errs low, so a group is kept as an SVO
-// only when it is clearly smaller (PrepareOptions::max_svo_fraction).
-constexpr std::uint64_t kTriangleBytes = 100;
-
-// Fewer bytes than any voxel layout stores per leaf (geometry alone, ESVO-style, is about 5 B):
-// the bound below must err low.
-constexpr double kMinLeafVoxelBytes = 4;
-
-// Whether even the fewest voxels a bake of `merged` must produce (LeafVoxelLowerBound) take more
-// than max_svo_fraction of the triangles the group replaces: then its SVO would be thrown away
-// after the bake, so the bake is not run. At a small lambda a scene of many small objects asks
-// each for a bake at vmax, most of which would end that way.
-bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptions& bake,
-                   std::uint64_t triangles_replaced, double max_svo_fraction) {
-  const double limit_bytes =
-      max_svo_fraction * static_cast<double>(triangles_replaced * kTriangleBytes);
-  const double stop = std::ceil(limit_bytes / kMinLeafVoxelBytes) + 1;
-  if (!(stop < 1e18)) return false;
-  baker::SampleOptions grid;
-  baker::FitRootCube(baker::ComputeBounds(merged.positions), bake.vres, grid);
-  const auto stop_at = static_cast<std::uint64_t>(stop);
-  return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
-}
-
 double Since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-double Extent(const baker::Box3& b) {
-  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
-}
-
-// "Model no more than the scene needs". As triangles: PixelSubdivLevel. Baked: half a voxel of
-// the group, never finer than a level the asset fixes.
-int TriangleLevel(const MeshAsset& asset, const Instance& inst, const LodView& view) {
-  if (asset.subdiv >= 0) return asset.subdiv;
-  return PixelSubdivLevel(*asset.cage, view, inst.world_bounds, UniformScale(inst.to_world),
-                          asset.max_subdiv);
-}
-
-int BakeLevel(const MeshAsset& asset, const Instance& inst, const LodGroup& group) {
-  const double voxel = Extent(group.box) / group.bake_vres;
-  const double target = 0.5 * voxel / UniformScale(inst.to_world);
-  const int cap = asset.subdiv >= 0 ? asset.subdiv : asset.max_subdiv;
-  if (!(target > 0) || !std::isfinite(target)) return 0;
-  return baker::ChooseSubdivLevel(*asset.cage, static_cast<float>(target), cap);
-}
-
-baker::TriangleMesh TessellateAsset(const MeshAsset& asset, int level,
-                                    baker::TextureCache& textures, std::string* warning) {
-  baker::TessellateOptions o;
-  o.level = level;
-  o.max_level = std::max(level, 0);
-  o.allow_nonmanifold = true;  // a scene renders what is there; the warning says so
-  baker::TessellateReport report;
-  baker::TriangleMesh mesh = baker::Tessellate(*asset.cage, o, &textures, &report);
-  if (warning && !report.warning.empty()) *warning = asset.cage->source + ": " + report.warning;
-  return mesh;
-}
-
-// Appends `src` moved to world space: positions and normals transformed, winding flipped under
-// a mirroring transform, material indices offset.
-void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
-                       const runtime::Transform& t) {
-  const auto base = static_cast<std::uint32_t>(dst.positions.size());
-  const auto material_base = static_cast<std::uint32_t>(dst.materials.size());
-  const bool mirrored = Determinant(t) < 0;
-  for (const auto& p : src.positions) {
-    const runtime::Vec3 q = t.Point({p[0], p[1], p[2]});
-    dst.positions.push_back({q.x, q.y, q.z});
-  }
-  const bool normals = !src.normals.empty() && (dst.normals.size() == base);
-  if (normals)
-    for (const auto& n : src.normals) {
-      const runtime::Vec3 m = t.Normal({n[0], n[1], n[2]});
-      dst.normals.push_back({m.x, m.y, m.z});
-    }
-  else
-    dst.normals.clear();  // all or nothing
-  const bool uvs = !src.corner_uvs.empty() && dst.corner_uvs.size() == 3 * dst.triangles.size();
-  for (std::size_t i = 0; i < src.triangles.size(); ++i) {
-    auto tri = src.triangles[i];
-    for (auto& v : tri) v += base;
-    std::array<baker::Vec2, 3> uv{};
-    if (uvs) uv = {src.corner_uvs[3 * i], src.corner_uvs[3 * i + 1], src.corner_uvs[3 * i + 2]};
-    if (mirrored) std::swap(tri[1], tri[2]), std::swap(uv[1], uv[2]);
-    dst.triangles.push_back(tri);
-    if (uvs) dst.corner_uvs.insert(dst.corner_uvs.end(), uv.begin(), uv.end());
-    dst.triangle_materials.push_back(
-        material_base + (src.triangle_materials.empty() ? 0 : src.triangle_materials[i]));
-  }
-  if (!uvs) dst.corner_uvs.clear();
-  dst.materials.insert(dst.materials.end(), src.materials.begin(), src.materials.end());
 }
 
 }  // namespace
@@ -133,65 +37,6 @@ int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
   if (!(target > 0) || !std::isfinite(target)) return max_level;  // eye inside: finest
   return baker::ChooseSubdivLevel(cage, static_cast<float>(target), max_level);
 }
-
-namespace {
-
-void HashCage(ContentHasher& h, const MeshAsset& asset) {
-  const baker::PolyMesh& c = *asset.cage;
-  const auto vec = [&](const auto& v) {
-    h.Integer(v.size());
-    if (!v.empty()) h.Bytes(v.data(), v.size() * sizeof(v[0]));
-  };
-  vec(c.positions);
-  vec(c.face_sizes);
-  vec(c.face_vertices);
-  vec(c.uvs);
-  vec(c.face_uvs);
-  vec(c.face_materials);
-  h.Integer(c.creases.size());
-  for (const auto& k : c.creases) h.Integer(k.v0), h.Integer(k.v1), h.Number(k.sharpness);
-  h.Integer(c.corners.size());
-  for (const auto& k : c.corners) h.Integer(k.v), h.Number(k.sharpness);
-  h.Integer(c.materials.size());
-  for (const baker::Material& m : c.materials) {
-    const baker::DisneyParams& p = m.params;
-    for (float x :
-         {p.base_color[0], p.base_color[1], p.base_color[2], p.metallic, p.subsurface, p.specular,
-          p.specular_tint, p.roughness, p.anisotropic, p.sheen, p.sheen_tint, p.clearcoat,
-          p.clearcoat_gloss, m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
-      h.Number(x);
-    h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
-    const baker::MaterialTextures& t = m.textures;
-    for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
-                                    &t.normal, &t.displacement, &t.alpha})
-      h.Text(path->empty() ? "" : FileContentHash(*path));
-    h.Integer(t.alpha_from_first_channel);
-  }
-}
-
-std::string GroupName(const std::vector<std::string>& node_paths, const LodGroup& g,
-                      const std::vector<Instance>& instances) {
-  if (g.items.size() == 1) return instances[static_cast<std::size_t>(g.items[0])].path;
-  const std::string parent = g.node >= 0 ? node_paths[static_cast<std::size_t>(g.node)] : "";
-  // A whole logical node keeps its name; an aggregate of some of its children lists a few.
-  const auto under = [&](const std::string& path) {
-    return parent.empty() || path == parent || path.rfind(parent + "/", 0) == 0;
-  };
-  const auto subtree = static_cast<std::size_t>(std::count_if(
-      instances.begin(), instances.end(), [&](const Instance& i) { return under(i.path); }));
-  if (!parent.empty() && subtree == g.items.size()) return parent;
-  std::string name = parent.empty() ? "{" : parent + "/{";
-  const std::size_t shown = std::min<std::size_t>(g.items.size(), 3);
-  for (std::size_t k = 0; k < shown; ++k) {
-    const std::string& p = instances[static_cast<std::size_t>(g.items[k])].path;
-    name +=
-        (k ? ", " : "") + (parent.empty() ? p : p.substr(std::min(p.size(), parent.size() + 1)));
-  }
-  if (g.items.size() > shown) name += ", ... " + std::to_string(g.items.size()) + " in all";
-  return name + "}";
-}
-
-}  // namespace
 
 runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission) {
   const baker::DisneyParams& p = material.params;
@@ -233,30 +78,6 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
   return rm;
 }
 
-std::string GroupKey(const Scene& scene, const std::vector<Instance>& instances,
-                     const std::vector<int>& group_items, const std::vector<int>& levels,
-                     const baker::MeshBakeOptions& bake) {
-  ContentHasher h;
-  h.Text("svolod group bake " SVOLOD_VERSION);
-  h.Integer(baker::kBakeRevision);
-  h.Integer(format::kVersionMajor), h.Integer(format::kVersionMinor);
-  h.Integer(bake.vres), h.Integer(static_cast<std::uint64_t>(bake.distribution));
-  h.Integer(bake.contours), h.Integer(bake.samples_per_voxel);
-  h.Integer(static_cast<std::uint64_t>(bake.sampling)), h.Integer(bake.seed);
-  // Cages are hashed once per distinct asset, referred to by position in this list.
-  std::map<int, std::size_t> seen;
-  h.Integer(group_items.size());
-  for (std::size_t k = 0; k < group_items.size(); ++k) {
-    const Instance& inst = instances[static_cast<std::size_t>(group_items[k])];
-    const auto [it, first] = seen.try_emplace(inst.mesh, seen.size());
-    h.Integer(it->second);
-    if (first) HashCage(h, scene.meshes[static_cast<std::size_t>(inst.mesh)]);
-    h.Integer(static_cast<std::uint64_t>(levels[k]));
-    h.Bytes(&inst.to_world.m[0][0], sizeof inst.to_world.m);
-  }
-  return h.Hex();
-}
-
 PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
                            const std::function<void(const char*, double)>& progress) {
   auto report = [&](const char* stage, double f) {
@@ -266,25 +87,12 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   out.warnings = scene.warnings;
   auto start = Clock::now();
 
-  // Flatten and select (Section 4).
-  const std::vector<Instance> instances = FlattenInstances(scene);
+  // Flatten, select (Section 4) and address each group.
+  const BakePlan plan = PlanGroupBakes(scene, options);
+  const std::vector<Instance>& instances = plan.instances;
+  const LodSelection& selection = plan.selection;
   out.instances = instances.size();
-  std::vector<LodNode> nodes(scene.nodes.size());
-  std::vector<LodItem> items(instances.size());
-  const std::vector<std::string> node_paths = NodePaths(scene);
-  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
-    nodes[i].children = scene.nodes[i].children;
-    nodes[i].mode = scene.nodes[i].lod;
-    nodes[i].lambda = scene.nodes[i].lambda;
-  }
-  for (std::size_t k = 0; k < instances.size(); ++k) {
-    const Instance& inst = instances[k];
-    nodes[static_cast<std::size_t>(inst.node)].items.push_back(static_cast<int>(k));
-    items[k].box = inst.world_bounds;
-    items[k].bakeable = !scene.meshes[static_cast<std::size_t>(inst.mesh)].emissive();
-  }
   const LodView view = MakeLodView(options.camera, options.width, options.height);
-  const LodSelection selection = SelectLod(nodes, scene.roots, items, view, options.lod);
   out.select_s = Since(start);
 
   // Bake the groups lazily through the cache, in parallel.
@@ -293,26 +101,18 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   const std::filesystem::path cache_dir =
       options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
   std::optional<BakeCache> cache;
-  if (!selection.groups.empty()) cache.emplace(cache_dir);
-  out.groups.resize(selection.groups.size());
-  std::vector<std::vector<int>> group_levels(selection.groups.size());
-  for (std::size_t g = 0; g < selection.groups.size(); ++g) {
-    const LodGroup& group = selection.groups[g];
+  if (!plan.groups.empty()) cache.emplace(cache_dir);
+  out.groups.resize(plan.groups.size());
+  for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+    const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
-    r.name = GroupName(node_paths, group, instances);
+    r.name = group.name;
     r.instances = group.items.size();
-    r.vres = group.vres, r.lambda = group.lambda, r.bake_vres = group.bake_vres;
+    r.vres = group.vres, r.lambda = group.lambda;
+    r.bake_vres = group.bake.vres;
     r.offscreen = group.offscreen, r.forced = group.forced;
-    for (int item : group.items) {
-      const Instance& inst = instances[static_cast<std::size_t>(item)];
-      const MeshAsset& asset = scene.meshes[static_cast<std::size_t>(inst.mesh)];
-      group_levels[g].push_back(BakeLevel(asset, inst, group));
-      r.triangles_replaced +=
-          baker::TessellatedTriangleCount(*asset.cage, TriangleLevel(asset, inst, view));
-    }
-    baker::MeshBakeOptions bake = options.bake;
-    bake.vres = group.bake_vres;
-    r.key = GroupKey(scene, instances, group.items, group_levels[g], bake);
+    r.triangles_replaced = group.triangles_replaced;
+    r.key = group.key;
     std::string corrupt;
     if (const auto hit = cache->Find(r.key, &corrupt)) {
       r.file = *hit;
@@ -341,9 +141,9 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::map<std::pair<int, int>, std::size_t> groups_using;
   for (std::size_t g : misses) {
     std::set<std::pair<int, int>> used;
-    for (std::size_t k = 0; k < selection.groups[g].items.size(); ++k)
-      used.insert({instances[static_cast<std::size_t>(selection.groups[g].items[k])].mesh,
-                   group_levels[g][k]});
+    for (std::size_t k = 0; k < plan.groups[g].items.size(); ++k)
+      used.insert({instances[static_cast<std::size_t>(plan.groups[g].items[k])].mesh,
+                   plan.groups[g].levels[k]});
     for (const auto& key : used) ++groups_using[key];
   }
   std::vector<std::pair<int, int>> shared_keys;
@@ -363,68 +163,41 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::atomic<std::size_t> baked{0};
   oneapi::tbb::parallel_for(std::size_t{0}, misses.size(), [&](std::size_t m) {
     const std::size_t g = misses[m];
-    const LodGroup& group = selection.groups[g];
+    const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
     const auto bake_start = Clock::now();
-    baker::TriangleMesh merged;
     std::map<std::pair<int, int>, baker::TriangleMesh> tessellated;  // this group's own
     std::set<std::size_t> used_shared;
-    for (std::size_t k = 0; k < group.items.size(); ++k) {
-      const Instance& inst = instances[static_cast<std::size_t>(group.items[k])];
-      const auto key = std::pair(inst.mesh, group_levels[g][k]);
-      const baker::TriangleMesh* mesh = nullptr;
-      if (const auto it = shared.find(key); it != shared.end()) {
-        mesh = &shared_meshes[it->second];
-        used_shared.insert(it->second);
-      } else {
-        auto own = tessellated.find(key);
-        if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
-        mesh = &own->second;
-      }
-      AppendTransformed(merged, *mesh, inst.to_world);
-    }
+    baker::TriangleMesh merged =
+        MergeGroup(instances, group, [&](int mesh, int level) -> const baker::TriangleMesh& {
+          const auto key = std::pair(mesh, level);
+          if (const auto it = shared.find(key); it != shared.end()) {
+            used_shared.insert(it->second);
+            return shared_meshes[it->second];
+          }
+          auto own = tessellated.find(key);
+          if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
+          return own->second;
+        });
     tessellated.clear();
     for (const std::size_t i : used_shared)
       if (--shared_users[i] == 0) shared_meshes[i] = baker::TriangleMesh();
-    baker::MeshBakeOptions bake = options.bake;
-    bake.vres = group.bake_vres;
-    baker::BakeSummary summary;
-    std::vector<std::byte> bytes;
-    const std::size_t merged_triangles = merged.triangles.size();
-    if (!r.forced && SvoCannotSave(merged, bake, r.triangles_replaced, options.max_svo_fraction)) {
+    GroupBakeResult result =
+        BakeMergedGroup(scene, group, std::move(merged), options.max_svo_fraction, textures);
+    if (result.outcome == GroupBakeOutcome::kSkipped) {
       r.bake_skipped = true;
       report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
       return;
     }
-    try {
-      bytes = baker::BakeTriangleMesh(
-          std::move(merged), textures, bake, scene.source.string() + ": group '" + r.name + "'",
-          summary, [&](const baker::BakeSummary& s) {
-            return nlohmann::json{{"tool", "svolod " SVOLOD_VERSION},
-                                  {"bake_revision", baker::kBakeRevision},
-                                  {"source", {{"scene", scene.source.string()}, {"group", r.name}}},
-                                  {"key", r.key},
-                                  {"bake",
-                                   {{"vres", bake.vres},
-                                    {"distribution", format::DistributionName(bake.distribution)},
-                                    {"samples_per_voxel", bake.samples_per_voxel},
-                                    {"seed", bake.seed}}},
-                                  {"result",
-                                   {{"instances", group.items.size()},
-                                    {"triangles", merged_triangles},
-                                    {"samples", s.samples},
-                                    {"voxels", s.voxels}}}}
-                .dump();
-          });
-    } catch (const baker::InputError& e) {
+    if (result.outcome == GroupBakeOutcome::kRefused) {
       // A group that cannot be baked (no extent, nothing any axis sees) must not fail the
       // render: it stays triangles, with the reason in the log.
       std::lock_guard<std::mutex> lock(warnings_mutex);
-      out.warnings.push_back(std::string(e.what()) + "; rendered as triangles");
+      out.warnings.push_back(result.message + "; rendered as triangles");
       r.bake_failed = true;
       return;
     }
-    r.file = cache->Store(r.key, bytes);
+    r.file = cache->Store(r.key, result.bytes);
     r.bake_s = Since(bake_start);
     report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
   });

@@ -50,9 +50,9 @@ const NamedCamera& FindCamera(const Scene& scene, const std::string& name_or_ind
                           (list.empty() ? "the scene has no camera nodes" : "it has " + list));
 }
 
-Scene LoadScene(const std::filesystem::path& path) {
+Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& options) {
   const std::string ext = LowerExtension(path);
-  if (ext == ".json") return LoadJsonScene(path);
+  if (ext == ".json") return LoadJsonScene(path, options);
   if (ext == ".gltf" || ext == ".glb") return LoadGltfScene(path);
   throw baker::InputError(path.string() + ": not a scene file (expected .json, .gltf or .glb)");
 }

@@ -1,6 +1,7 @@
 // Shared pieces of the scene readers (scene_json.cpp, scene_gltf.cpp) and scene.cpp.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "svolod/baker/material.h"
+#include "svolod/scene/lod_selection.h"
 #include "svolod/scene/scene.h"
 
 namespace svolod::scene {
@@ -41,7 +43,17 @@ double Determinant(const runtime::Transform& t);
 // characters: a 300-deep tree's path made a 3 KB error line.
 std::string ShortForMessage(const std::string& path);
 
-Scene LoadJsonScene(const std::filesystem::path& path);
+Scene LoadJsonScene(const std::filesystem::path& path, const SceneLoadOptions& options);
 Scene LoadGltfScene(const std::filesystem::path& path);
+
+// What one triangle costs the renderer, measured on the example city at lambda 0 (RenderScene's
+// memory(): 10.2 M triangles in 1,104 MB of vertices, indices, normals and Embree's BVH, plus
+// 3.5 B of material index): about 108 B. The estimate errs low, so a group is kept as an SVO
+// only when it is clearly smaller (PrepareOptions::max_svo_fraction).
+constexpr std::uint64_t kTriangleBytes = 100;
+
+// "Model no more than the scene needs" for an instance rendered as triangles: its asset's fixed
+// level, else PixelSubdivLevel.
+int TriangleLevel(const MeshAsset& asset, const Instance& inst, const LodView& view);
 
 }  // namespace svolod::scene

@@ -20,8 +20,8 @@ using nlohmann::json;
 
 class SceneJsonReader {
  public:
-  explicit SceneJsonReader(const std::filesystem::path& path)
-      : path_(path), dir_(path.parent_path()) {}
+  SceneJsonReader(const std::filesystem::path& path, const SceneLoadOptions& options)
+      : path_(path), dir_(path.parent_path()), options_(options) {}
 
   Scene Run() {
     const std::string text = baker::ReadJsonFile(path_);
@@ -224,6 +224,14 @@ class SceneJsonReader {
     if (!j.contains("name") || !j.contains("path")) Fail(where, "needs \"name\" and \"path\"");
     const std::string name = String(j["name"], where + ".name");
     if (mesh_index_.count(name)) Fail(where + ".name", "a second mesh named '" + name + "'");
+    if (options_.import_mesh && !options_.import_mesh(scene.meshes.size())) {
+      MeshAsset skipped;
+      skipped.name = name;
+      skipped.cage = std::make_shared<const baker::PolyMesh>();
+      mesh_index_.emplace(name, scene.meshes.size());
+      scene.meshes.push_back(std::move(skipped));
+      return;
+    }
     baker::PolyMesh cage = baker::ImportMesh(File(j["path"], where + ".path"));
     MeshOverrides o;
     if (j.contains("subdiv")) {
@@ -325,14 +333,15 @@ class SceneJsonReader {
 
   const std::filesystem::path& path_;
   const std::filesystem::path dir_;
+  const SceneLoadOptions& options_;
   std::map<std::string, MaterialEntry> materials_;
   std::map<std::string, std::size_t> mesh_index_;
 };
 
 }  // namespace
 
-Scene LoadJsonScene(const std::filesystem::path& path) {
-  return SceneJsonReader(path).Run();
+Scene LoadJsonScene(const std::filesystem::path& path, const SceneLoadOptions& options) {
+  return SceneJsonReader(path, options).Run();
 }
 
 }  // namespace svolod::scene

@@ -22,6 +22,7 @@
 #include "progress.h"
 #include "quiet_stderr.h"
 #include "scene_input.h"
+#include "scene_view.h"
 #include "staged_outputs.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/memory_budget.h"
@@ -39,24 +40,6 @@ namespace {
 
 using nlohmann::json;
 
-// "a,b,c,..." into exactly `count` floats, or nullopt.
-std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size_t count) {
-  std::vector<float> values;
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) {
-    try {
-      std::size_t used = 0;
-      values.push_back(std::stof(item, &used));
-      if (used != item.size()) return std::nullopt;
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
-  }
-  if (values.size() != count) return std::nullopt;
-  return values;
-}
-
 // Limits of what a render may ask for: a million samples per pixel is far beyond converged, and
 // an image costs its float RGB, the sRGB copy and the group view.
 constexpr int kMaxSpp = 1 << 20;
@@ -69,20 +52,15 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 
 struct Options {
   std::vector<std::string> inputs;
-  std::string output, camera, env_color, env_map, sun, stats_json, show_groups, cache;
-  std::string distribution = "vmf";
+  std::string output, env_color, env_map, sun, stats_json, show_groups;
   std::string subdiv = "auto";
-  std::string camera_node;
   std::string normal_divergence, normal_divergence_map;
   int divergence_rays = 512;
-  std::string sampling = "first-hit";
   float env_intensity = 1, env_rotation = 0;
-  std::optional<double> lambda, offscreen_multiplier, vmax, max_svo_fraction;
-  float aperture = -1, focus_distance = -1;
+  SceneViewOptions view;  // the camera, the image size and the scene's LOD
   runtime::RenderSettings settings;
   bool no_lod = false;
   int threads = 0;
-  bool width_given = false, height_given = false;
 };
 
 // What either kind of input leaves for rendering.
@@ -97,33 +75,6 @@ struct Loaded {
   std::vector<int> subdiv_levels;  // mesh inputs: the level each was tessellated to
   json camera_source = "framed";   // where the camera came from, for the stats JSON
 };
-
-// The camera: --camera, else the scene's, else one framing the bounds; the lens from the
-// command line over the scene's.
-runtime::Camera ChooseCamera(const Options& o, const std::vector<float>& cli,
-                             const std::optional<scene::CameraSpec>& own, runtime::Vec3 lo,
-                             runtime::Vec3 hi) {
-  runtime::Camera camera = runtime::FrameBounds(lo, hi);
-  if (own) {
-    camera = own->camera;
-    camera.aperture_radius = own->aperture;
-    camera.focus_distance = own->focus_distance;
-  }
-  if (!cli.empty()) {
-    const auto& c = cli;
-    camera.eye = {c[0], c[1], c[2]}, camera.target = {c[3], c[4], c[5]};
-    camera.up = {c[6], c[7], c[8]}, camera.vertical_fov_degrees = c[9];
-  }
-  if (o.aperture >= 0) camera.aperture_radius = o.aperture;
-  if (o.focus_distance >= 0) camera.focus_distance = o.focus_distance;
-  return camera;
-}
-
-// Throws InputError "<where>: <problem>" for a camera the tracer cannot use.
-void CheckCamera(const runtime::Camera& camera, const std::string& where) {
-  if (const std::string problem = runtime::CameraProblem(camera); !problem.empty())
-    throw baker::InputError(where + ": " + problem);
-}
 
 json GroupsJson(const scene::PreparedScene& p) {
   json groups = json::array();
@@ -148,65 +99,19 @@ json GroupsJson(const scene::PreparedScene& p) {
 }
 
 // A scene file: load, pick the camera, select and bake the LOD groups, build the RenderScene.
-Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
-                      runtime::RenderSettings& settings, runtime::Camera& camera,
+Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runtime::Camera& camera,
                       ProgressBar& bar) {
   scene::Scene s = scene::LoadScene(o.inputs[0]);
   Loaded out;
-  if (!o.camera_node.empty()) {
-    const scene::NamedCamera& c = scene::FindCamera(s, o.camera_node);
-    s.camera = c.spec;
-    out.camera_source = {{"node", c.node_name}, {"camera", c.camera}, {"name", c.camera_name}};
-  } else if (!s.cameras.empty()) {
-    const scene::NamedCamera& c = s.cameras.front();
-    out.camera_source = {{"node", c.node_name}, {"camera", c.camera}, {"name", c.camera_name}};
-    if (s.cameras.size() > 1) {
-      std::string list;
-      for (const scene::NamedCamera& n : s.cameras)
-        list += (list.empty() ? "'" : ", '") + n.node_name + "' (" + std::to_string(n.camera) + ")";
-      s.warnings.push_back(o.inputs[0] + ": " + std::to_string(s.cameras.size()) +
-                           " cameras, rendering the first, '" + c.node_name +
-                           "' (--camera-node NAME|INDEX picks another): " + list);
-    }
-  } else if (s.camera) {
-    out.camera_source = "scene";
-  }
-  if (!cli_camera.empty()) out.camera_source = "--camera";
+  const SceneView view = ResolveSceneView(o.view, s, o.inputs[0]);
+  const scene::PrepareOptions& prepare = view.prepare;
+  out.camera_source = view.camera_source;
   out.camera = s.camera;
   out.environment = s.environment;
   out.sun = s.sun;
-  if (s.camera) {
-    if (!o.width_given && s.camera->width > 0) settings.width = s.camera->width;
-    if (!o.height_given && s.camera->height > 0) settings.height = s.camera->height;
-  }
-  // The scene's bounds, to frame a camera when neither the scene nor --camera gives one.
-  double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
-  for (const scene::Instance& i : scene::FlattenInstances(s))
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], i.world_bounds.min[a]);
-      hi[a] = std::max(hi[a], i.world_bounds.max[a]);
-    }
-  if (!(lo[0] <= hi[0])) throw baker::InputError(o.inputs[0] + ": the scene instances no mesh");
-  const auto vec = [](const double* v) {
-    return runtime::Vec3{static_cast<float>(v[0]), static_cast<float>(v[1]),
-                         static_cast<float>(v[2])};
-  };
-  camera = ChooseCamera(o, cli_camera, s.camera, vec(lo), vec(hi));
-  CheckCamera(camera, cli_camera.empty() ? o.inputs[0] + ": camera" : "--camera");
-
-  scene::PrepareOptions prepare;
-  prepare.lod.lambda = o.lambda.value_or(s.lod.lambda);
-  prepare.lod.vmax = o.vmax.value_or(s.lod.vmax);
-  prepare.lod.offscreen_multiplier = o.offscreen_multiplier.value_or(s.lod.offscreen_multiplier);
-  prepare.max_svo_fraction = o.max_svo_fraction.value_or(s.lod.max_svo_fraction);
-  prepare.camera = camera;
-  prepare.width = settings.width;
-  prepare.height = settings.height;
-  prepare.cache_dir = o.cache;
-  baker::ParseSamplingMode(o.sampling, &prepare.bake.sampling);  // checked by CLI11
-  if (!format::ParseDistribution(o.distribution, &prepare.bake.distribution))
-    throw baker::InputError("--distribution must be vmf, ellipse or gauss, not '" + o.distribution +
-                            "'");
+  settings.width = prepare.width;
+  settings.height = prepare.height;
+  camera = prepare.camera;
   scene::PreparedScene p =
       scene::PrepareScene(s, prepare, [&](const char* stage, double f) { bar.Update(stage, f); });
   bar.Finish();
@@ -216,28 +121,28 @@ Loaded LoadSceneInput(const Options& o, const std::vector<float>& cli_camera,
   const auto svos = static_cast<std::size_t>(
       std::count_if(p.groups.begin(), p.groups.end(),
                     [](const scene::GroupReport& g) { return !g.kept_as_triangles; }));
-  out.lod = {
-      {"groups", svos},
-      {"groups_kept_as_triangles", p.groups.size() - svos},
-      {"triangles_replaced", p.triangles_replaced},
-      {"triangles_rendered", p.triangles},
-      {"instances", p.instances},
-      {"lambda", prepare.lod.lambda},
-      {"vmax", prepare.lod.vmax},
-      {"offscreen_multiplier", prepare.lod.offscreen_multiplier},
-      {"max_svo_fraction", prepare.max_svo_fraction},
-      {"cache",
-       {{"dir",
-         (o.cache.empty() ? scene::DefaultCacheDir() : std::filesystem::path(o.cache)).string()},
-        {"hits", p.cache_hits},
-        {"misses", p.cache_misses},
-        {"bakes_skipped", p.bakes_skipped}}},
-      {"time",
-       {{"select_s", p.select_s},
-        {"bake_s", p.bake_s},
-        {"tessellate_s", p.tessellate_s},
-        {"build_s", p.build_s}}},
-      {"group_list", GroupsJson(p)}};
+  out.lod = {{"groups", svos},
+             {"groups_kept_as_triangles", p.groups.size() - svos},
+             {"triangles_replaced", p.triangles_replaced},
+             {"triangles_rendered", p.triangles},
+             {"instances", p.instances},
+             {"lambda", prepare.lod.lambda},
+             {"vmax", prepare.lod.vmax},
+             {"offscreen_multiplier", prepare.lod.offscreen_multiplier},
+             {"max_svo_fraction", prepare.max_svo_fraction},
+             {"cache",
+              {{"dir", (o.view.cache.empty() ? scene::DefaultCacheDir()
+                                             : std::filesystem::path(o.view.cache))
+                           .string()},
+               {"hits", p.cache_hits},
+               {"misses", p.cache_misses},
+               {"bakes_skipped", p.bakes_skipped}}},
+             {"time",
+              {{"select_s", p.select_s},
+               {"bake_s", p.bake_s},
+               {"tessellate_s", p.tessellate_s},
+               {"build_s", p.build_s}}},
+             {"group_list", GroupsJson(p)}};
   return out;
 }
 
@@ -275,16 +180,7 @@ Command RegisterRender(CLI::App& app) {
       ->check(SubdivLevelValidator());
   sub->add_option("--spp", o->settings.spp, "samples per pixel (default 16)");
   sub->add_option("--bounces", o->settings.max_bounces, "indirect bounces (default 8)");
-  auto* width = sub->add_option("--width", o->settings.width, "image width (default 640)");
-  auto* height = sub->add_option("--height", o->settings.height, "image height (default 480)");
-  sub->add_option("--camera", o->camera,
-                  "eye,target,up,fov: ten numbers (default: the scene's, or frame the input)");
-  sub->add_option("--camera-node", o->camera_node,
-                  "a glTF scene's camera: a node's name, or an index into its cameras array "
-                  "(default: the first camera node)");
-  sub->add_option("--aperture", o->aperture, "thin-lens radius in scene units (0: pinhole)");
-  sub->add_option("--focus-distance", o->focus_distance,
-                  "distance to the plane in focus (default: eye to target)");
+  AddSceneViewOptions(*sub, o->view);
   sub->add_option("--env-color", o->env_color,
                   "constant environment radiance r,g,b (default: the scene's, or 1,1,1)");
   sub->add_option("--env", o->env_map, "an HDR lat-long environment map (importance sampled)");
@@ -297,25 +193,6 @@ Command RegisterRender(CLI::App& app) {
   sub->add_option("--threads", o->threads, "worker threads (default: all cores)");
   sub->add_option("--stats-json", o->stats_json,
                   "write rays, times, memory and LOD groups as JSON");
-  // Scene LOD (the paper's Section 4).
-  sub->add_option("--lambda", o->lambda,
-                  "LOD tolerance, voxel extent in pixels (default: the scene's, or 1; 0 renders "
-                  "everything as triangles, the ground truth)");
-  sub->add_option("--offscreen-multiplier", o->offscreen_multiplier,
-                  "multiplies lambda outside the view frustum (default 4)");
-  sub->add_option("--vmax", o->vmax, "largest SVO resolution (default 256)");
-  sub->add_option("--max-svo-fraction", o->max_svo_fraction,
-                  "a group renders as its SVO only when that takes at most this fraction of its "
-                  "triangles' memory (default: the scene's, or 0.5; 1: only smaller)");
-  sub->add_option("--cache", o->cache,
-                  "bake cache directory (default $SVOLOD_CACHE, $XDG_CACHE_HOME/svolod or "
-                  "~/.cache/svolod)");
-  sub->add_option("--distribution", o->distribution,
-                  "normal distribution of group bakes: vmf, ellipse or gauss (default vmf)");
-  sub->add_option("--sampling", o->sampling,
-                  "group bakes: first-hit (the paper, default) or all-hits (surfaces no axis "
-                  "sees first, such as the ground under an overhang)")
-      ->check(CLI::IsMember({"first-hit", "all-hits"}));
   sub->add_option("--show-groups", o->show_groups,
                   "also write an image with each LOD group in its own colour, triangles grey");
   sub->add_option("--normal-divergence", o->normal_divergence,
@@ -329,16 +206,16 @@ Command RegisterRender(CLI::App& app) {
       ->check(CLI::Range(1, 65536));
 
   return {
-      sub, [o, width, height]() -> int {
+      sub, [o]() -> int {
         const auto start = std::chrono::steady_clock::now();
-        o->width_given = width->count() > 0;
-        o->height_given = height->count() > 0;
         std::optional<oneapi::tbb::global_control> threads;
         if (o->threads > 0)
           threads.emplace(oneapi::tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(o->threads));
         runtime::RenderSettings settings = o->settings;
         settings.footprint_lod = !o->no_lod;
+        settings.width = o->view.width;
+        settings.height = o->view.height;
         if (settings.width <= 0 || settings.height <= 0 || settings.spp <= 0 ||
             settings.max_bounces < 0) {
           PrintError("--width, --height and --spp must be positive, --bounces >= 0");
@@ -362,12 +239,8 @@ Command RegisterRender(CLI::App& app) {
                          .c_str());
           return kExitBadInput;
         }
-        if ((o->lambda && !(*o->lambda >= 0)) || (o->vmax && !(*o->vmax >= 1)) ||
-            (o->offscreen_multiplier && !(*o->offscreen_multiplier >= 1)) ||
-            (o->max_svo_fraction && !(*o->max_svo_fraction > 0))) {
-          PrintError(
-              "--lambda must be >= 0, --vmax >= 1, --offscreen-multiplier >= 1, "
-              "--max-svo-fraction > 0");
+        if (const std::string problem = SceneViewProblem(o->view); !problem.empty()) {
+          PrintError(problem.c_str());
           return kExitBadInput;
         }
         const auto env = o->env_color.empty()
@@ -375,10 +248,8 @@ Command RegisterRender(CLI::App& app) {
                              : ParseFloats(o->env_color, 3);
         const auto sun = o->sun.empty() ? std::optional<std::vector<float>>(std::vector<float>{})
                                         : ParseFloats(o->sun, 6);
-        const auto cam = o->camera.empty() ? std::optional<std::vector<float>>(std::vector<float>{})
-                                           : ParseFloats(o->camera, 10);
-        if (!env || !sun || !cam) {
-          PrintError("--env-color needs r,g,b; --sun dx,dy,dz,r,g,b; --camera ten numbers");
+        if (!env || !sun) {
+          PrintError("--env-color needs r,g,b; --sun dx,dy,dz,r,g,b");
           return kExitBadInput;
         }
         // The values the scene loader refuses, refused here too.
@@ -399,10 +270,6 @@ Command RegisterRender(CLI::App& app) {
               "and not zero and its irradiance finite and >= 0, --env-rotation finite");
           return kExitBadInput;
         }
-        if (o->vmax && !(*o->vmax <= 65536)) {
-          PrintError("--vmax must be at most 65536 (as a scene's lod.vmax)");
-          return kExitBadInput;
-        }
         if (!o->env_map.empty() && !o->env_color.empty()) {
           PrintError("give --env or --env-color, not both");
           return kExitBadInput;
@@ -420,7 +287,7 @@ Command RegisterRender(CLI::App& app) {
           PrintError("--normal-divergence-map needs --normal-divergence REFERENCE");
           return kExitBadInput;
         }
-        if (!is_scene && !o->camera_node.empty()) {
+        if (!is_scene && !o->view.camera_node.empty()) {
           PrintError("--camera-node needs a glTF scene input");
           return kExitBadInput;
         }
@@ -428,7 +295,8 @@ Command RegisterRender(CLI::App& app) {
           PrintError("--subdiv is for mesh inputs; a scene's meshes say their own \"subdiv\"");
           return kExitBadInput;
         }
-        if (!is_scene && (o->lambda || o->vmax || o->offscreen_multiplier || !o->cache.empty())) {
+        if (!is_scene && (o->view.lambda || o->view.vmax || o->view.offscreen_multiplier ||
+                          !o->view.cache.empty())) {
           PrintError("--lambda, --vmax, --offscreen-multiplier and --cache need a scene input");
           return kExitBadInput;
         }
@@ -463,14 +331,14 @@ Command RegisterRender(CLI::App& app) {
         ProgressBar bar;
         try {
           if (is_scene) {
-            loaded = LoadSceneInput(*o, *cam, settings, camera, bar);
+            loaded = LoadSceneInput(*o, settings, camera, bar);
           } else {
             loaded.scene = std::make_unique<runtime::RenderScene>();
             SceneInputStats inputs;
             ReadInputs read = ReadRenderInputs(o->inputs, *loaded.scene, inputs);
-            camera = ChooseCamera(*o, *cam, std::nullopt, read.bounds_min, read.bounds_max);
-            if (!cam->empty()) loaded.camera_source = "--camera";
-            CheckCamera(camera, cam->empty() ? "the framed camera" : "--camera");
+            camera = ChooseCamera(o->view, std::nullopt, read.bounds_min, read.bounds_max);
+            if (!o->view.camera.empty()) loaded.camera_source = "--camera";
+            CheckCamera(camera, o->view.camera.empty() ? "the framed camera" : "--camera");
             AddRenderMeshes(read, camera, settings.width, settings.height, subdiv_level,
                             *loaded.scene, inputs);
             loaded.scene->Commit();

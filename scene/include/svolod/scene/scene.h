@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -93,10 +94,20 @@ const NamedCamera& FindCamera(const Scene& scene, const std::string& name_or_ind
 // True for the files LoadScene reads as scenes: .json, .gltf, .glb.
 bool IsSceneFile(const std::filesystem::path& path);
 
+// What LoadScene imports. A farm job bakes one group, so it reads the scene's nodes and materials
+// but imports only the meshes of its group: another group's missing or broken mesh file then
+// fails that group's job and not every job.
+struct SceneLoadOptions {
+  // Given a JSON scene's index into its "meshes", whether to import that mesh; empty: all. A mesh
+  // not imported keeps its name and gets an empty cage and empty bounds, and its file is not
+  // opened. glTF scenes, one file for all their meshes, always import everything.
+  std::function<bool(std::size_t mesh)> import_mesh;
+};
+
 // Reads a scene. Throws baker::InputError("<file>: <JSON path or asset>: <problem>") on anything
 // it cannot use: bad JSON, unknown keys, a missing mesh or texture, a reference to an undefined
 // mesh or material, a node hierarchy with a cycle.
-Scene LoadScene(const std::filesystem::path& path);
+Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& options = {});
 
 // One node that instances a mesh, with its world transform: the scene flattened for rendering
 // and baking. `world_bounds` encloses the tessellated, displaced mesh.

@@ -1,0 +1,279 @@
+#include "svolod/scene/group_bake.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "scene_internal.h"
+#include "svolod/baker/error.h"
+#include "svolod/baker/sample.h"
+#include "svolod/baker/tessellate.h"
+#include "svolod/format/spec.h"
+#include "svolod/scene/bake_cache.h"
+
+namespace svolod::scene {
+
+namespace {
+
+// Fewer bytes than any voxel layout stores per leaf (geometry alone, ESVO-style, is about 5 B):
+// the bound below must err low.
+constexpr double kMinLeafVoxelBytes = 4;
+
+// Whether even the fewest voxels a bake of `merged` must produce (LeafVoxelLowerBound) take more
+// than max_svo_fraction of the triangles the group replaces: then its SVO would be thrown away
+// after the bake, so the bake is not run. At a small lambda a scene of many small objects asks
+// each for a bake at vmax, most of which would end that way.
+bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptions& bake,
+                   std::uint64_t triangles_replaced, double max_svo_fraction) {
+  const double limit_bytes =
+      max_svo_fraction * static_cast<double>(triangles_replaced * kTriangleBytes);
+  const double stop = std::ceil(limit_bytes / kMinLeafVoxelBytes) + 1;
+  if (!(stop < 1e18)) return false;
+  baker::SampleOptions grid;
+  baker::FitRootCube(baker::ComputeBounds(merged.positions), bake.vres, grid);
+  const auto stop_at = static_cast<std::uint64_t>(stop);
+  return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
+}
+
+double Extent(const baker::Box3& b) {
+  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+}
+
+// Baked: half a voxel of the group, never finer than a level the asset fixes.
+int BakeLevel(const MeshAsset& asset, const Instance& inst, const LodGroup& group) {
+  const double voxel = Extent(group.box) / group.bake_vres;
+  const double target = 0.5 * voxel / UniformScale(inst.to_world);
+  const int cap = asset.subdiv >= 0 ? asset.subdiv : asset.max_subdiv;
+  if (!(target > 0) || !std::isfinite(target)) return 0;
+  return baker::ChooseSubdivLevel(*asset.cage, static_cast<float>(target), cap);
+}
+
+// Appends `src` moved to world space: positions and normals transformed, winding flipped under
+// a mirroring transform, material indices offset.
+void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
+                       const runtime::Transform& t) {
+  const auto base = static_cast<std::uint32_t>(dst.positions.size());
+  const auto material_base = static_cast<std::uint32_t>(dst.materials.size());
+  const bool mirrored = Determinant(t) < 0;
+  for (const auto& p : src.positions) {
+    const runtime::Vec3 q = t.Point({p[0], p[1], p[2]});
+    dst.positions.push_back({q.x, q.y, q.z});
+  }
+  const bool normals = !src.normals.empty() && (dst.normals.size() == base);
+  if (normals)
+    for (const auto& n : src.normals) {
+      const runtime::Vec3 m = t.Normal({n[0], n[1], n[2]});
+      dst.normals.push_back({m.x, m.y, m.z});
+    }
+  else
+    dst.normals.clear();  // all or nothing
+  const bool uvs = !src.corner_uvs.empty() && dst.corner_uvs.size() == 3 * dst.triangles.size();
+  for (std::size_t i = 0; i < src.triangles.size(); ++i) {
+    auto tri = src.triangles[i];
+    for (auto& v : tri) v += base;
+    std::array<baker::Vec2, 3> uv{};
+    if (uvs) uv = {src.corner_uvs[3 * i], src.corner_uvs[3 * i + 1], src.corner_uvs[3 * i + 2]};
+    if (mirrored) std::swap(tri[1], tri[2]), std::swap(uv[1], uv[2]);
+    dst.triangles.push_back(tri);
+    if (uvs) dst.corner_uvs.insert(dst.corner_uvs.end(), uv.begin(), uv.end());
+    dst.triangle_materials.push_back(
+        material_base + (src.triangle_materials.empty() ? 0 : src.triangle_materials[i]));
+  }
+  if (!uvs) dst.corner_uvs.clear();
+  dst.materials.insert(dst.materials.end(), src.materials.begin(), src.materials.end());
+}
+
+void HashCage(ContentHasher& h, const MeshAsset& asset) {
+  const baker::PolyMesh& c = *asset.cage;
+  const auto vec = [&](const auto& v) {
+    h.Integer(v.size());
+    if (!v.empty()) h.Bytes(v.data(), v.size() * sizeof(v[0]));
+  };
+  vec(c.positions);
+  vec(c.face_sizes);
+  vec(c.face_vertices);
+  vec(c.uvs);
+  vec(c.face_uvs);
+  vec(c.face_materials);
+  h.Integer(c.creases.size());
+  for (const auto& k : c.creases) h.Integer(k.v0), h.Integer(k.v1), h.Number(k.sharpness);
+  h.Integer(c.corners.size());
+  for (const auto& k : c.corners) h.Integer(k.v), h.Number(k.sharpness);
+  h.Integer(c.materials.size());
+  for (const baker::Material& m : c.materials) {
+    const baker::DisneyParams& p = m.params;
+    for (float x :
+         {p.base_color[0], p.base_color[1], p.base_color[2], p.metallic, p.subsurface, p.specular,
+          p.specular_tint, p.roughness, p.anisotropic, p.sheen, p.sheen_tint, p.clearcoat,
+          p.clearcoat_gloss, m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
+      h.Number(x);
+    h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
+    const baker::MaterialTextures& t = m.textures;
+    for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
+                                    &t.normal, &t.displacement, &t.alpha})
+      h.Text(path->empty() ? "" : FileContentHash(*path));
+    h.Integer(t.alpha_from_first_channel);
+  }
+}
+
+std::string GroupName(const std::vector<std::string>& node_paths, const LodGroup& g,
+                      const std::vector<Instance>& instances) {
+  if (g.items.size() == 1) return instances[static_cast<std::size_t>(g.items[0])].path;
+  const std::string parent = g.node >= 0 ? node_paths[static_cast<std::size_t>(g.node)] : "";
+  // A whole logical node keeps its name; an aggregate of some of its children lists a few.
+  const auto under = [&](const std::string& path) {
+    return parent.empty() || path == parent || path.rfind(parent + "/", 0) == 0;
+  };
+  const auto subtree = static_cast<std::size_t>(std::count_if(
+      instances.begin(), instances.end(), [&](const Instance& i) { return under(i.path); }));
+  if (!parent.empty() && subtree == g.items.size()) return parent;
+  std::string name = parent.empty() ? "{" : parent + "/{";
+  const std::size_t shown = std::min<std::size_t>(g.items.size(), 3);
+  for (std::size_t k = 0; k < shown; ++k) {
+    const std::string& p = instances[static_cast<std::size_t>(g.items[k])].path;
+    name +=
+        (k ? ", " : "") + (parent.empty() ? p : p.substr(std::min(p.size(), parent.size() + 1)));
+  }
+  if (g.items.size() > shown) name += ", ... " + std::to_string(g.items.size()) + " in all";
+  return name + "}";
+}
+
+}  // namespace
+
+int TriangleLevel(const MeshAsset& asset, const Instance& inst, const LodView& view) {
+  if (asset.subdiv >= 0) return asset.subdiv;
+  return PixelSubdivLevel(*asset.cage, view, inst.world_bounds, UniformScale(inst.to_world),
+                          asset.max_subdiv);
+}
+
+baker::TriangleMesh TessellateAsset(const MeshAsset& asset, int level,
+                                    baker::TextureCache& textures, std::string* warning) {
+  baker::TessellateOptions o;
+  o.level = level;
+  o.max_level = std::max(level, 0);
+  o.allow_nonmanifold = true;  // a scene renders what is there; the warning says so
+  baker::TessellateReport report;
+  baker::TriangleMesh mesh = baker::Tessellate(*asset.cage, o, &textures, &report);
+  if (warning && !report.warning.empty()) *warning = asset.cage->source + ": " + report.warning;
+  return mesh;
+}
+
+std::string GroupKey(const Scene& scene, const std::vector<Instance>& instances,
+                     const std::vector<int>& group_items, const std::vector<int>& levels,
+                     const baker::MeshBakeOptions& bake) {
+  ContentHasher h;
+  h.Text("svolod group bake " SVOLOD_VERSION);
+  h.Integer(baker::kBakeRevision);
+  h.Integer(format::kVersionMajor), h.Integer(format::kVersionMinor);
+  h.Integer(bake.vres), h.Integer(static_cast<std::uint64_t>(bake.distribution));
+  h.Integer(bake.contours), h.Integer(bake.samples_per_voxel);
+  h.Integer(static_cast<std::uint64_t>(bake.sampling)), h.Integer(bake.seed);
+  // Cages are hashed once per distinct asset, referred to by position in this list.
+  std::map<int, std::size_t> seen;
+  h.Integer(group_items.size());
+  for (std::size_t k = 0; k < group_items.size(); ++k) {
+    const Instance& inst = instances[static_cast<std::size_t>(group_items[k])];
+    const auto [it, first] = seen.try_emplace(inst.mesh, seen.size());
+    h.Integer(it->second);
+    if (first) HashCage(h, scene.meshes[static_cast<std::size_t>(inst.mesh)]);
+    h.Integer(static_cast<std::uint64_t>(levels[k]));
+    h.Bytes(&inst.to_world.m[0][0], sizeof inst.to_world.m);
+  }
+  return h.Hex();
+}
+
+BakePlan PlanGroupBakes(const Scene& scene, const PrepareOptions& options) {
+  BakePlan plan;
+  plan.instances = FlattenInstances(scene);
+  const std::vector<Instance>& instances = plan.instances;
+  std::vector<LodNode> nodes(scene.nodes.size());
+  std::vector<LodItem> items(instances.size());
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    nodes[i].children = scene.nodes[i].children;
+    nodes[i].mode = scene.nodes[i].lod;
+    nodes[i].lambda = scene.nodes[i].lambda;
+  }
+  for (std::size_t k = 0; k < instances.size(); ++k) {
+    const Instance& inst = instances[k];
+    nodes[static_cast<std::size_t>(inst.node)].items.push_back(static_cast<int>(k));
+    items[k].box = inst.world_bounds;
+    items[k].bakeable = !scene.meshes[static_cast<std::size_t>(inst.mesh)].emissive();
+  }
+  const LodView view = MakeLodView(options.camera, options.width, options.height);
+  plan.selection = SelectLod(nodes, scene.roots, items, view, options.lod);
+
+  const std::vector<std::string> node_paths = NodePaths(scene);
+  for (const LodGroup& group : plan.selection.groups) {
+    GroupBake& g = plan.groups.emplace_back();
+    g.name = GroupName(node_paths, group, instances);
+    g.items = group.items;
+    g.vres = group.vres, g.lambda = group.lambda;
+    g.offscreen = group.offscreen, g.forced = group.forced;
+    for (int item : group.items) {
+      const Instance& inst = instances[static_cast<std::size_t>(item)];
+      const MeshAsset& asset = scene.meshes[static_cast<std::size_t>(inst.mesh)];
+      const int level = BakeLevel(asset, inst, group);
+      g.levels.push_back(level);
+      g.triangles_baked += baker::TessellatedTriangleCount(*asset.cage, level);
+      g.triangles_replaced +=
+          baker::TessellatedTriangleCount(*asset.cage, TriangleLevel(asset, inst, view));
+    }
+    g.bake = options.bake;
+    g.bake.vres = group.bake_vres;
+    g.key = GroupKey(scene, instances, g.items, g.levels, g.bake);
+  }
+  return plan;
+}
+
+baker::TriangleMesh MergeGroup(
+    const std::vector<Instance>& instances, const GroupBake& group,
+    const std::function<const baker::TriangleMesh&(int mesh, int level)>& mesh_at) {
+  baker::TriangleMesh merged;
+  for (std::size_t k = 0; k < group.items.size(); ++k) {
+    const Instance& inst = instances[static_cast<std::size_t>(group.items[k])];
+    AppendTransformed(merged, mesh_at(inst.mesh, group.levels[k]), inst.to_world);
+  }
+  return merged;
+}
+
+GroupBakeResult BakeMergedGroup(const Scene& scene, const GroupBake& group,
+                                baker::TriangleMesh merged, double max_svo_fraction,
+                                baker::TextureCache& textures) {
+  GroupBakeResult result;
+  if (!group.forced &&
+      SvoCannotSave(merged, group.bake, group.triangles_replaced, max_svo_fraction)) {
+    result.outcome = GroupBakeOutcome::kSkipped;
+    return result;
+  }
+  const std::size_t merged_triangles = merged.triangles.size();
+  const baker::MeshBakeOptions& bake = group.bake;
+  try {
+    result.bytes = baker::BakeTriangleMesh(
+        std::move(merged), textures, bake, scene.source.string() + ": group '" + group.name + "'",
+        result.summary, [&](const baker::BakeSummary& s) {
+          return nlohmann::json{
+              {"tool", "svolod " SVOLOD_VERSION},
+              {"bake_revision", baker::kBakeRevision},
+              {"source", {{"scene", scene.source.string()}, {"group", group.name}}},
+              {"key", group.key},
+              {"bake",
+               {{"vres", bake.vres},
+                {"distribution", format::DistributionName(bake.distribution)},
+                {"samples_per_voxel", bake.samples_per_voxel},
+                {"seed", bake.seed}}},
+              {"result",
+               {{"instances", group.items.size()},
+                {"triangles", merged_triangles},
+                {"samples", s.samples},
+                {"voxels", s.voxels}}}}
+              .dump();
+        });
+  } catch (const baker::InputError& e) {
+    result.outcome = GroupBakeOutcome::kRefused;
+    result.message = e.what();
+  }
+  return result;
+}
+
+}  // namespace svolod::scene
