@@ -68,6 +68,19 @@ if(NOT SVOLOD_FORMAT_ONLY)
   target_compile_definitions(test_scene PRIVATE
     SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>")
   add_dependencies(test_scene svolod)
+  # The farm: test_farm's suites run once per engine; the Slurm one through a script that starts
+  # a single-node Slurm for it (label slurm).
+  add_executable(test_farm test_farm.cpp)
+  target_link_libraries(test_farm PRIVATE svolod_test_support GTest::gtest_main
+    nlohmann_json::nlohmann_json)
+  svolod_target_warnings(test_farm)
+  target_compile_definitions(test_farm PRIVATE SVOLOD_BIN="$<TARGET_FILE:svolod>")
+  add_dependencies(test_farm svolod)
+  add_test(NAME farm_local COMMAND test_farm --gtest_filter=*/local:FarmInput.*)
+  set_tests_properties(farm_local PROPERTIES LABELS cli TIMEOUT 600)
+  add_test(NAME farm_slurm
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/test_farm_slurm.sh $<TARGET_FILE:test_farm>)
+  set_tests_properties(farm_slurm PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77)
   svolod_add_test(test_inspect_cli cli nlohmann_json::nlohmann_json)
   target_compile_definitions(test_inspect_cli PRIVATE SVOLOD_BIN="$<TARGET_FILE:svolod>")
   add_dependencies(test_inspect_cli svolod)

@@ -1,5 +1,7 @@
 #include "svolod/baker/memory_budget.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -59,6 +61,12 @@ std::string FormatBytes(std::uint64_t bytes) {
   else
     std::snprintf(text, sizeof text, "%.3g MB", b / 1e6);
   return text;
+}
+
+std::uint64_t PeakRssBytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;  // Linux reports KiB
 }
 
 }  // namespace svolod::baker

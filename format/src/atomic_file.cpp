@@ -104,7 +104,8 @@ void RemoveTemporariesOnSignals() {
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, RemoveTrackedAndReraise);
 }
 
-void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes) {
+void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes,
+                         const std::function<void()>& before_rename) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   const std::string prefix = "." + path.filename().string() + ".tmp." + HostName() + ".";
   RemoveStaleTemporariesOnce(dir);
@@ -141,6 +142,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::span<const std:
     unlink(tmpl.c_str());
     Throw(path, "close failed", err);
   }
+  if (before_rename) before_rename();
   if (rename(tmpl.c_str(), path.c_str()) != 0) {
     const int err = errno;
     unlink(tmpl.c_str());

@@ -89,10 +89,10 @@ std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
   }
 }
 
-std::filesystem::path BakeCache::Store(const std::string& key,
-                                       std::span<const std::byte> bytes) const {
+std::filesystem::path BakeCache::Store(const std::string& key, std::span<const std::byte> bytes,
+                                       const std::function<void()>& before_rename) const {
   const std::filesystem::path path = PathFor(key);
-  format::WriteFileAtomically(path, bytes);
+  format::WriteFileAtomically(path, bytes, before_rename);
   return path;
 }
 

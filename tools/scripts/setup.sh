@@ -8,10 +8,11 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 
 # Build tools, the libraries the built targets link, clang for the fuzz build, gnuplot for the
-# benchmark charts (pipeline_examples/lambda_sweep.sh). openimageio-tools is not optional:
-# libopenimageio-dev's CMake config exports its command-line tools as imported targets without
-# depending on the package that holds them, and find_package(OpenImageIO) stops when they are
-# missing (tools/scripts/check_imported_files.sh keeps this list complete).
+# benchmark charts (pipeline_examples/lambda_sweep.sh), Slurm and munge for the farm's test
+# (tests/farm/test_farm_slurm.sh starts its own daemons, without systemd). openimageio-tools is
+# not optional: libopenimageio-dev's CMake config exports its command-line tools as imported
+# targets without depending on the package that holds them, and find_package(OpenImageIO) stops
+# when they are missing (tools/scripts/check_imported_files.sh keeps this list complete).
 packages=(
   cmake g++ ninja-build ccache
   libimath-dev libxxhash-dev libcli11-dev nlohmann-json3-dev
@@ -20,6 +21,7 @@ packages=(
   libtinygltf-dev libtbb-dev libmeshoptimizer-dev
   libgtest-dev libbenchmark-dev gnuplot-nox
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 
 missing=()

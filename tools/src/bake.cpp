@@ -12,11 +12,11 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "output_paths.h"
-#include "peak_rss.h"
 #include "progress.h"
 #include "svo_report.h"
 #include "svolod/baker/bake.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/format/error.h"
 #include "svolod/format/reader.h"
 
@@ -59,7 +59,7 @@ json Summary(const baker::BakeOptions& o, const baker::BakeSummary& s, double to
         {"filter_s", s.filter_s},
         {"write_s", s.write_s},
         {"total_s", total_s}}},
-      {"peak_rss_bytes", PeakRssBytes()},
+      {"peak_rss_bytes", baker::PeakRssBytes()},
       {"bytes", report["bytes"]},
       {"bytes_per_voxel", report["bytes_per_voxel"]},
       {"warnings", s.warnings},

@@ -17,6 +17,7 @@ Command RegisterBench(CLI::App& app);
 Command RegisterCache(CLI::App& app);
 Command RegisterCompare(CLI::App& app);
 Command RegisterExampleCity(CLI::App& app);
+Command RegisterFarm(CLI::App& app);
 Command RegisterInspect(CLI::App& app);
 Command RegisterLowpoly(CLI::App& app);
 Command RegisterRender(CLI::App& app);

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const std::vector<Command> commands = {
       RegisterBake(app),        RegisterInspect(app), RegisterRender(app),  RegisterCompare(app),
-      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app), RegisterBench(app)};
+      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app), RegisterBench(app),
+      RegisterFarm(app)};
 
   try {
     app.parse(argc, argv);

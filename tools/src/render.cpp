@@ -18,7 +18,6 @@
 #include "exit_codes.h"
 #include "image_io.h"
 #include "output_paths.h"
-#include "peak_rss.h"
 #include "progress.h"
 #include "quiet_stderr.h"
 #include "scene_input.h"
@@ -429,7 +428,7 @@ Command RegisterRender(CLI::App& app) {
              {{"triangle_bytes", memory.triangle_bytes},
               {"svo_bytes", memory.svo_bytes},
               {"material_bytes", memory.material_bytes},
-              {"peak_rss_bytes", PeakRssBytes()}}},
+              {"peak_rss_bytes", baker::PeakRssBytes()}}},
             {"lod", loaded.lod},
             {"mesh_subdiv_levels", loaded.subdiv_levels},
             {"camera",

@@ -13,6 +13,10 @@ namespace svolod::baker {
 // none can be read.
 std::uint64_t AvailableMemoryBytes();
 
+// getrusage's high-water mark of this process's resident set, in bytes: what `svolod bake --json`
+// and a farm job report, and what a farm task's memory request is calibrated against.
+std::uint64_t PeakRssBytes();
+
 // Bytes as "1.2 GB", for messages.
 std::string FormatBytes(std::uint64_t bytes);
 

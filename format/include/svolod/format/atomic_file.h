@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string_view>
 
@@ -13,7 +14,10 @@ namespace svolod::format {
 // Throws IoError naming the path on any failure; the temporary file is removed then. The
 // temporary is named .NAME.tmp.HOST.PID.XXXXXX; those left behind in a directory by processes of
 // this host that no longer run (killed by SIGKILL) are removed by a process's first write there.
-void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
+// `before_rename`, when given, runs once the temporary holds every byte and before it is renamed
+// into place: the window a crash-safety test kills a writer in.
+void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes,
+                         const std::function<void()>& before_rename = {});
 // The same for text (JSON, CSV, OBJ, scripts).
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
 

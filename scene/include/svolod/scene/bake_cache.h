@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -33,8 +34,10 @@ class BakeCache {
   // baked again and replaced; `warning` (when given) then says so.
   std::optional<std::filesystem::path> Find(const std::string& key,
                                             std::string* warning = nullptr) const;
-  // Writes atomically; returns the path.
-  std::filesystem::path Store(const std::string& key, std::span<const std::byte> bytes) const;
+  // Writes atomically (format::WriteFileAtomically, whose before_rename it passes on); returns the
+  // path.
+  std::filesystem::path Store(const std::string& key, std::span<const std::byte> bytes,
+                              const std::function<void()>& before_rename = {}) const;
 
  private:
   std::filesystem::path dir_;
