@@ -95,7 +95,7 @@ class Farm : public testing::TestWithParam<std::string> {
                    const std::string& extra = "") {
     const std::string e = engine.empty() ? GetParam() : engine;
     return Run("farm submit " + Quote(plan) + " --engine " + e + " --max-parallel 2" +
-               " --jobs-per-task 3" + (e == "slurm" ? " --wait --timeout 300" : "") + extra);
+               (e == "slurm" ? " --wait --timeout 300" : "") + extra);
   }
 
   json Status(const std::filesystem::path& plan) {
@@ -113,9 +113,12 @@ TEST_P(Farm, BakesTheStoreTheRendererBakesAndFindsWhole) {
   const json manifest = ReadJson(plan / "manifest.json");
   const std::size_t jobs = manifest["jobs"].size();
   ASSERT_GT(jobs, 5u);
-  // On Slurm, arrays of at most 2 tasks: a plan larger than MaxArraySize is split.
+  // Three jobs a task and, on Slurm, arrays of at most 2 tasks: a plan larger than MaxArraySize
+  // is split.
   const bool slurm = GetParam() == "slurm";
-  const CliResult submit = Submit(plan, "", slurm ? " --max-array-size 2 --partition test" : "");
+  const CliResult submit = Submit(
+      plan, "",
+      std::string(" --jobs-per-task 3") + (slurm ? " --max-array-size 2 --partition test" : ""));
   ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
   if (slurm) {
     std::size_t arrays = 0, tasks = 0;
@@ -249,15 +252,16 @@ TEST_P(Farm, AKilledTaskLeavesNoBrokenFileAndTheResubmitCompletesIt) {
   const auto out = dir_.path() / "submit.out";
   const bool slurm = GetParam() == "slurm";
   if (slurm) {
-    ASSERT_EQ(std::system((hold + Quote(SVOLOD_BIN) + " farm submit " + Quote(plan) +
-                           " --engine slurm --max-parallel 1 > " + Quote(out) + " 2>&1")
-                              .c_str()),
-              0)
+    ASSERT_EQ(
+        std::system((hold + Quote(SVOLOD_BIN) + " farm submit " + Quote(plan) +
+                     " --engine slurm --max-parallel 1 --jobs-per-task 1 > " + Quote(out) + " 2>&1")
+                        .c_str()),
+        0)
         << ReadText(out);
   } else {
     // Its own session and process group, so that the submit and its children die together.
     ASSERT_EQ(std::system((hold + "setsid " + Quote(SVOLOD_BIN) + " farm submit " + Quote(plan) +
-                           " --engine local --max-parallel 1 > " + Quote(out) +
+                           " --engine local --max-parallel 1 --jobs-per-task 1 > " + Quote(out) +
                            " 2>&1 < /dev/null & echo $! > " + Quote(dir_.path() / "pid"))
                               .c_str()),
               0);

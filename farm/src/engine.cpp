@@ -146,20 +146,28 @@ std::vector<std::size_t> PendingJobs(const std::filesystem::path& dir,
   return jobs;
 }
 
-std::vector<std::vector<std::size_t>> PackTasks(const std::vector<std::size_t>& jobs,
+std::vector<std::vector<std::size_t>> PackTasks(const FarmManifest& manifest,
+                                                const std::vector<std::size_t>& jobs,
                                                 std::size_t jobs_per_task) {
-  const std::size_t per = std::max<std::size_t>(jobs_per_task, 1);
   std::vector<std::vector<std::size_t>> tasks;
-  for (std::size_t i = 0; i < jobs.size(); i += per)
-    tasks.emplace_back(jobs.begin() + static_cast<std::ptrdiff_t>(i),
-                       jobs.begin() + static_cast<std::ptrdiff_t>(std::min(i + per, jobs.size())));
+  double seconds = 0;
+  for (const std::size_t j : jobs) {
+    const bool full =
+        tasks.empty() ||
+        (jobs_per_task > 0 ? tasks.back().size() >= jobs_per_task
+                           : seconds >= kTaskSeconds || tasks.back().size() >= kMaxJobsPerTask);
+    if (full) tasks.emplace_back(), seconds = 0;
+    tasks.back().push_back(j);
+    seconds += manifest.jobs.at(j).predicted_seconds;
+  }
   return tasks;
 }
 
-std::size_t RunLocal(const std::filesystem::path& dir, const std::vector<std::size_t>& jobs,
-                     const LocalOptions& options) {
+std::size_t RunLocal(const std::filesystem::path& dir, const FarmManifest& manifest,
+                     const std::vector<std::size_t>& jobs, const LocalOptions& options) {
   const std::size_t parallel = std::max<std::size_t>(options.max_parallel, 1);
-  const std::vector<std::vector<std::size_t>> tasks = PackTasks(jobs, options.jobs_per_task);
+  const std::vector<std::vector<std::size_t>> tasks =
+      PackTasks(manifest, jobs, options.jobs_per_task);
   std::size_t next = 0, running = 0, failed = 0;
   std::set<pid_t> children;
   const auto spawn = [&](const std::vector<std::size_t>& task) {
@@ -214,7 +222,8 @@ SlurmSubmission SubmitSlurm(const std::filesystem::path& dir, const FarmManifest
     by_mem[MemClassMib(manifest.jobs.at(j).predicted_peak_bytes)].push_back(j);
   SlurmSubmission submission;
   for (const auto& [mem, members] : by_mem) {
-    const std::vector<std::vector<std::size_t>> tasks = PackTasks(members, options.jobs_per_task);
+    const std::vector<std::vector<std::size_t>> tasks =
+        PackTasks(manifest, members, options.jobs_per_task);
     for (std::size_t from = 0; from < tasks.size(); from += max_array) {
       SlurmSubmission::Array& a = submission.arrays.emplace_back();
       a.mem_mib = mem;

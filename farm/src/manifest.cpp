@@ -32,6 +32,11 @@ constexpr double kBytesPerTriangle = 100;
 constexpr double kBytesPerLeafVoxel = 380;
 constexpr double kMargin = 1.5;
 constexpr double kVoxelsPerVoxelArea = 1.5;
+// Seconds: a job's own start (manifest, scene, key), a triangle's tessellation, BVH and rays, a
+// voxel's samples and filter.
+constexpr double kJobSeconds = 0.05;
+constexpr double kSecondsPerTriangle = 0.5e-6;
+constexpr double kSecondsPerLeafVoxel = 3e-6;
 
 // The cage's surface area, its polygons as fans: the limit surface of a smooth cage has about the
 // same, and tessellation does not change it.
@@ -196,6 +201,7 @@ class ManifestReader {
     job.triangles_replaced = Unsigned(j, "triangles_replaced", at);
     job.triangles_baked = Unsigned(j, "triangles_baked", at);
     job.estimated_voxels = Number(j, "estimated_voxels", at);
+    job.predicted_seconds = Number(j, "predicted_seconds", at);
     job.predicted_peak_bytes = Unsigned(j, "predicted_peak_bytes", at);
     for (const json& f : Get(j, "inputs", at + ".inputs"))
       if (f.is_string()) job.inputs.push_back(f.get<std::string>());
@@ -207,6 +213,11 @@ class ManifestReader {
 };
 
 }  // namespace
+
+double PredictBakeSeconds(std::uint64_t triangles_baked, double leaf_voxels) {
+  return kJobSeconds + kSecondsPerTriangle * static_cast<double>(triangles_baked) +
+         kSecondsPerLeafVoxel * leaf_voxels;
+}
 
 double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres) {
   const double all = static_cast<double>(vres) * vres * vres;
@@ -261,6 +272,7 @@ FarmManifest PlanFarm(const scene::Scene& scene, const scene::PrepareOptions& op
     job.triangles_baked = g.triangles_baked;
     job.estimated_voxels = EstimateLeafVoxels(area, extent / g.bake.vres, g.bake.vres);
     job.predicted_peak_bytes = PredictBakePeakBytes(g.triangles_baked, job.estimated_voxels);
+    job.predicted_seconds = PredictBakeSeconds(g.triangles_baked, job.estimated_voxels);
     job.inputs = JobInputs(scene, meshes);
     job.output = cache.PathFor(g.key);
     job.done_at_plan = cache.Find(g.key).has_value();
@@ -289,6 +301,7 @@ void WriteManifest(const std::filesystem::path& dir, const FarmManifest& m) {
                     {"triangles_replaced", job.triangles_replaced},
                     {"triangles_baked", job.triangles_baked},
                     {"estimated_voxels", job.estimated_voxels},
+                    {"predicted_seconds", job.predicted_seconds},
                     {"predicted_peak_bytes", job.predicted_peak_bytes},
                     {"inputs", job.inputs},
                     {"done_at_plan", job.done_at_plan}});

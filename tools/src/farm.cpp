@@ -60,7 +60,8 @@ Command RegisterFarm(CLI::App& app) {
     std::string scene, dir, store, engine = "local", partition;
     SceneViewOptions view;
     std::vector<std::size_t> jobs;
-    std::size_t max_parallel = 0, max_array_size = 0, jobs_per_task = 1;
+    std::size_t max_parallel = 0, max_array_size = 0;
+    std::string jobs_per_task = "auto";
     bool json = false, wait = false;
     double timeout_s = 3600;
   };
@@ -93,9 +94,9 @@ Command RegisterFarm(CLI::App& app) {
                      "jobs per Slurm array (default: the cluster's MaxArraySize)");
   submit
       ->add_option("--jobs-per-task", o->jobs_per_task,
-                   "jobs one task runs in turn (default 1; more spares small groups a process "
-                   "start each)")
-      ->check(CLI::PositiveNumber);
+                   "jobs one task runs in turn, or auto (default): as many as make about 2 s "
+                   "of predicted bake, sparing small groups a process start each")
+      ->check(CLI::IsMember({"auto"}) | CLI::PositiveNumber);
   submit->add_flag("--wait", o->wait, "slurm: wait for the fan-in and report as local does");
   submit->add_option("--timeout", o->timeout_s, "with --wait, at most this many seconds");
 
@@ -158,13 +159,15 @@ Command RegisterFarm(CLI::App& app) {
         if (submit->parsed()) {
           const std::vector<std::size_t> pending = farm::PendingJobs(dir, manifest);
           std::printf("%zu of %zu jobs to run\n", pending.size(), manifest.jobs.size());
+          const std::size_t jobs_per_task =
+              o->jobs_per_task == "auto" ? 0 : std::stoul(o->jobs_per_task);  // checked by CLI11
           if (o->engine == "local") {
-            farm::RunLocal(dir, pending,
+            farm::RunLocal(dir, manifest, pending,
                            {.executable = SelfExecutable(),
                             .max_parallel = o->max_parallel > 0
                                                 ? o->max_parallel
                                                 : std::max(1u, std::thread::hardware_concurrency()),
-                            .jobs_per_task = o->jobs_per_task});
+                            .jobs_per_task = jobs_per_task});
             return VerifyPlan(dir, manifest);
           }
           const farm::SlurmSubmission s = farm::SubmitSlurm(dir, manifest, pending,
@@ -172,7 +175,7 @@ Command RegisterFarm(CLI::App& app) {
                                                              .partition = o->partition,
                                                              .max_parallel = o->max_parallel,
                                                              .max_array_size = o->max_array_size,
-                                                             .jobs_per_task = o->jobs_per_task});
+                                                             .jobs_per_task = jobs_per_task});
           for (const auto& a : s.arrays)
             std::printf("submitted array %s: %zu tasks, --mem=%lluM\n", a.job_id.c_str(),
                         a.tasks.size(), static_cast<unsigned long long>(a.mem_mib));

@@ -16,30 +16,35 @@ namespace svolod::farm {
 std::vector<std::size_t> PendingJobs(const std::filesystem::path& dir,
                                      const FarmManifest& manifest);
 
-// Jobs in tasks of at most jobs_per_task, consecutive in `jobs`: a task runs its jobs one after
-// the other in one process (`svolod farm run DIR --job I,J,...`), which spares small groups the
-// start of a process each (about 0.4 s: the dynamic linking of OpenImageIO's dependencies).
-std::vector<std::vector<std::size_t>> PackTasks(const std::vector<std::size_t>& jobs,
+// Jobs in tasks, consecutive in `jobs`: a task runs its jobs one after the other in one process
+// (`svolod farm run DIR --job I,J,...`), which spares small groups the start of a process each
+// (about 0.4 s here: the dynamic linking of OpenImageIO's dependencies). jobs_per_task jobs a
+// task, or with 0 as many as make kTaskSeconds of predicted bake time (at most kMaxJobsPerTask),
+// so that a process start costs a task at most about a fifth of its time.
+inline constexpr double kTaskSeconds = 2;
+inline constexpr std::size_t kMaxJobsPerTask = 64;
+std::vector<std::vector<std::size_t>> PackTasks(const FarmManifest& manifest,
+                                                const std::vector<std::size_t>& jobs,
                                                 std::size_t jobs_per_task);
 
 struct LocalOptions {
   std::filesystem::path executable;  // svolod
   std::size_t max_parallel = 1;
-  std::size_t jobs_per_task = 1;
+  std::size_t jobs_per_task = 0;  // PackTasks; 0: by predicted time
 };
 
 // Runs `jobs` in tasks (PackTasks) as child processes, at most max_parallel at once, each task's
 // stdout and stderr in DIR/logs/task-I.out (I its first job); returns how many tasks exited
 // non-zero.
-std::size_t RunLocal(const std::filesystem::path& dir, const std::vector<std::size_t>& jobs,
-                     const LocalOptions& options);
+std::size_t RunLocal(const std::filesystem::path& dir, const FarmManifest& manifest,
+                     const std::vector<std::size_t>& jobs, const LocalOptions& options);
 
 struct SlurmOptions {
   std::filesystem::path executable;  // svolod, on a file system every node sees
   std::string partition;             // empty: the cluster's default
   std::size_t max_parallel = 0;      // %N throttle of each array; 0: none
   std::size_t max_array_size = 0;    // 0: Slurm's MaxArraySize (scontrol show config), else 1001
-  std::size_t jobs_per_task = 1;     // PackTasks, within each memory class
+  std::size_t jobs_per_task = 0;     // PackTasks within each memory class; 0: by predicted time
   std::string sbatch = "sbatch";
 };
 

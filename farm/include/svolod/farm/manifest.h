@@ -34,6 +34,7 @@ struct FarmJob {
   bool forced = false;
   std::uint64_t triangles_replaced = 0, triangles_baked = 0;
   double estimated_voxels = 0;             // EstimateLeafVoxels
+  double predicted_seconds = 0;            // PredictBakeSeconds, on one core of this machine
   std::uint64_t predicted_peak_bytes = 0;  // PredictBakePeakBytes: what the task asks the farm for
   std::vector<std::string> inputs;         // every file the bake reads: meshes and textures
   std::filesystem::path output;            // <store>/<key>.svo
@@ -57,6 +58,10 @@ struct FarmManifest {
 // and `farm run`'s peak_rss_bytes (README, "farm"), with room to spare: a task that asks for too
 // little is killed.
 std::uint64_t PredictBakePeakBytes(std::uint64_t triangles_baked, double leaf_voxels);
+
+// A bake's time on one core from the same counts, fitted like PredictBakePeakBytes: what packing
+// small jobs into tasks goes by (engine.h, PackTasks).
+double PredictBakeSeconds(std::uint64_t triangles_baked, double leaf_voxels);
 
 // Leaf voxels of a bake of a surface of `area` (world units squared) into voxels of edge
 // `voxel`: a plane crosses about 1.5 voxels per voxel face of its area over all orientations, at
