@@ -110,6 +110,8 @@ std::string Sbatch(const SlurmOptions& options, std::vector<std::string> args) {
   if (!options.partition.empty()) args.insert(args.begin() + 2, "--partition=" + options.partition);
   std::string out;
   const int rc = RunCapture(args, out);
+  if (rc < 0)
+    throw format::IoError(options.sbatch + ": cannot be run (is Slurm installed, and on PATH?)");
   const std::string id = Trim(out.substr(0, out.find(';')));  // "ID" or "ID;cluster"
   if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
     std::string command;

@@ -10,6 +10,7 @@
 #include <map>
 #include <new>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -184,17 +185,27 @@ JobResult RunFarmJob(const std::filesystem::path& dir, std::size_t job) {
   if (!log.ok())
     return {3, kOutcomeFailed,
             JobLogPath(dir, job).string() + ": cannot open the job's log for appending"};
+  // The start line names the job's key when the manifest can be read: a plan made again into
+  // the same directory renumbers its jobs, and the status reads only attempts at the same key.
+  std::optional<FarmManifest> manifest;
+  std::string manifest_error;
+  try {
+    manifest = ReadManifest(dir);
+  } catch (const std::exception& e) {
+    manifest_error = e.what();
+  }
   json begin = {{"event", "start"}, {"job", job}, {"host", HostName()}, {"pid", getpid()}};
+  if (manifest && job < manifest->jobs.size()) begin["key"] = manifest->jobs[job].key;
   for (const char* name : {"SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID"})
     if (const char* v = std::getenv(name)) begin[name] = v;
   log.Write(begin);
   JobResult result;
   try {
-    const FarmManifest manifest = ReadManifest(dir);
-    if (job >= manifest.jobs.size())
+    if (!manifest) throw baker::InputError(manifest_error);
+    if (job >= manifest->jobs.size())
       throw baker::InputError(ManifestPath(dir).string() + ": no job " + std::to_string(job) +
-                              " (the plan has " + std::to_string(manifest.jobs.size()) + ")");
-    result = Run(manifest, manifest.jobs[job], log);
+                              " (the plan has " + std::to_string(manifest->jobs.size()) + ")");
+    result = Run(*manifest, manifest->jobs[job], log);
   } catch (const baker::InputError& e) {
     result = {2, kOutcomeFailed, e.what()};
   } catch (const format::FormatError& e) {

@@ -25,18 +25,21 @@ struct LastAttempt {
   json start, end;
 };
 
-LastAttempt ReadLastAttempt(const std::filesystem::path& log) {
+LastAttempt ReadLastAttempt(const std::filesystem::path& log, const std::string& key) {
   LastAttempt a;
   std::ifstream in(log);
   std::string line;
+  bool ours = false;  // the current attempt is at `key` (an older plan's job I had another)
   while (std::getline(in, line)) {
     const json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (!j.is_object() || !j.contains("event")) continue;
     if (j["event"] == "start") {
+      ours = !j.contains("key") || j["key"] == key;
+      if (!ours) continue;
       ++a.attempts;
       a.start = j;
       a.end = json();
-    } else if (j["event"] == "end" && !a.start.is_null()) {
+    } else if (j["event"] == "end" && ours && !a.start.is_null()) {
       a.end = j;
     }
   }
@@ -78,7 +81,7 @@ FarmStatus ReadFarmStatus(const std::filesystem::path& dir, const FarmManifest& 
   for (const FarmJob& job : manifest.jobs) {
     JobStatus& s = status.jobs.emplace_back();
     s.job = job.index;
-    const LastAttempt a = ReadLastAttempt(JobLogPath(dir, job.index));
+    const LastAttempt a = ReadLastAttempt(JobLogPath(dir, job.index), job.key);
     s.attempts = a.attempts;
     s.host = Text(a.start, "host");
     s.outcome = Text(a.end, "outcome");
