@@ -118,6 +118,11 @@ if(NOT SVOLOD_FORMAT_ONLY)
             -DCXX=${CMAKE_CXX_COMPILER} -DWRITER=$<TARGET_FILE:write_sphere_svo>
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_runtime.cmake)
   set_tests_properties(pipeline_embed_runtime PROPERTIES LABELS cli TIMEOUT 600)
+  # The farm example: the example city planned, baked as farm jobs and rendered from the store.
+  add_test(NAME pipeline_farm_bake
+    COMMAND env SVOLOD_OUT=${CMAKE_CURRENT_BINARY_DIR}/farm_bake WIDTH=160 HEIGHT=90
+            bash ${PROJECT_SOURCE_DIR}/pipeline_examples/farm_bake.sh)
+  set_tests_properties(pipeline_farm_bake PROPERTIES LABELS cli TIMEOUT 300)
   # The lambda sweep (README, the evaluation suite's tables) on a scene of its own.
   add_test(NAME pipeline_lambda_sweep
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lambda_sweep_smoke.sh $<TARGET_FILE_DIR:svolod>
