@@ -81,6 +81,9 @@ if(NOT SVOLOD_FORMAT_ONLY)
   add_test(NAME farm_slurm
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/test_farm_slurm.sh $<TARGET_FILE:test_farm>)
   set_tests_properties(farm_slurm PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77)
+  svolod_add_test(test_render_memory cli nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_render_memory PRIVATE SVOLOD_BIN="$<TARGET_FILE:svolod>")
+  add_dependencies(test_render_memory svolod)
   svolod_add_test(test_inspect_cli cli nlohmann_json::nlohmann_json)
   target_compile_definitions(test_inspect_cli PRIVATE SVOLOD_BIN="$<TARGET_FILE:svolod>")
   add_dependencies(test_inspect_cli svolod)
@@ -118,6 +121,11 @@ if(NOT SVOLOD_FORMAT_ONLY)
             -DCXX=${CMAKE_CXX_COMPILER} -DWRITER=$<TARGET_FILE:write_sphere_svo>
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_runtime.cmake)
   set_tests_properties(pipeline_embed_runtime PROPERTIES LABELS cli TIMEOUT 600)
+  # Out of core: SVO files larger than a memory cgroup's limit render the same image in it.
+  add_test(NAME outofcore
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outofcore/test_outofcore.sh $<TARGET_FILE:svolod>
+            $<TARGET_FILE:write_sphere_svo> ${CMAKE_CURRENT_BINARY_DIR}/outofcore)
+  set_tests_properties(outofcore PROPERTIES LABELS outofcore TIMEOUT 300)
   # The farm example: the example city planned, baked as farm jobs and rendered from the store.
   add_test(NAME pipeline_farm_bake
     COMMAND env SVOLOD_OUT=${CMAKE_CURRENT_BINARY_DIR}/farm_bake WIDTH=160 HEIGHT=90

@@ -14,51 +14,13 @@
 #include "svolod/format/spec.h"
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/group_bake.h"
+#include "svolod/scene/resource_estimate.h"
 
 namespace svolod::farm {
 
 namespace {
 
 using nlohmann::json;
-
-// The terms of PredictBakePeakBytes, fitted to the peak resident memory of `svolod farm run` and
-// `svolod bake` (README, "farm"). The process is what a job of a few triangles peaks at (the
-// libraries, Embree's and oneTBB's arenas). A triangle costs its tessellated arrays (positions,
-// normals, UVs, indices, materials) and its share of Embree's BVH; a voxel its samples, filter
-// arrays and file bytes. The variable part gets a margin: a task the farm kills for its memory
-// costs more than the memory it leaves unused.
-constexpr double kProcessBytes = 160.0 * (1 << 20);
-constexpr double kBytesPerTriangle = 100;
-constexpr double kBytesPerLeafVoxel = 380;
-constexpr double kMargin = 1.5;
-constexpr double kVoxelsPerVoxelArea = 1.5;
-// Seconds: a job's own start (manifest, scene, key), a triangle's tessellation, BVH and rays, a
-// voxel's samples and filter.
-constexpr double kJobSeconds = 0.05;
-constexpr double kSecondsPerTriangle = 0.5e-6;
-constexpr double kSecondsPerLeafVoxel = 3e-6;
-
-// The cage's surface area, its polygons as fans: the limit surface of a smooth cage has about the
-// same, and tessellation does not change it.
-double CageArea(const baker::PolyMesh& cage) {
-  double area = 0;
-  std::size_t first = 0;
-  for (const std::uint32_t n : cage.face_sizes) {
-    if (first + n > cage.face_vertices.size()) break;
-    const auto& p0 = cage.positions[cage.face_vertices[first]];
-    for (std::uint32_t k = 1; k + 1 < n; ++k) {
-      const auto& p1 = cage.positions[cage.face_vertices[first + k]];
-      const auto& p2 = cage.positions[cage.face_vertices[first + k + 1]];
-      const double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-      const double b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-      const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                           a[0] * b[1] - a[1] * b[0]};
-      area += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    }
-    first += n;
-  }
-  return area;
-}
 
 std::filesystem::path Absolute(const std::filesystem::path& p) {
   return std::filesystem::absolute(p).lexically_normal();
@@ -214,23 +176,6 @@ class ManifestReader {
 
 }  // namespace
 
-double PredictBakeSeconds(std::uint64_t triangles_baked, double leaf_voxels) {
-  return kJobSeconds + kSecondsPerTriangle * static_cast<double>(triangles_baked) +
-         kSecondsPerLeafVoxel * leaf_voxels;
-}
-
-double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres) {
-  const double all = static_cast<double>(vres) * vres * vres;
-  if (!(voxel > 0) || !std::isfinite(area)) return all;
-  return std::min(all, kVoxelsPerVoxelArea * area / (voxel * voxel));
-}
-
-std::uint64_t PredictBakePeakBytes(std::uint64_t triangles_baked, double leaf_voxels) {
-  const double variable =
-      kBytesPerTriangle * static_cast<double>(triangles_baked) + kBytesPerLeafVoxel * leaf_voxels;
-  return static_cast<std::uint64_t>(kProcessBytes + kMargin * variable);
-}
-
 FarmManifest PlanFarm(const scene::Scene& scene, const scene::PrepareOptions& options,
                       const std::filesystem::path& store) {
   FarmManifest m;
@@ -243,11 +188,8 @@ FarmManifest PlanFarm(const scene::Scene& scene, const scene::PrepareOptions& op
   m.camera = options.camera;
   const scene::BakePlan plan = scene::PlanGroupBakes(scene, options);
   const scene::BakeCache cache(m.store);
-  std::vector<double> mesh_area(scene.meshes.size(), -1);
   for (std::size_t gi = 0; gi < plan.groups.size(); ++gi) {
     const scene::GroupBake& g = plan.groups[gi];
-    const baker::Box3& box = plan.selection.groups[gi].box;
-    double area = 0;
     FarmJob& job = m.jobs.emplace_back();
     job.index = m.jobs.size() - 1;
     job.key = g.key;
@@ -257,22 +199,17 @@ FarmManifest PlanFarm(const scene::Scene& scene, const scene::PrepareOptions& op
       const scene::Instance& inst = plan.instances[static_cast<std::size_t>(g.items[k])];
       job.instances.push_back({g.items[k], inst.path, inst.mesh, g.levels[k]});
       meshes.push_back(inst.mesh);
-      double& a = mesh_area[static_cast<std::size_t>(inst.mesh)];
-      if (a < 0) a = CageArea(*scene.meshes[static_cast<std::size_t>(inst.mesh)].cage);
-      const double scale = scene::UniformScale(inst.to_world);
-      area += a * scale * scale;
     }
-    const double extent =
-        std::max({box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]});
     std::sort(meshes.begin(), meshes.end());
     meshes.erase(std::unique(meshes.begin(), meshes.end()), meshes.end());
     job.bake = g.bake;
     job.forced = g.forced;
     job.triangles_replaced = g.triangles_replaced;
     job.triangles_baked = g.triangles_baked;
-    job.estimated_voxels = EstimateLeafVoxels(area, extent / g.bake.vres, g.bake.vres);
-    job.predicted_peak_bytes = PredictBakePeakBytes(g.triangles_baked, job.estimated_voxels);
-    job.predicted_seconds = PredictBakeSeconds(g.triangles_baked, job.estimated_voxels);
+    const scene::GroupBakeEstimate estimate = scene::EstimateGroupBake(scene, plan, gi);
+    job.estimated_voxels = estimate.leaf_voxels;
+    job.predicted_peak_bytes = scene::kProcessBytes + estimate.bytes;
+    job.predicted_seconds = estimate.seconds;
     job.inputs = JobInputs(scene, meshes);
     job.output = cache.PathFor(g.key);
     job.done_at_plan = cache.Find(g.key).has_value();

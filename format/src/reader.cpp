@@ -111,6 +111,15 @@ SvoFile SvoFile::Open(const std::filesystem::path& path) {
   return file;
 }
 
+void SvoFile::Advise(Access access) const {
+  access_ = access;
+  if (!mapping_) return;
+  const int advice = access == Access::kRandom       ? MADV_RANDOM
+                     : access == Access::kSequential ? MADV_SEQUENTIAL
+                                                     : MADV_NORMAL;
+  madvise(mapping_, mapping_size_, advice);  // a hint: its failure changes nothing but speed
+}
+
 SvoFile SvoFile::FromBytes(std::span<const std::byte> bytes, std::string name) {
   SvoFile file;
   file.name_ = std::move(name);

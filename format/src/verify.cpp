@@ -46,6 +46,12 @@ std::string CheckBrdf(const BrdfParams& p) {
 }  // namespace
 
 void SvoFile::Verify() const {
+  struct SequentialWhileVerifying {
+    const SvoFile& file;
+    Access before;
+    ~SequentialWhileVerifying() { file.Advise(before); }
+  } sequential{*this, access_};
+  Advise(Access::kSequential);
   for (const SectionInfo& s : sections_) {
     if (!ChecksumMatches(Checksum(SectionBytes(s)), s.checksum)) {
       const std::string kind = s.kind <= kLastKnownSectionKind

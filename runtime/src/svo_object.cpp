@@ -113,6 +113,7 @@ SvoObject::~SvoObject() = default;
 
 std::unique_ptr<SvoObject> SvoObject::Open(const std::filesystem::path& path) {
   auto impl = std::make_unique<Impl>(format::SvoFile::Open(path));
+  impl->file.Advise(format::SvoFile::Access::kRandom);  // rays read scattered nodes
   return std::unique_ptr<SvoObject>(new SvoObject(std::move(impl)));
 }
 

@@ -162,7 +162,23 @@ bool WriteIfChanged(const fs::path& path, const std::vector<std::byte>& bytes) {
 ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions& options) {
   if (options.width < 1 || options.height < 1)
     throw std::invalid_argument("example city: width and height must be positive");
+  if (options.tiles_x < 1 || options.tiles_z < 1 || options.tiles_x > 64 || options.tiles_z > 64)
+    throw std::invalid_argument("example city: tiles_x and tiles_z must be in [1, 64]");
   city::City city = city::BuildCity(options.blocks_x, options.blocks_z, options.seed);
+  if (options.tiles_x * options.tiles_z > 1) {
+    city::Node tiles;
+    tiles.name = "city";
+    for (int tz = 0; tz < options.tiles_z; ++tz)
+      for (int tx = 0; tx < options.tiles_x; ++tx) {
+        city::Node tile = city.root;
+        tile.name = "tile_" + std::to_string(tx) + "_" + std::to_string(tz);
+        // The first tile in the middle of the row across the street, the rest up the street.
+        tile.translate = {(tx - options.tiles_x / 2) * city.ground_size[0], 0,
+                          -tz * city.ground_size[2]};
+        tiles.children.push_back(std::move(tile));
+      }
+    city.root = std::move(tiles);
+  }
 
   ExampleCityReport report;
   Json scene;

@@ -197,6 +197,7 @@ struct City {
   std::vector<MeshAsset> meshes;
   std::vector<OutputFile> files;  // meshes/*.obj and textures/*.png
   Vec3 eye, target;
+  Vec3 ground_size{0, 0, 0};  // x and z extent of the ground plane, which covers the whole city
 };
 
 // Lays out blocks, buildings, props and traffic and generates every asset's file. Throws

@@ -337,8 +337,9 @@ class Planner {
     const double west = BlockWest(0), east = BlockWest(blocks_x_ - 1) + kBlockX;
     const double north = BlockNorth(blocks_z_ - 1), south = 0;
     const double margin = 400;
-    AddMesh("ground", "ground", MakePlane(east - west + 2 * margin, south - north + 2 * margin, 0),
-            0, {{"ground", "asphalt"}});
+    city_.ground_size = {east - west + 2 * margin, 0, south - north + 2 * margin};
+    AddMesh("ground", "ground", MakePlane(city_.ground_size[0], city_.ground_size[2], 0), 0,
+            {{"ground", "asphalt"}});
     group.children.push_back(
         Instance("ground", "ground", {0.5 * (west + east), 0, 0.5 * (north + south)}));
     AddMesh("road_markings", "road_markings", Markings(), 0, {{"paint", "road_paint"}});

@@ -14,7 +14,7 @@ namespace svolod::tools {
 
 Command RegisterExampleCity(CLI::App& app) {
   struct Options {
-    std::string dir;
+    std::string dir, preset;
     scene::ExampleCityOptions city;
   };
   auto o = std::make_shared<Options>();
@@ -22,10 +22,22 @@ Command RegisterExampleCity(CLI::App& app) {
   sub->add_option("dir", o->dir, "output directory (city.json, meshes/, textures/)")->required();
   sub->add_option("--blocks-x", o->city.blocks_x, "city blocks across the street (default 4)");
   sub->add_option("--blocks-z", o->city.blocks_z, "city blocks along the street (default 6)");
+  sub->add_option("--tiles-x", o->city.tiles_x,
+                  "the city repeated this many times across, instanced (default 1)");
+  sub->add_option("--tiles-z", o->city.tiles_z,
+                  "the city repeated this many times along the street, instanced (default 1)");
+  sub->add_option("--preset", o->preset,
+                  "large: 24 x 20 blocks (over 100M triangles at lambda 0); huge: that city "
+                  "tiled 3 x 3, instanced (over 1 billion); over --blocks and --tiles")
+      ->check(CLI::IsMember({"large", "huge"}));
   sub->add_option("--seed", o->city.seed, "generator seed (default 1)");
   sub->add_option("--width", o->city.width, "camera image width (default 960)");
   sub->add_option("--height", o->city.height, "camera image height (default 540)");
   return {sub, [o]() -> int {
+            if (!o->preset.empty()) {
+              o->city.blocks_x = 24, o->city.blocks_z = 20;
+              o->city.tiles_x = o->city.tiles_z = o->preset == "huge" ? 3 : 1;
+            }
             try {
               const scene::ExampleCityReport r = scene::WriteExampleCity(o->dir, o->city);
               std::printf("wrote %s: %zu nodes, %zu instances, %zu mesh files (%zu changed)\n",

@@ -32,6 +32,7 @@
 #include "svolod/runtime/normal_divergence.h"
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/prepare.h"
+#include "svolod/scene/resource_estimate.h"
 
 namespace svolod::tools {
 
@@ -56,7 +57,8 @@ struct Options {
   std::string normal_divergence, normal_divergence_map;
   int divergence_rays = 512;
   float env_intensity = 1, env_rotation = 0;
-  SceneViewOptions view;  // the camera, the image size and the scene's LOD
+  SceneViewOptions view;      // the camera, the image size and the scene's LOD
+  std::string memory_budget;  // bytes, with an optional K, M, G or T (powers of 1024)
   runtime::RenderSettings settings;
   bool no_lod = false;
   int threads = 0;
@@ -73,7 +75,68 @@ struct Loaded {
   double bake_s = 0;
   std::vector<int> subdiv_levels;  // mesh inputs: the level each was tessellated to
   json camera_source = "framed";   // where the camera came from, for the stats JSON
+  json predicted;                  // scene inputs: the memory predicted before the load
 };
+
+// "4G", "512M", "1.5T", "1000000": bytes, the suffixes powers of 1024 (as ulimit and Slurm's
+// --mem), or nullopt.
+std::optional<std::uint64_t> ParseBytes(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    std::string suffix = text.substr(used);
+    if (!suffix.empty() && (suffix.back() == 'B' || suffix.back() == 'b')) suffix.pop_back();
+    if (suffix.size() == 2 && suffix[1] == 'i') suffix.pop_back();  // KiB, MiB, GiB, TiB
+    double scale = 1;
+    if (suffix.size() == 1) {
+      const std::string units = "KMGT";
+      const std::size_t at = units.find(static_cast<char>(std::toupper(suffix[0])));
+      if (at == std::string::npos) return std::nullopt;
+      scale = std::pow(1024.0, static_cast<double>(at + 1));
+    } else if (!suffix.empty()) {
+      return std::nullopt;
+    }
+    const double bytes = value * scale;
+    if (!(bytes >= 1) || !(bytes < 1.8e19)) return std::nullopt;
+    return static_cast<std::uint64_t>(bytes);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// Refuses, before anything is tessellated or baked, a render whose resident memory (triangles,
+// their BVH, the bakes in flight and the image; not the SVO files, which are mapped and paged on
+// demand) would not fit `budget`: one line with what it needs, what there is and the smallest
+// lambda that fits. Returns the prediction for the stats JSON.
+json CheckMemory(const scene::Scene& s, const scene::PrepareOptions& prepare,
+                 std::uint64_t image_bytes, std::uint64_t budget, const std::string& budget_source,
+                 const std::string& input) {
+  const scene::RenderMemoryEstimate e = scene::EstimateRenderMemory(s, prepare);
+  const std::uint64_t needs = e.resident_bytes() + image_bytes;
+  const json predicted = {{"resident_bytes", needs},
+                          {"triangles", e.triangles},
+                          {"triangle_bytes", e.triangle_bytes},
+                          {"bake_bytes", e.bake_bytes},
+                          {"bakes", e.bakes},
+                          {"svo_bytes", e.svo_bytes},
+                          {"image_bytes", image_bytes},
+                          {"budget_bytes", budget},
+                          {"budget", budget_source}};
+  if (needs <= budget) return predicted;
+  const std::optional<double> lambda =
+      scene::SmallestFittingLambda(s, prepare, budget, image_bytes);
+  char lambda_text[64], fits_text[64];
+  std::snprintf(lambda_text, sizeof lambda_text, "%g", prepare.lod.lambda);
+  std::snprintf(fits_text, sizeof fits_text, "%.3g", lambda.value_or(0));
+  throw baker::InputError(
+      input + ": at lambda " + lambda_text + " this render needs about " +
+      baker::FormatBytes(needs) + " (" + std::to_string(e.triangles) + " triangles " +
+      baker::FormatBytes(e.triangle_bytes) + ", " + std::to_string(e.bakes) + " bakes " +
+      baker::FormatBytes(e.bake_bytes) + "; SVO files " + baker::FormatBytes(e.svo_bytes) +
+      " more, mapped on demand) and " + budget_source + " allows " + baker::FormatBytes(budget) +
+      (lambda ? std::string("; --lambda ") + fits_text + " fits"
+              : std::string("; no lambda fits (what stays triangles at any lambda is too large)")));
+}
 
 json GroupsJson(const scene::PreparedScene& p) {
   json groups = json::array();
@@ -111,6 +174,13 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
   settings.width = prepare.width;
   settings.height = prepare.height;
   camera = prepare.camera;
+  const auto budget = ParseBytes(o.memory_budget);  // checked by the caller
+  out.predicted = CheckMemory(
+      s, prepare,
+      static_cast<std::uint64_t>(kImageBytesPerPixel * settings.width * settings.height),
+      budget ? *budget : baker::AvailableMemoryBytes(),
+      budget ? "--memory-budget" : "this process (its cgroup's limit, or MemAvailable)",
+      o.inputs[0]);
   scene::PreparedScene p =
       scene::PrepareScene(s, prepare, [&](const char* stage, double f) { bar.Update(stage, f); });
   bar.Finish();
@@ -192,6 +262,10 @@ Command RegisterRender(CLI::App& app) {
   sub->add_option("--threads", o->threads, "worker threads (default: all cores)");
   sub->add_option("--stats-json", o->stats_json,
                   "write rays, times, memory and LOD groups as JSON");
+  sub->add_option("--memory-budget", o->memory_budget,
+                  "a scene is refused at once, with the lambda that fits, when its triangles, "
+                  "bakes and image would need more (default: the cgroup's limit, else "
+                  "MemAvailable); K, M, G, T are powers of 1024");
   sub->add_option("--show-groups", o->show_groups,
                   "also write an image with each LOD group in its own colour, triangles grey");
   sub->add_option("--normal-divergence", o->normal_divergence,
@@ -294,9 +368,17 @@ Command RegisterRender(CLI::App& app) {
           PrintError("--subdiv is for mesh inputs; a scene's meshes say their own \"subdiv\"");
           return kExitBadInput;
         }
+        if (!o->memory_budget.empty() && !ParseBytes(o->memory_budget)) {
+          PrintError(("--memory-budget must be a positive number of bytes (4G, 512M, ...), not '" +
+                      o->memory_budget + "'")
+                         .c_str());
+          return kExitBadInput;
+        }
         if (!is_scene && (o->view.lambda || o->view.vmax || o->view.offscreen_multiplier ||
-                          !o->view.cache.empty())) {
-          PrintError("--lambda, --vmax, --offscreen-multiplier and --cache need a scene input");
+                          !o->view.cache.empty() || !o->memory_budget.empty())) {
+          PrintError(
+              "--lambda, --vmax, --offscreen-multiplier, --cache and --memory-budget need a scene "
+              "input");
           return kExitBadInput;
         }
 
@@ -423,12 +505,14 @@ Command RegisterRender(CLI::App& app) {
              {{"load_s", load_s - loaded.bake_s},
               {"bake_s", loaded.bake_s},
               {"render_s", stats.render_s},
+              {"first_pixel_s", load_s},  // load, selection, bakes and BVH: all before it
               {"total_s", Seconds(start)}}},
             {"memory",
              {{"triangle_bytes", memory.triangle_bytes},
               {"svo_bytes", memory.svo_bytes},
               {"material_bytes", memory.material_bytes},
-              {"peak_rss_bytes", baker::PeakRssBytes()}}},
+              {"peak_rss_bytes", baker::PeakRssBytes()},
+              {"predicted", loaded.predicted}}},
             {"lod", loaded.lod},
             {"mesh_subdiv_levels", loaded.subdiv_levels},
             {"camera",

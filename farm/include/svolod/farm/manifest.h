@@ -33,12 +33,14 @@ struct FarmJob {
   baker::MeshBakeOptions bake;
   bool forced = false;
   std::uint64_t triangles_replaced = 0, triangles_baked = 0;
-  double estimated_voxels = 0;             // EstimateLeafVoxels
-  double predicted_seconds = 0;            // PredictBakeSeconds, on one core of this machine
-  std::uint64_t predicted_peak_bytes = 0;  // PredictBakePeakBytes: what the task asks the farm for
-  std::vector<std::string> inputs;         // every file the bake reads: meshes and textures
-  std::filesystem::path output;            // <store>/<key>.svo
-  bool done_at_plan = false;               // verified in the store when planned
+  // scene::EstimateGroupBake (scene/resource_estimate.h): the task's leaf voxels, its time on one
+  // core, and the peak memory it asks the farm for.
+  double estimated_voxels = 0;
+  double predicted_seconds = 0;
+  std::uint64_t predicted_peak_bytes = 0;
+  std::vector<std::string> inputs;  // every file the bake reads: meshes and textures
+  std::filesystem::path output;     // <store>/<key>.svo
+  bool done_at_plan = false;        // verified in the store when planned
 };
 
 struct FarmManifest {
@@ -51,22 +53,6 @@ struct FarmManifest {
   runtime::Camera camera;
   std::vector<FarmJob> jobs;
 };
-
-// A bake's peak resident memory from what the plan knows before tessellating: the process, the
-// tessellated triangles (mesh arrays and Embree's BVH) and the leaf voxels (samples, filter
-// arrays, the file), estimated by EstimateLeafVoxels. Calibrated against `svolod bake --json`'s
-// and `farm run`'s peak_rss_bytes (README, "farm"), with room to spare: a task that asks for too
-// little is killed.
-std::uint64_t PredictBakePeakBytes(std::uint64_t triangles_baked, double leaf_voxels);
-
-// A bake's time on one core from the same counts, fitted like PredictBakePeakBytes: what packing
-// small jobs into tasks goes by (engine.h, PackTasks).
-double PredictBakeSeconds(std::uint64_t triangles_baked, double leaf_voxels);
-
-// Leaf voxels of a bake of a surface of `area` (world units squared) into voxels of edge
-// `voxel`: a plane crosses about 1.5 voxels per voxel face of its area over all orientations, at
-// most vres^3.
-double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres);
 
 // Runs the selection that PrepareScene runs for these options (scene::PlanGroupBakes) and makes
 // one job per group; jobs whose verified output is already in `store` are marked done.

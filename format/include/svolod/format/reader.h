@@ -90,6 +90,13 @@ class SvoFile {
   // links, all record values. Throws FormatError naming the file and the first problem.
   void Verify() const;
 
+  // How the mapping is about to be read, for the kernel's readahead (madvise; nothing for
+  // FromBytes). A traversal reads scattered pages, and readahead then pulls in neighbours that no
+  // ray asks for, which under a memory limit push out pages that rays do need. Verify reads
+  // sequentially whatever is set, and sets it back.
+  enum class Access { kNormal, kSequential, kRandom };
+  void Advise(Access access) const;
+
  private:
   SvoFile() = default;
   void Parse();
@@ -100,6 +107,7 @@ class SvoFile {
   std::span<const std::byte> bytes_;
   void* mapping_ = nullptr;  // owned mmap region when opened from a path
   std::size_t mapping_size_ = 0;
+  mutable Access access_ = Access::kNormal;
   SvoHeader header_;
   std::vector<SectionInfo> sections_;
   std::vector<std::uint64_t> level_counts_;

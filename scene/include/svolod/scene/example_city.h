@@ -23,8 +23,13 @@ namespace svolod::scene {
 
 struct ExampleCityOptions {
   int blocks_x = 4, blocks_z = 6;  // city blocks along x and along the main street (z), >= 1
-  std::uint64_t seed = 1;          // deterministic: same options -> byte-identical files
-  int width = 960, height = 540;   // camera image size written into the scene, >= 1
+  // The whole city repeated as tiles_x by tiles_z tiles, side by side on their grounds: the tiles'
+  // nodes instance the first tile's meshes, as a real city of repeated districts would, so the
+  // files stay those of one tile however many triangles the scene holds. The camera stays in
+  // the first tile, which the others surround.
+  int tiles_x = 1, tiles_z = 1;
+  std::uint64_t seed = 1;         // deterministic: same options -> byte-identical files
+  int width = 960, height = 540;  // camera image size written into the scene, >= 1
 };
 
 struct ExampleCityReport {

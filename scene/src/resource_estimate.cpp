@@ -1,0 +1,160 @@
+#include "svolod/scene/resource_estimate.h"
+
+#include <oneapi/tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "scene_internal.h"
+#include "svolod/baker/tessellate.h"
+#include "svolod/scene/bake_cache.h"
+
+namespace svolod::scene {
+
+namespace {
+
+// A bake: a triangle costs its tessellated arrays (positions, normals, UVs, indices, materials)
+// and its share of Embree's BVH, a leaf voxel its samples, filter arrays and file bytes (fitted to
+// `svolod bake --json`'s peak_rss_bytes from 10^2 to 5.5 10^6 triangles and 14 to 3.6 10^6
+// voxels). The margin: a farm task killed for its memory costs more than what it leaves unused.
+constexpr double kBakeBytesPerTriangle = 100;
+constexpr double kBakeBytesPerLeafVoxel = 380;
+constexpr double kBakeMargin = 1.5;
+constexpr double kVoxelsPerVoxelArea = 1.5;
+// A job's own start (manifest, scene, key), a triangle's tessellation, BVH and rays, a voxel's
+// samples and filter, on one core.
+constexpr double kJobSeconds = 0.05;
+constexpr double kSecondsPerTriangle = 0.5e-6;
+constexpr double kSecondsPerLeafVoxel = 3e-6;
+// An SVO file, all levels, per leaf voxel (`svolod bake --json`'s bytes_per_voxel.total, vMF).
+constexpr double kFileBytesPerLeafVoxel = 18;
+// A triangle rendered, at the peak of building the scene: the baker's tessellation, the runtime's
+// copy and Embree's BVH while it is built. The example city peaked at 213 B a triangle beyond the
+// process, at lambda 0 (3.7M triangles) and at lambda 1 (1.0M).
+constexpr double kRenderBytesPerTriangle = 240;
+
+double Extent(const baker::Box3& b) {
+  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+}
+
+}  // namespace
+
+double CageArea(const baker::PolyMesh& cage) {
+  double area = 0;
+  std::size_t first = 0;
+  for (const std::uint32_t n : cage.face_sizes) {
+    if (first + n > cage.face_vertices.size()) break;
+    const auto& p0 = cage.positions[cage.face_vertices[first]];
+    for (std::uint32_t k = 1; k + 1 < n; ++k) {
+      const auto& p1 = cage.positions[cage.face_vertices[first + k]];
+      const auto& p2 = cage.positions[cage.face_vertices[first + k + 1]];
+      const double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+      const double b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+      const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                           a[0] * b[1] - a[1] * b[0]};
+      area += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    }
+    first += n;
+  }
+  return area;
+}
+
+double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres) {
+  const double all = static_cast<double>(vres) * vres * vres;
+  if (!(voxel > 0) || !std::isfinite(area)) return all;
+  return std::min(all, kVoxelsPerVoxelArea * area / (voxel * voxel));
+}
+
+GroupBakeEstimate EstimateGroupBake(const Scene& scene, const BakePlan& plan, std::size_t group) {
+  const GroupBake& g = plan.groups[group];
+  double area = 0;
+  for (int item : g.items) {
+    const Instance& inst = plan.instances[static_cast<std::size_t>(item)];
+    const double scale = UniformScale(inst.to_world);
+    area += CageArea(*scene.meshes[static_cast<std::size_t>(inst.mesh)].cage) * scale * scale;
+  }
+  GroupBakeEstimate e;
+  const double voxel = Extent(plan.selection.groups[group].box) / g.bake.vres;
+  e.leaf_voxels = EstimateLeafVoxels(area, voxel, g.bake.vres);
+  const auto triangles = static_cast<double>(g.triangles_baked);
+  e.bytes = static_cast<std::uint64_t>(
+      kBakeMargin * (kBakeBytesPerTriangle * triangles + kBakeBytesPerLeafVoxel * e.leaf_voxels));
+  e.seconds = kJobSeconds + kSecondsPerTriangle * triangles + kSecondsPerLeafVoxel * e.leaf_voxels;
+  e.file_bytes = static_cast<std::uint64_t>(kFileBytesPerLeafVoxel * e.leaf_voxels);
+  return e;
+}
+
+RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const PrepareOptions& options) {
+  const BakePlan plan = PlanGroupBakes(scene, options);
+  const LodView view = MakeLodView(options.camera, options.width, options.height);
+  RenderMemoryEstimate e;
+  e.groups = plan.groups.size();
+  // Triangles as PrepareScene adds them: a (mesh, level) that two or more instances use is
+  // tessellated once and instanced, unless it emits.
+  std::map<std::pair<int, int>, std::size_t> uses;
+  for (int item : plan.selection.triangle_items) {
+    const Instance& inst = plan.instances[static_cast<std::size_t>(item)];
+    ++uses[{inst.mesh,
+            TriangleLevel(scene.meshes[static_cast<std::size_t>(inst.mesh)], inst, view)}];
+  }
+  for (const auto& [slot, n] : uses) {
+    const MeshAsset& asset = scene.meshes[static_cast<std::size_t>(slot.first)];
+    const std::uint64_t t = baker::TessellatedTriangleCount(*asset.cage, slot.second);
+    e.triangles += (n >= 2 && !asset.emissive()) ? t : t * n;
+  }
+  e.triangle_bytes =
+      static_cast<std::uint64_t>(kRenderBytesPerTriangle * static_cast<double>(e.triangles));
+
+  const std::filesystem::path cache_dir =
+      options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
+  std::vector<std::uint64_t> bake_bytes;
+  for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+    const std::filesystem::path file = cache_dir / (plan.groups[g].key + ".svo");
+    std::error_code error;
+    const auto cached = std::filesystem::file_size(file, error);
+    if (!error) {
+      e.svo_bytes += cached;
+      continue;
+    }
+    const GroupBakeEstimate bake = EstimateGroupBake(scene, plan, g);
+    e.svo_bytes += bake.file_bytes;
+    bake_bytes.push_back(bake.bytes);
+    ++e.bakes;
+  }
+  // The bakes run in parallel, one a core: the largest of them may be at their peaks together.
+  const std::size_t cores =
+      std::max<std::size_t>(oneapi::tbb::global_control::active_value(
+                                oneapi::tbb::global_control::max_allowed_parallelism),
+                            1);
+  std::sort(bake_bytes.rbegin(), bake_bytes.rend());
+  for (std::size_t i = 0; i < std::min(cores, bake_bytes.size()); ++i)
+    e.bake_bytes += bake_bytes[i];
+  return e;
+}
+
+std::optional<double> SmallestFittingLambda(const Scene& scene, const PrepareOptions& options,
+                                            std::uint64_t budget, std::uint64_t extra_bytes) {
+  PrepareOptions o = options;
+  const auto fits = [&](double lambda) {
+    o.lod.lambda = lambda;
+    return EstimateRenderMemory(scene, o).resident_bytes() + extra_bytes <= budget;
+  };
+  double low = options.lod.lambda;
+  if (fits(low)) return low;
+  // Memory falls as lambda grows (more and coarser groups): double until it fits, then bisect.
+  double high = std::max(low, 0.25);
+  constexpr double kLargest = 1 << 20;
+  do {
+    low = high;
+    high *= 2;
+    if (high > kLargest) return std::nullopt;
+  } while (!fits(high));
+  while (high > 1.05 * low) {
+    const double mid = std::sqrt(low * high);
+    (fits(mid) ? high : low) = mid;
+  }
+  return high;
+}
+
+}  // namespace svolod::scene
