@@ -1,6 +1,7 @@
 #include "svolod/baker/memory_budget.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -26,29 +27,59 @@ std::uint64_t ReadLimit(const std::string& path) {
   }
 }
 
-// The process's cgroup v2 directory ("0::/user.slice/..."), or "" without one.
-std::string CgroupV2Dir() {
-  std::ifstream in("/proc/self/cgroup");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("0::", 0) == 0) return "/sys/fs/cgroup" + line.substr(3);
-  return "";
+// The smallest `file` from `dir` up to `root`: a cgroup's memory is limited by its ancestors too.
+std::uint64_t SmallestLimitUpTo(std::string dir, const std::string& root, const char* file) {
+  std::uint64_t limit = std::numeric_limits<std::uint64_t>::max();
+  while (dir.size() >= root.size()) {
+    limit = std::min(limit, ReadLimit(dir + "/" + file));
+    const std::size_t slash = dir.rfind('/');
+    if (slash == std::string::npos || slash < root.size()) break;
+    dir.resize(slash);
+  }
+  return std::min(limit, ReadLimit(root + "/" + file));
 }
 
 }  // namespace
 
-std::uint64_t AvailableMemoryBytes() {
-  std::uint64_t available = std::numeric_limits<std::uint64_t>::max();
-  if (const std::string dir = CgroupV2Dir(); !dir.empty())
-    available = std::min(available, ReadLimit(dir + "/memory.max"));
-  available = std::min(available, ReadLimit("/sys/fs/cgroup/memory/memory.limit_in_bytes"));
+std::uint64_t CgroupMemoryLimitBytes() {
+  std::uint64_t limit = std::numeric_limits<std::uint64_t>::max();
+  // "0::/path" for v2; "N:memory:/path" (or "N:...,memory,...:/path") for v1.
+  std::ifstream in("/proc/self/cgroup");
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = "," + line.substr(a + 1, b - a - 1) + ",";
+    const std::string path = line.substr(b + 1) == "/" ? "" : line.substr(b + 1);
+    if (line.rfind("0::", 0) == 0)
+      limit = std::min(limit,
+                       SmallestLimitUpTo("/sys/fs/cgroup" + path, "/sys/fs/cgroup", "memory.max"));
+    else if (controllers.find(",memory,") != std::string::npos)
+      limit = std::min(limit, SmallestLimitUpTo("/sys/fs/cgroup/memory" + path,
+                                                "/sys/fs/cgroup/memory", "memory.limit_in_bytes"));
+  }
+  return limit;
+}
+
+std::uint64_t MemAvailableBytes() {
   std::ifstream meminfo("/proc/meminfo");
   std::string key;
   unsigned long long kib = 0;
   std::string unit;
   while (meminfo >> key >> kib >> unit)
-    if (key == "MemAvailable:") available = std::min<std::uint64_t>(available, kib * 1024ull);
-  return available;
+    if (key == "MemAvailable:") return kib * 1024ull;
+  return std::numeric_limits<std::uint64_t>::max();
+}
+
+std::uint64_t AvailableMemoryBytes() {
+  return std::min(CgroupMemoryLimitBytes(), MemAvailableBytes());
+}
+
+std::uint64_t CurrentRssBytes() {
+  std::ifstream statm("/proc/self/statm");
+  unsigned long long pages = 0, resident = 0;
+  if (!(statm >> pages >> resident)) return 0;
+  return resident * static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE));
 }
 
 std::string FormatBytes(std::uint64_t bytes) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "scene_internal.h"
@@ -79,7 +80,8 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
 }
 
 PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
-                           const std::function<void(const char*, double)>& progress) {
+                           const std::function<void(const char*, double)>& progress,
+                           const BakePlan* given_plan) {
   auto report = [&](const char* stage, double f) {
     if (progress) progress(stage, f);
   };
@@ -88,7 +90,9 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   auto start = Clock::now();
 
   // Flatten, select (Section 4) and address each group.
-  const BakePlan plan = PlanGroupBakes(scene, options);
+  std::optional<BakePlan> own_plan;
+  if (!given_plan) own_plan = PlanGroupBakes(scene, options);
+  const BakePlan& plan = given_plan ? *given_plan : *own_plan;
   const std::vector<Instance>& instances = plan.instances;
   const LodSelection& selection = plan.selection;
   out.instances = instances.size();
@@ -103,7 +107,10 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   std::optional<BakeCache> cache;
   if (!plan.groups.empty()) cache.emplace(cache_dir);
   out.groups.resize(plan.groups.size());
-  for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+  // Looked up in parallel: a first hit verifies its file, and a warm scene of thousands of groups
+  // spent seconds here on one core.
+  std::vector<std::string> corrupt(plan.groups.size());
+  oneapi::tbb::parallel_for(std::size_t{0}, plan.groups.size(), [&](std::size_t g) {
     const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
     r.name = group.name;
@@ -113,14 +120,13 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     r.offscreen = group.offscreen, r.forced = group.forced;
     r.triangles_replaced = group.triangles_replaced;
     r.key = group.key;
-    std::string corrupt;
-    if (const auto hit = cache->Find(r.key, &corrupt)) {
+    if (const auto hit = cache->Find(r.key, &corrupt[g])) {
       r.file = *hit;
       r.cache_hit = true;
-    } else if (!corrupt.empty()) {
-      out.warnings.push_back(corrupt);
     }
-  }
+  });
+  for (const std::string& w : corrupt)
+    if (!w.empty()) out.warnings.push_back(w);
   std::vector<std::size_t> misses;
   for (std::size_t g = 0; g < out.groups.size(); ++g)
     if (!out.groups[g].cache_hit) misses.push_back(g);

@@ -85,10 +85,12 @@ GroupBakeEstimate EstimateGroupBake(const Scene& scene, const BakePlan& plan, st
   return e;
 }
 
-RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const PrepareOptions& options) {
-  const BakePlan plan = PlanGroupBakes(scene, options);
+RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& plan,
+                                          const PrepareOptions& options,
+                                          std::uint64_t process_bytes) {
   const LodView view = MakeLodView(options.camera, options.width, options.height);
   RenderMemoryEstimate e;
+  e.process_bytes = process_bytes;
   e.groups = plan.groups.size();
   // Triangles as PrepareScene adds them: a (mesh, level) that two or more instances use is
   // tessellated once and instanced, unless it emits.
@@ -134,11 +136,14 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const PrepareOptio
 }
 
 std::optional<double> SmallestFittingLambda(const Scene& scene, const PrepareOptions& options,
-                                            std::uint64_t budget, std::uint64_t extra_bytes) {
+                                            std::uint64_t budget, std::uint64_t extra_bytes,
+                                            std::uint64_t process_bytes) {
   PrepareOptions o = options;
   const auto fits = [&](double lambda) {
     o.lod.lambda = lambda;
-    return EstimateRenderMemory(scene, o).resident_bytes() + extra_bytes <= budget;
+    const RenderMemoryEstimate e =
+        EstimateRenderMemory(scene, PlanGroupBakes(scene, o), o, process_bytes);
+    return e.resident_bytes() + extra_bytes <= budget;
   };
   double low = options.lod.lambda;
   if (fits(low)) return low;

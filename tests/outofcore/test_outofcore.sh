@@ -62,6 +62,19 @@ else
   echo $((limit_mib << 20)) >"$cgroup/memory.limit_in_bytes"
 fi
 
+# Inside the cgroup, the limit is what a render is checked against: the city at lambda 0 needs
+# more than 256 MiB and is refused, naming the cgroup's limit.
+set +e
+sh -c "echo \$\$ >'$cgroup/cgroup.procs' && exec '$svolod' render '$work/city/city.json' \
+  -o '$work/refused_in_cgroup.exr' --lambda 0" 2>"$work/refused_in_cgroup.err"
+rc=$?
+set -e
+if [ "$rc" -ne 2 ] || ! grep -q "the cgroup's limit allows" "$work/refused_in_cgroup.err"; then
+  echo "outofcore: a render over the cgroup's limit was not refused (exit $rc):" >&2
+  cat "$work/refused_in_cgroup.err" >&2
+  exit 1
+fi
+
 # SVO files: copies of one sphere at vres 512, overlapping, so that every ray traverses them all.
 "$writer" "$work/sphere.svo" --vres 512 >/dev/null
 size=$(stat -c %s "$work/sphere.svo")

@@ -31,6 +31,7 @@
 #include "svolod/runtime/group_view.h"
 #include "svolod/runtime/normal_divergence.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/group_bake.h"
 #include "svolod/scene/prepare.h"
 #include "svolod/scene/resource_estimate.h"
 
@@ -104,36 +105,35 @@ std::optional<std::uint64_t> ParseBytes(const std::string& text) {
   }
 }
 
-// Refuses, before anything is tessellated or baked, a render whose resident memory (triangles,
-// their BVH, the bakes in flight and the image; not the SVO files, which are mapped and paged on
-// demand) would not fit `budget`: one line with what it needs, what there is and the smallest
-// lambda that fits. Returns the prediction for the stats JSON.
-json CheckMemory(const scene::Scene& s, const scene::PrepareOptions& prepare,
-                 std::uint64_t image_bytes, std::uint64_t budget, const std::string& budget_source,
-                 const std::string& input) {
-  const scene::RenderMemoryEstimate e = scene::EstimateRenderMemory(s, prepare);
+// Refuses, before anything is tessellated or baked, a render whose resident memory would not fit
+// `budget`: the process as it is now (the scene loaded), the triangles and their BVH, the bakes
+// in flight and the image, but not the SVO files, which are mapped and paged on demand. One line
+// says what it needs, what there is and the smallest lambda that fits. Returns the prediction
+// for the stats JSON.
+json CheckMemory(const scene::Scene& s, const scene::BakePlan& plan,
+                 const scene::PrepareOptions& prepare, std::uint64_t image_bytes,
+                 std::uint64_t budget, const std::string& budget_source, const std::string& input) {
+  const std::uint64_t process = baker::CurrentRssBytes();
+  const scene::RenderMemoryEstimate e = scene::EstimateRenderMemory(s, plan, prepare, process);
   const std::uint64_t needs = e.resident_bytes() + image_bytes;
-  const json predicted = {{"resident_bytes", needs},
-                          {"triangles", e.triangles},
-                          {"triangle_bytes", e.triangle_bytes},
-                          {"bake_bytes", e.bake_bytes},
-                          {"bakes", e.bakes},
-                          {"svo_bytes", e.svo_bytes},
-                          {"image_bytes", image_bytes},
-                          {"budget_bytes", budget},
-                          {"budget", budget_source}};
+  const json predicted = {{"resident_bytes", needs},    {"process_bytes", process},
+                          {"triangles", e.triangles},   {"triangle_bytes", e.triangle_bytes},
+                          {"bake_bytes", e.bake_bytes}, {"bakes", e.bakes},
+                          {"svo_bytes", e.svo_bytes},   {"image_bytes", image_bytes},
+                          {"budget_bytes", budget},     {"budget", budget_source}};
   if (needs <= budget) return predicted;
   const std::optional<double> lambda =
-      scene::SmallestFittingLambda(s, prepare, budget, image_bytes);
+      scene::SmallestFittingLambda(s, prepare, budget, image_bytes, process);
   char lambda_text[64], fits_text[64];
   std::snprintf(lambda_text, sizeof lambda_text, "%g", prepare.lod.lambda);
   std::snprintf(fits_text, sizeof fits_text, "%.3g", lambda.value_or(0));
   throw baker::InputError(
       input + ": at lambda " + lambda_text + " this render needs about " +
-      baker::FormatBytes(needs) + " (" + std::to_string(e.triangles) + " triangles " +
-      baker::FormatBytes(e.triangle_bytes) + ", " + std::to_string(e.bakes) + " bakes " +
-      baker::FormatBytes(e.bake_bytes) + "; SVO files " + baker::FormatBytes(e.svo_bytes) +
-      " more, mapped on demand) and " + budget_source + " allows " + baker::FormatBytes(budget) +
+      baker::FormatBytes(needs) + " (the scene loaded " + baker::FormatBytes(process) + ", " +
+      std::to_string(e.triangles) + " triangles " + baker::FormatBytes(e.triangle_bytes) + ", " +
+      std::to_string(e.bakes) + " bakes " + baker::FormatBytes(e.bake_bytes) + "; SVO files " +
+      baker::FormatBytes(e.svo_bytes) + " more, mapped on demand) and " + budget_source +
+      " allows " + baker::FormatBytes(budget) +
       (lambda ? std::string("; --lambda ") + fits_text + " fits"
               : std::string("; no lambda fits (what stays triangles at any lambda is too large)")));
 }
@@ -174,15 +174,20 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
   settings.width = prepare.width;
   settings.height = prepare.height;
   camera = prepare.camera;
-  const auto budget = ParseBytes(o.memory_budget);  // checked by the caller
+  // What the process may hold in all: --memory-budget, else its cgroup's limit or what it holds
+  // already plus what the machine has available, whichever is smaller.
+  const auto given = ParseBytes(o.memory_budget);  // checked by the caller
+  const std::uint64_t cgroup = baker::CgroupMemoryLimitBytes();
+  const std::uint64_t machine = baker::MemAvailableBytes() + baker::CurrentRssBytes();
+  const scene::BakePlan plan = scene::PlanGroupBakes(s, prepare);
   out.predicted = CheckMemory(
-      s, prepare,
+      s, plan, prepare,
       static_cast<std::uint64_t>(kImageBytesPerPixel * settings.width * settings.height),
-      budget ? *budget : baker::AvailableMemoryBytes(),
-      budget ? "--memory-budget" : "this process (its cgroup's limit, or MemAvailable)",
+      given ? *given : std::min(cgroup, machine),
+      given ? "--memory-budget" : (cgroup < machine ? "the cgroup's limit" : "this machine"),
       o.inputs[0]);
-  scene::PreparedScene p =
-      scene::PrepareScene(s, prepare, [&](const char* stage, double f) { bar.Update(stage, f); });
+  scene::PreparedScene p = scene::PrepareScene(
+      s, prepare, [&](const char* stage, double f) { bar.Update(stage, f); }, &plan);
   bar.Finish();
   out.scene = std::move(p.render);
   out.warnings = std::move(p.warnings);

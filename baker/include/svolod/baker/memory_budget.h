@@ -8,10 +8,19 @@
 
 namespace svolod::baker {
 
-// The smallest of the process's cgroup memory limit (v2 memory.max, or v1
-// memory.limit_in_bytes) and the machine's MemAvailable (/proc/meminfo); a large value when
-// none can be read.
+// The smallest of the process's cgroup memory limit (CgroupMemoryLimitBytes) and the machine's
+// MemAvailable (/proc/meminfo); a large value when none can be read.
 std::uint64_t AvailableMemoryBytes();
+
+// The smallest memory limit of the cgroups the process is in, its own and every ancestor's (v2
+// memory.max, v1 memory.limit_in_bytes); UINT64_MAX when there is none.
+std::uint64_t CgroupMemoryLimitBytes();
+
+// /proc/meminfo's MemAvailable; UINT64_MAX when it cannot be read.
+std::uint64_t MemAvailableBytes();
+
+// The process's resident set now (/proc/self/statm); 0 when it cannot be read.
+std::uint64_t CurrentRssBytes();
 
 // getrusage's high-water mark of this process's resident set, in bytes: what `svolod bake --json`
 // and a farm job report, and what a farm task's memory request is calibrated against.

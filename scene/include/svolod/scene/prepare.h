@@ -21,6 +21,8 @@
 
 namespace svolod::scene {
 
+struct BakePlan;  // group_bake.h
+
 struct PrepareOptions {
   LodSettings lod;
   runtime::Camera camera;
@@ -69,8 +71,10 @@ struct PreparedScene {
 
 // progress(stage, fraction) with stage "bake" or "tessellate". Throws baker::InputError for
 // assets that cannot be used, format::IoError when the cache cannot be written.
+// `plan`, when given, is PlanGroupBakes(scene, options), made already (for a memory estimate).
 PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
-                           const std::function<void(const char*, double)>& progress = {});
+                           const std::function<void(const char*, double)>& progress = {},
+                           const BakePlan* plan = nullptr);
 
 // The renderer's material for a scene material.
 runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission);

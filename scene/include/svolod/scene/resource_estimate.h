@@ -44,18 +44,25 @@ struct RenderMemoryEstimate {
   std::uint64_t bake_bytes = 0;      // the bakes not in the cache, as many at once as cores
   std::uint64_t svo_bytes = 0;       // the groups' files: their sizes when cached, else estimated
   std::size_t groups = 0, bakes = 0;
+  // The process before tessellation: kProcessBytes, or what a caller measured with the scene
+  // loaded (its cages, their textures' cache).
+  std::uint64_t process_bytes = kProcessBytes;
   // What must fit in memory. The SVO files are mapped and read on demand, so their pages come and
   // go under a memory limit: a render whose files exceed it still completes.
-  std::uint64_t resident_bytes() const { return kProcessBytes + triangle_bytes + bake_bytes; }
+  std::uint64_t resident_bytes() const { return process_bytes + triangle_bytes + bake_bytes; }
 };
 
-// From the selection PrepareScene would make (PlanGroupBakes) and the cache options.cache_dir.
-RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const PrepareOptions& options);
+// From the selection PrepareScene makes for these options (`plan`, PlanGroupBakes) and the cache
+// options.cache_dir.
+RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& plan,
+                                          const PrepareOptions& options,
+                                          std::uint64_t process_bytes = kProcessBytes);
 
 // The smallest lambda at or above options.lod.lambda (within about 5%) whose resident_bytes plus
 // `extra_bytes` fits `budget`, or nullopt when even a huge lambda does not (what stays triangles
 // whatever lambda is, lod "never" and emissive meshes, is too large).
 std::optional<double> SmallestFittingLambda(const Scene& scene, const PrepareOptions& options,
-                                            std::uint64_t budget, std::uint64_t extra_bytes);
+                                            std::uint64_t budget, std::uint64_t extra_bytes,
+                                            std::uint64_t process_bytes = kProcessBytes);
 
 }  // namespace svolod::scene
