@@ -445,6 +445,16 @@ TEST(ScenePrepare, AGroupThatCannotBeBakedStaysTriangles) {
            w.find("rendered as triangles") != std::string::npos;
   });
   EXPECT_TRUE(warned);
+  // The refusal is kept by key: the next render neither bakes nor tessellates for it again, and
+  // still says why.
+  const scene::PreparedScene again = scene::PrepareScene(s, o);
+  EXPECT_TRUE(again.groups[0].bake_failed);
+  EXPECT_TRUE(again.groups[0].kept_as_triangles);
+  EXPECT_EQ(again.cache_misses, 0u);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "cache" / (p.groups[0].key + ".refused")));
+  EXPECT_TRUE(std::any_of(again.warnings.begin(), again.warnings.end(), [](const std::string& w) {
+    return w.find("rendered as triangles") != std::string::npos;
+  }));
 }
 
 // A quad from (-1, -1, 0) to (1, 1, 0) facing +z, with glTF UVs (v down: (0, 0) at the top

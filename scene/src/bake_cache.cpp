@@ -96,6 +96,21 @@ std::filesystem::path BakeCache::Store(const std::string& key, std::span<const s
   return path;
 }
 
+std::optional<std::string> BakeCache::FindRefusal(const std::string& key) const {
+  const std::filesystem::path path = dir_ / (key + ".refused");
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return std::nullopt;
+  return ReadSmallFile(path);
+}
+
+void BakeCache::StoreRefusal(const std::string& key, const std::string& message) const {
+  try {
+    format::WriteFileAtomically(dir_ / (key + ".refused"), message);
+  } catch (const format::IoError&) {
+    // A read-only cache refuses the group again next time, and says so again.
+  }
+}
+
 struct ContentHasher::Impl {
   XXH3_state_t* state = XXH3_createState();
   Impl() { XXH3_128bits_reset(state); }

@@ -46,7 +46,7 @@ int BakeLevel(const MeshAsset& asset, const Instance& inst, const LodGroup& grou
   const double target = 0.5 * voxel / UniformScale(inst.to_world);
   const int cap = asset.subdiv >= 0 ? asset.subdiv : asset.max_subdiv;
   if (!(target > 0) || !std::isfinite(target)) return 0;
-  return baker::ChooseSubdivLevel(*asset.cage, static_cast<float>(target), cap);
+  return baker::SubdivLevelForEdge(asset.median_edge_length, static_cast<float>(target), cap);
 }
 
 // Appends `src` moved to world space: positions and normals transformed, winding flipped under
@@ -117,17 +117,27 @@ void HashCage(ContentHasher& h, const MeshAsset& asset) {
   }
 }
 
-std::string GroupName(const std::vector<std::string>& node_paths, const LodGroup& g,
+// Per node, the instances in its subtree.
+std::vector<std::size_t> SubtreeInstances(const Scene& scene,
+                                          const std::vector<Instance>& instances) {
+  std::vector<int> parent(scene.nodes.size(), -1);
+  for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+    for (int c : scene.nodes[n].children) parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
+  std::vector<std::size_t> count(scene.nodes.size(), 0);
+  for (const Instance& inst : instances)
+    for (int n = inst.node; n >= 0; n = parent[static_cast<std::size_t>(n)])
+      ++count[static_cast<std::size_t>(n)];
+  return count;
+}
+
+std::string GroupName(const std::vector<std::string>& node_paths,
+                      const std::vector<std::size_t>& subtree_instances, const LodGroup& g,
                       const std::vector<Instance>& instances) {
   if (g.items.size() == 1) return instances[static_cast<std::size_t>(g.items[0])].path;
   const std::string parent = g.node >= 0 ? node_paths[static_cast<std::size_t>(g.node)] : "";
   // A whole logical node keeps its name; an aggregate of some of its children lists a few.
-  const auto under = [&](const std::string& path) {
-    return parent.empty() || path == parent || path.rfind(parent + "/", 0) == 0;
-  };
-  const auto subtree = static_cast<std::size_t>(std::count_if(
-      instances.begin(), instances.end(), [&](const Instance& i) { return under(i.path); }));
-  if (!parent.empty() && subtree == g.items.size()) return parent;
+  if (g.node >= 0 && subtree_instances[static_cast<std::size_t>(g.node)] == g.items.size())
+    return parent;
   std::string name = parent.empty() ? "{" : parent + "/{";
   const std::size_t shown = std::min<std::size_t>(g.items.size(), 3);
   for (std::size_t k = 0; k < shown; ++k) {
@@ -143,8 +153,8 @@ std::string GroupName(const std::vector<std::string>& node_paths, const LodGroup
 
 int TriangleLevel(const MeshAsset& asset, const Instance& inst, const LodView& view) {
   if (asset.subdiv >= 0) return asset.subdiv;
-  return PixelSubdivLevel(*asset.cage, view, inst.world_bounds, UniformScale(inst.to_world),
-                          asset.max_subdiv);
+  return PixelSubdivLevel(asset.median_edge_length, view, inst.world_bounds,
+                          UniformScale(inst.to_world), asset.max_subdiv);
 }
 
 baker::TriangleMesh TessellateAsset(const MeshAsset& asset, int level,
@@ -204,9 +214,10 @@ BakePlan PlanGroupBakes(const Scene& scene, const PrepareOptions& options) {
   plan.selection = SelectLod(nodes, scene.roots, items, view, options.lod);
 
   const std::vector<std::string> node_paths = NodePaths(scene);
+  const std::vector<std::size_t> subtree_instances = SubtreeInstances(scene, instances);
   for (const LodGroup& group : plan.selection.groups) {
     GroupBake& g = plan.groups.emplace_back();
-    g.name = GroupName(node_paths, group, instances);
+    g.name = GroupName(node_paths, subtree_instances, group, instances);
     g.items = group.items;
     g.vres = group.vres, g.lambda = group.lambda;
     g.offscreen = group.offscreen, g.forced = group.forced;

@@ -30,13 +30,32 @@ double Since(Clock::time_point start) {
 
 }  // namespace
 
-int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
-                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+namespace {
+
+// PixelSubdivLevel's target edge in object units, or a negative value with the eye inside.
+double PixelTarget(const LodView& view, const baker::Box3& world_bounds,
+                   double object_to_world_scale) {
   const double d =
       baker::RayDiameter(view.pinhole, baker::DistanceToBox(view.pinhole.eye, world_bounds));
   const double target = d / object_to_world_scale;
-  if (!(target > 0) || !std::isfinite(target)) return max_level;  // eye inside: finest
+  if (!(target > 0) || !std::isfinite(target)) return -1;
+  return std::min(target, 3e38);  // a float: far enough away, level 0
+}
+
+}  // namespace
+
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
+                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+  const double target = PixelTarget(view, world_bounds, object_to_world_scale);
+  if (target < 0) return max_level;  // eye inside: finest
   return baker::ChooseSubdivLevel(cage, static_cast<float>(target), max_level);
+}
+
+int PixelSubdivLevel(double median_edge_length, const LodView& view,
+                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+  const double target = PixelTarget(view, world_bounds, object_to_world_scale);
+  if (target < 0) return max_level;
+  return baker::SubdivLevelForEdge(median_edge_length, static_cast<float>(target), max_level);
 }
 
 runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission) {
@@ -110,6 +129,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   // Looked up in parallel: a first hit verifies its file, and a warm scene of thousands of groups
   // spent seconds here on one core.
   std::vector<std::string> corrupt(plan.groups.size());
+  std::vector<std::string> refusals(plan.groups.size());  // the baker's, now or from the cache
   oneapi::tbb::parallel_for(std::size_t{0}, plan.groups.size(), [&](std::size_t g) {
     const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
@@ -123,13 +143,16 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     if (const auto hit = cache->Find(r.key, &corrupt[g])) {
       r.file = *hit;
       r.cache_hit = true;
+    } else if (const auto refusal = cache->FindRefusal(r.key)) {
+      r.bake_failed = true;
+      refusals[g] = *refusal;
     }
   });
   for (const std::string& w : corrupt)
     if (!w.empty()) out.warnings.push_back(w);
   std::vector<std::size_t> misses;
   for (std::size_t g = 0; g < out.groups.size(); ++g)
-    if (!out.groups[g].cache_hit) misses.push_back(g);
+    if (!out.groups[g].cache_hit && !out.groups[g].bake_failed) misses.push_back(g);
   std::mutex warnings_mutex;
   auto tessellate = [&](std::pair<int, int> mesh_level) {
     std::string warning;
@@ -198,8 +221,8 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     if (result.outcome == GroupBakeOutcome::kRefused) {
       // A group that cannot be baked (no extent, nothing any axis sees) must not fail the
       // render: it stays triangles, with the reason in the log.
-      std::lock_guard<std::mutex> lock(warnings_mutex);
-      out.warnings.push_back(result.message + "; rendered as triangles");
+      cache->StoreRefusal(r.key, result.message);
+      refusals[g] = result.message;
       r.bake_failed = true;
       return;
     }
@@ -214,6 +237,16 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   out.cache_misses = misses.size() - out.bakes_skipped;
   out.cache_hits = out.groups.size() - misses.size();
   out.bake_s = Since(start);
+  // A few refusals each say why; thousands (far thin poles of a huge scene) are counted.
+  constexpr std::size_t kRefusalsListed = 3;
+  std::size_t refused = 0;
+  for (const std::string& message : refusals) {
+    if (message.empty()) continue;
+    if (++refused <= kRefusalsListed) out.warnings.push_back(message + "; rendered as triangles");
+  }
+  if (refused > kRefusalsListed)
+    out.warnings.push_back("... and " + std::to_string(refused - kRefusalsListed) +
+                           " more groups the baker refused, rendered as triangles");
 
   // Beyond the paper: an SVO must save memory to replace triangles (PrepareOptions::
   // max_svo_fraction; a low-poly object seen large bakes to about as many bytes of voxels as it

@@ -7,6 +7,7 @@
 
 #include "scene_internal.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/tessellate.h"
 #include "svolod/format/limits.h"
 
 namespace svolod::scene {
@@ -102,6 +103,7 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
     asset.bounds.min[a] = static_cast<double>(b.min[a]) - pad;
     asset.bounds.max[a] = static_cast<double>(b.max[a]) + pad;
   }
+  asset.median_edge_length = baker::MedianEdgeLength(cage);
   asset.cage = std::make_shared<const baker::PolyMesh>(std::move(cage));
   return asset;
 }

@@ -69,6 +69,12 @@ struct TessellateReport {
 // cage; throws InputError for a non-positive or non-finite target.
 int ChooseSubdivLevel(const PolyMesh& cage, float target_edge_length, int max_level);
 
+// ChooseSubdivLevel's two steps, for a scene that chooses levels for thousands of instances of
+// one cage: the lower median of the unique edge lengths (it sorts every edge; 0 for a cage with
+// none), and the level for it and a positive, finite target.
+double MedianEdgeLength(const PolyMesh& cage);
+int SubdivLevelForEdge(double median_edge_length, float target_edge_length, int max_level);
+
 // The triangles Tessellate makes of a manifold cage at `level` (Catmull-Clark, or Loop for an
 // all-triangle cage), without tessellating: for statistics such as the triangles an SVO
 // replaces, and for refusing sizes before the work.

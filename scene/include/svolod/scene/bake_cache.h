@@ -34,6 +34,11 @@ class BakeCache {
   // baked again and replaced; `warning` (when given) then says so.
   std::optional<std::filesystem::path> Find(const std::string& key,
                                             std::string* warning = nullptr) const;
+  // A group the baker refused (no extent, nothing any axis sees): a bake of the same inputs is
+  // refused again, so the refusal is kept by key like a bake (<dir>/<key>.refused, its message),
+  // and a render does not try it again. `cache clean` leaves these few bytes alone.
+  std::optional<std::string> FindRefusal(const std::string& key) const;
+  void StoreRefusal(const std::string& key, const std::string& message) const;
   // Writes atomically (format::WriteFileAtomically, whose before_rename it passes on); returns the
   // path.
   std::filesystem::path Store(const std::string& key, std::span<const std::byte> bytes,

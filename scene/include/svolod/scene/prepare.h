@@ -51,7 +51,8 @@ struct GroupReport {
   bool cache_hit = false;
   double bake_s = 0;  // 0 for a hit
   std::uint64_t file_bytes = 0;
-  bool bake_failed = false;        // the bake refused the group (a warning says why)
+  bool bake_failed = false;        // the bake refused the group (a warning says why), now or
+                                   // before (BakeCache::FindRefusal)
   bool bake_skipped = false;       // not baked: even its fewest voxels outweigh its triangles
   bool kept_as_triangles = false;  // failed, skipped, or its SVO was larger than its triangles
   int svo_index = -1;              // SceneHit::svo_index of its hits; -1 when kept as triangles
@@ -98,6 +99,9 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
 // (baker::ChooseSubdivLevel, so a cage already finer renders as it is), at most max_level. The
 // eye inside the bounds gets max_level.
 int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
+                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level);
+// The same for a cage whose baker::MedianEdgeLength is known (MeshAsset::median_edge_length).
+int PixelSubdivLevel(double median_edge_length, const LodView& view,
                      const baker::Box3& world_bounds, double object_to_world_scale, int max_level);
 
 // The cache key of a group bake: the cages (geometry, UVs, creases), their materials and the

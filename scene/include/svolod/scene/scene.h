@@ -30,6 +30,8 @@ struct MeshAsset {
   std::vector<runtime::Vec3> emission;
   // Object-space bounds of anything tessellation and displacement can make of the cage.
   baker::Box3 bounds;
+  // baker::MedianEdgeLength of the cage, once: every instance's level is chosen by it.
+  double median_edge_length = 0;
   bool emissive() const;
 };
 
