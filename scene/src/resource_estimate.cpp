@@ -30,9 +30,12 @@ constexpr double kSecondsPerLeafVoxel = 3e-6;
 // An SVO file, all levels, per leaf voxel (`svolod bake --json`'s bytes_per_voxel.total, vMF).
 constexpr double kFileBytesPerLeafVoxel = 18;
 // A triangle rendered, at the peak of building the scene: the baker's tessellation, the runtime's
-// copy and Embree's BVH while it is built. The example city peaked at 213 B a triangle beyond the
-// process, at lambda 0 (3.7M triangles) and at lambda 1 (1.0M).
+// copy and Embree's BVH while it is built; and an instance rendered as triangles, its share of
+// the runtime's per-instance tables. Fitted to the peaks beyond the loaded scene of the example
+// city (lambda 0 and 1, 1.0M to 3.7M triangles) and of the large and huge presets at lambda 1
+// (1.1M triangles in 4,831 instances, 3.0M in 48,414): 207 B and 11 KB.
 constexpr double kRenderBytesPerTriangle = 240;
+constexpr double kRenderBytesPerInstance = 12 << 10;
 
 double Extent(const baker::Box3& b) {
   return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
@@ -92,10 +95,22 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
   RenderMemoryEstimate e;
   e.process_bytes = process_bytes;
   e.groups = plan.groups.size();
+  const std::filesystem::path cache_dir =
+      options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
+  // Groups the baker refused before (BakeCache::FindRefusal) render as triangles.
+  std::vector<int> triangle_items = plan.selection.triangle_items;
+  std::vector<bool> refused(plan.groups.size(), false);
+  for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+    std::error_code error;
+    refused[g] = std::filesystem::exists(cache_dir / (plan.groups[g].key + ".refused"), error);
+    if (refused[g])
+      triangle_items.insert(triangle_items.end(), plan.groups[g].items.begin(),
+                            plan.groups[g].items.end());
+  }
   // Triangles as PrepareScene adds them: a (mesh, level) that two or more instances use is
   // tessellated once and instanced, unless it emits.
   std::map<std::pair<int, int>, std::size_t> uses;
-  for (int item : plan.selection.triangle_items) {
+  for (int item : triangle_items) {
     const Instance& inst = plan.instances[static_cast<std::size_t>(item)];
     ++uses[{inst.mesh,
             TriangleLevel(scene.meshes[static_cast<std::size_t>(inst.mesh)], inst, view)}];
@@ -105,13 +120,13 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
     const std::uint64_t t = baker::TessellatedTriangleCount(*asset.cage, slot.second);
     e.triangles += (n >= 2 && !asset.emissive()) ? t : t * n;
   }
-  e.triangle_bytes =
-      static_cast<std::uint64_t>(kRenderBytesPerTriangle * static_cast<double>(e.triangles));
+  e.triangle_bytes = static_cast<std::uint64_t>(
+      kRenderBytesPerTriangle * static_cast<double>(e.triangles) +
+      kRenderBytesPerInstance * static_cast<double>(triangle_items.size()));
 
-  const std::filesystem::path cache_dir =
-      options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
   std::vector<std::uint64_t> bake_bytes;
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+    if (refused[g]) continue;
     const std::filesystem::path file = cache_dir / (plan.groups[g].key + ".svo");
     std::error_code error;
     const auto cached = std::filesystem::file_size(file, error);

@@ -179,7 +179,9 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
   const auto given = ParseBytes(o.memory_budget);  // checked by the caller
   const std::uint64_t cgroup = baker::CgroupMemoryLimitBytes();
   const std::uint64_t machine = baker::MemAvailableBytes() + baker::CurrentRssBytes();
+  const auto plan_start = std::chrono::steady_clock::now();
   const scene::BakePlan plan = scene::PlanGroupBakes(s, prepare);
+  const double plan_s = Seconds(plan_start);
   out.predicted = CheckMemory(
       s, plan, prepare,
       static_cast<std::uint64_t>(kImageBytesPerPixel * settings.width * settings.height),
@@ -188,6 +190,7 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
       o.inputs[0]);
   scene::PreparedScene p = scene::PrepareScene(
       s, prepare, [&](const char* stage, double f) { bar.Update(stage, f); }, &plan);
+  p.select_s = plan_s;  // the selection and keys ran for the memory check
   bar.Finish();
   out.scene = std::move(p.render);
   out.warnings = std::move(p.warnings);
