@@ -12,20 +12,27 @@ mkdir -p "$work"
 limit_mib=256
 view=(--width 160 --height 120 --spp 4 --camera 0,0,3.2,0,0,0,0,1,0,40)
 
+# expect_refused NAME PATTERN COMMAND...: the command exits 2 with PATTERN in its one error line.
+expect_refused() {
+  local name=$1 pattern=$2
+  shift 2
+  set +e
+  "$@" 2>"$work/$name.err"
+  local rc=$?
+  set -e
+  if [ "$rc" -ne 2 ] || ! grep -q "$pattern" "$work/$name.err"; then
+    echo "outofcore: $name: not refused (exit $rc):" >&2
+    cat "$work/$name.err" >&2
+    exit 1
+  fi
+  echo "outofcore: $name refused as predicted: $(cat "$work/$name.err")"
+}
+
 # The prediction, with or without cgroups: a city whose triangles do not fit 64 MiB is refused
 # with exit 2 before anything is tessellated.
 "$svolod" example-city "$work/city" --blocks-x 1 --blocks-z 1 >/dev/null
-set +e
-"$svolod" render "$work/city/city.json" -o "$work/refused.exr" --lambda 0 --memory-budget 64M \
-  2>"$work/refused.err"
-rc=$?
-set -e
-if [ "$rc" -ne 2 ] || ! grep -q 'this render needs about' "$work/refused.err"; then
-  echo "outofcore: a render over its budget was not refused (exit $rc):" >&2
-  cat "$work/refused.err" >&2
-  exit 1
-fi
-echo "outofcore: refused as predicted: $(cat "$work/refused.err")"
+expect_refused over_budget 'this render needs about' \
+  "$svolod" render "$work/city/city.json" -o "$work/refused.exr" --lambda 0 --memory-budget 64M
 
 cgroup=
 cleanup() {
@@ -64,16 +71,9 @@ fi
 
 # Inside the cgroup, the limit is what a render is checked against: the city at lambda 0 needs
 # more than 256 MiB and is refused, naming the cgroup's limit.
-set +e
-sh -c "echo \$\$ >'$cgroup/cgroup.procs' && exec '$svolod' render '$work/city/city.json' \
-  -o '$work/refused_in_cgroup.exr' --lambda 0" 2>"$work/refused_in_cgroup.err"
-rc=$?
-set -e
-if [ "$rc" -ne 2 ] || ! grep -q "the cgroup's limit allows" "$work/refused_in_cgroup.err"; then
-  echo "outofcore: a render over the cgroup's limit was not refused (exit $rc):" >&2
-  cat "$work/refused_in_cgroup.err" >&2
-  exit 1
-fi
+expect_refused in_cgroup "the cgroup's limit allows" \
+  sh -c "echo \$\$ >'$cgroup/cgroup.procs' && exec '$svolod' render '$work/city/city.json' \
+    -o '$work/refused_in_cgroup.exr' --lambda 0"
 
 # SVO files: copies of one sphere at vres 512, overlapping, so that every ray traverses them all.
 "$writer" "$work/sphere.svo" --vres 512 >/dev/null

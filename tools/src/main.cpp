@@ -28,9 +28,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", SVOLOD_VERSION);
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      RegisterBake(app),        RegisterInspect(app), RegisterRender(app),  RegisterCompare(app),
-      RegisterExampleCity(app), RegisterCache(app),   RegisterLowpoly(app), RegisterBench(app),
-      RegisterFarm(app)};
+      RegisterBake(app),    RegisterInspect(app),     RegisterRender(app),
+      RegisterCompare(app), RegisterExampleCity(app), RegisterCache(app),
+      RegisterLowpoly(app), RegisterBench(app),       RegisterFarm(app)};
 
   try {
     app.parse(argc, argv);
