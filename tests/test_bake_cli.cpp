@@ -269,8 +269,8 @@ TEST(HostileInput, ValuesFloatRaysCannotResolveAreRefused) {
                 "dir.json: not a regular file", out, dir);
 }
 
-// A face of 10,000 vertices crashed OpenSubdiv's limit evaluation: refused for subdivision,
-// used as it is at level 0, with a warning.
+// A face of 10,000 vertices crashed OpenSubdiv's limit evaluation: refused for subdivision, and
+// at level 0 (the triangles as given, nothing subdivided) baked without a warning.
 TEST(HostileInput, AFaceTooLargeToSubdivide) {
   const test_support::TempDir dir;
   const auto disc = dir.path() / "disc.obj";
@@ -290,7 +290,8 @@ TEST(HostileInput, AFaceTooLargeToSubdivide) {
   const CliResult r =
       Svolod("bake " + Quote(disc) + " -o " + Quote(out) + " --vres 32 --subdiv 0", dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("used as it is"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_GT(std::filesystem::file_size(out), 0u);
 }
 
 // CRC-32 (ISO 3309, as PNG chunks use it).

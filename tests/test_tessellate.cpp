@@ -284,7 +284,7 @@ TEST(Tessellate, TriangleCounts) {
     EXPECT_EQ(cube.triangles.size(), 2u * (1u << (2 * level)) * 6) << level;
     EXPECT_EQ(report.triangles, cube.triangles.size());
     EXPECT_EQ(report.level, level);
-    EXPECT_STREQ(report.scheme, "catmull-clark");
+    EXPECT_STREQ(report.scheme, level == 0 ? "none" : "catmull-clark");
     EXPECT_FALSE(report.untessellated);
     EXPECT_TRUE(report.warning.empty()) << report.warning;
     // A closed quad mesh: V - E + F = 2 with E = 2F (quads), so V = F + 2 quads.
@@ -292,23 +292,52 @@ TEST(Tessellate, TriangleCounts) {
 
     const TriangleMesh tet = Tess(Tetrahedron(), level, &report);
     EXPECT_EQ(tet.triangles.size(), (1u << (2 * level)) * 4) << level;
-    EXPECT_STREQ(report.scheme, "loop");
+    EXPECT_STREQ(report.scheme, level == 0 ? "none" : "loop");
   }
 }
 
-TEST(Tessellate, LevelZeroIsTheCageWithLimitNormals) {
+// Level 0 is the triangles as given (--subdiv 0), never the limit surface: the cage's own
+// positions, fanned, with area-weighted normals, and no refiner built.
+TEST(Tessellate, LevelZeroIsTheCageAsGiven) {
   const PolyMesh cage = Cube();
-  const TriangleMesh mesh = Tess(cage, 0);
+  TessellateReport report;
+  const TriangleMesh mesh = Tess(cage, 0, &report);
   ASSERT_EQ(mesh.triangles.size(), 12u);
   EXPECT_EQ(mesh.positions, cage.positions);
+  EXPECT_STREQ(report.scheme, "none");
+  EXPECT_EQ(report.level, 0);
   ExpectUnitNormals(mesh);
-  // The cube's limit normal at a corner is the corner's diagonal.
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-    for (int k = 0; k < 3; ++k)
-      EXPECT_NEAR(mesh.normals[v][k], mesh.positions[v][k] * 2 / std::sqrt(3.0f), 1e-4f);
   // First quad (0, 3, 2, 1) splits along its first diagonal, winding kept.
   EXPECT_EQ(mesh.triangles[0], (std::array<std::uint32_t, 3>{0, 3, 2}));
   EXPECT_EQ(mesh.triangles[1], (std::array<std::uint32_t, 3>{0, 2, 1}));
+  // Each normal is the normalized sum of its triangles' cross products.
+  std::vector<Vec3> sum(mesh.positions.size(), Vec3{0, 0, 0});
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    const Vec3 e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                 e1[0] * e2[1] - e1[1] * e2[0]};
+    for (std::uint32_t v : t)
+      for (int k = 0; k < 3; ++k) sum[v][k] += n[k];
+  }
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    const float len = Length(sum[v]);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(mesh.normals[v][k], sum[v][k] / len, 1e-6f);
+    EXPECT_GT(Dot(mesh.normals[v], mesh.positions[v]), 0.5f * Length(mesh.positions[v]));
+  }
+  // A face too large to subdivide is no obstacle at level 0: nothing is subdivided.
+  PolyMesh disc;
+  disc.source = "disc";
+  for (int i = 0; i < 1000; ++i) {
+    const float angle = 0.00628f * static_cast<float>(i);
+    disc.positions.push_back({std::cos(angle), std::sin(angle), 0});
+  }
+  disc.face_sizes = {1000};
+  for (std::uint32_t i = 0; i < 1000; ++i) disc.face_vertices.push_back(i);
+  disc.materials.resize(1);
+  EXPECT_EQ(Tess(disc, 0, &report).triangles.size(), 998u);
+  EXPECT_TRUE(report.warning.empty()) << report.warning;
+  EXPECT_THROW(Tess(disc, 1, &report), InputError);
 }
 
 TEST(Tessellate, SmoothCubeLimitIsInsideAndRoughlySpherical) {

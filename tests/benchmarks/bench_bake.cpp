@@ -7,7 +7,12 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <embree3/rtcore.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -156,9 +161,9 @@ BENCHMARK(BM_RaysVsRawEmbree)
     ->Iterations(1)
     ->UseRealTime();
 
-// The "1M-triangle mesh" as an input file: the bunny's Loop limit surface at level 2
-// (1,111,216 triangles), written once per process as a binary PLY through OpenMesh, then baked
-// with --subdiv auto as a farm job would (load included; auto keeps level 0 at these vres).
+// A scan made denser by `level` Loop subdivisions, written once per process as a binary PLY
+// through OpenMesh: the input a farm job gets (load included in the bake). The bunny at level 2
+// is the "1M-triangle mesh" (1,111,216 triangles); the Armadillo at level 3 is 5.5M triangles.
 struct TempFile {
   fs::path path;
   ~TempFile() {
@@ -166,25 +171,32 @@ struct TempFile {
   }
 };
 
+fs::path WriteSubdividedPly(const fs::path& source, int level, const char* tag) {
+  const fs::path out = fs::temp_directory_path() / ("svolod-bench-" + std::string(tag) + "-" +
+                                                    std::to_string(getpid()) + ".ply");
+  if (!fs::exists(source)) return fs::path();
+  svolod::baker::TessellateOptions tess;
+  tess.level = level;
+  const svolod::baker::TriangleMesh mesh =
+      svolod::baker::Tessellate(svolod::baker::ImportMesh(source), tess, nullptr, nullptr);
+  OpenMesh::TriMesh_ArrayKernelT<> m;
+  std::vector<OpenMesh::VertexHandle> v;
+  v.reserve(mesh.positions.size());
+  for (const auto& p : mesh.positions) v.push_back(m.add_vertex({p[0], p[1], p[2]}));
+  for (const auto& t : mesh.triangles) m.add_face(v[t[0]], v[t[1]], v[t[2]]);
+  if (!OpenMesh::IO::write_mesh(m, out.string(), OpenMesh::IO::Options::Binary)) return fs::path();
+  return out;
+}
+
 fs::path MillionTrianglePly() {
-  static const TempFile file{[] {
-    const fs::path out =
-        fs::temp_directory_path() / ("svolod-bench-million-" + std::to_string(getpid()) + ".ply");
-    const fs::path bunny = kData / "scanned/bunny/bun_zipper.ply";
-    if (!fs::exists(bunny)) return fs::path();
-    svolod::baker::TessellateOptions tess;
-    tess.level = 2;
-    const svolod::baker::TriangleMesh mesh =
-        svolod::baker::Tessellate(svolod::baker::ImportMesh(bunny), tess, nullptr, nullptr);
-    OpenMesh::TriMesh_ArrayKernelT<> m;
-    std::vector<OpenMesh::VertexHandle> v;
-    v.reserve(mesh.positions.size());
-    for (const auto& p : mesh.positions) v.push_back(m.add_vertex({p[0], p[1], p[2]}));
-    for (const auto& t : mesh.triangles) m.add_face(v[t[0]], v[t[1]], v[t[2]]);
-    if (!OpenMesh::IO::write_mesh(m, out.string(), OpenMesh::IO::Options::Binary))
-      return fs::path();
-    return out;
-  }()};
+  static const TempFile file{
+      WriteSubdividedPly(kData / "scanned/bunny/bun_zipper.ply", 2, "million")};
+  return file.path;
+}
+
+fs::path ArmadilloLevel3Ply() {
+  static const TempFile file{
+      WriteSubdividedPly(kData / "scanned/armadillo/armadillo.obj", 3, "armadillo-l3")};
   return file.path;
 }
 
@@ -198,6 +210,120 @@ BENCHMARK(BM_MillionTriangles)
     ->Name("million_triangle_input")
     ->Arg(64)
     ->Arg(256)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+// The floor a bake cannot go under: Embree's BVH over the whole mesh (one geometry on the
+// mesh's own arrays, Embree's default build) and the six-axis rays at R = vres, one through each
+// cell of the root cube's faces, cast raw with rtcIntersect16 (counted, nothing shaded or
+// stored). The bake casts n x n rays a voxel face (samples_per_voxel), more than this floor.
+struct EmbreeFloor {
+  double bvh_s = 0, rays_s = 0;
+  std::uint64_t rays = 0;
+};
+
+EmbreeFloor MeasureEmbreeFloor(const svolod::baker::TriangleMesh& mesh, std::uint32_t vres) {
+  using Clock = std::chrono::steady_clock;
+  EmbreeFloor floor;
+  const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
+  float size = 0;
+  for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
+  size *= 1.001f;
+  const float spacing = size / static_cast<float>(vres);
+  RTCDevice device = rtcNewDevice(nullptr);
+  auto start = Clock::now();
+  RTCScene scene = rtcNewScene(device);
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                             mesh.positions.data(), 0, 12, mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                             mesh.triangles.data(), 0, 12, mesh.triangles.size());
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(scene, geometry);
+  rtcReleaseGeometry(geometry);
+  rtcCommitScene(scene);
+  floor.bvh_s = std::chrono::duration<double>(Clock::now() - start).count();
+  start = Clock::now();
+  std::atomic<std::uint64_t> hits{0};
+  // Row (face, i): the rays j = 0..vres-1 along the face's second axis, in packets of 16.
+  oneapi::tbb::parallel_for(std::uint32_t{0}, 6 * vres, [&](std::uint32_t row) {
+    const int face = static_cast<int>(row / vres), a = face / 2, ba = (a + 1) % 3, ca = (a + 2) % 3;
+    const float sign = face % 2 ? -1.0f : 1.0f;
+    const std::uint32_t i = row % vres;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    std::uint64_t row_hits = 0;
+    for (std::uint32_t j0 = 0; j0 < vres; j0 += 16) {
+      alignas(64) RTCRayHit16 packet;
+      alignas(64) int valid[16];
+      for (int k = 0; k < 16; ++k) {
+        const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
+        valid[k] = j < vres ? -1 : 0;
+        float* org[3] = {packet.ray.org_x, packet.ray.org_y, packet.ray.org_z};
+        float* dir[3] = {packet.ray.dir_x, packet.ray.dir_y, packet.ray.dir_z};
+        org[a][k] = sign > 0 ? b.min[a] - 0.01f * size : b.min[a] + 1.01f * size;
+        org[ba][k] = b.min[ba] + (static_cast<float>(i) + 0.5f) * spacing;
+        org[ca][k] = b.min[ca] + (static_cast<float>(j) + 0.5f) * spacing;
+        dir[a][k] = sign, dir[ba][k] = 0, dir[ca][k] = 0;
+        packet.ray.tnear[k] = 0;
+        packet.ray.tfar[k] = 1.02f * size;
+        packet.ray.time[k] = 0;
+        packet.ray.mask[k] = ~0u;
+        packet.ray.id[k] = static_cast<unsigned>(k);
+        packet.ray.flags[k] = 0;
+        packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, scene, &context, &packet);
+      for (int k = 0; k < 16; ++k)
+        row_hits += valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    }
+    hits += row_hits;
+  });
+  floor.rays_s = std::chrono::duration<double>(Clock::now() - start).count();
+  floor.rays = 6ull * vres * vres;
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+  benchmark::DoNotOptimize(hits.load());
+  return floor;
+}
+
+// The 5.5M-triangle Armadillo against the floor on the same mesh, in the same process: the
+// floor first (the PLY loaded and kept at level 0, as the bake's auto level keeps it), then the
+// bake, which loads the file again. bake_over_floor excludes the bake's load_s.
+void BM_DenseScanVsFloor(benchmark::State& state) {
+  const fs::path input = ArmadilloLevel3Ply();
+  if (input.empty()) {
+    state.SkipWithError("missing scanned/armadillo/armadillo.obj");
+    return;
+  }
+  const auto vres = static_cast<std::uint32_t>(state.range(0));
+  EmbreeFloor floor;
+  {
+    const svolod::baker::TriangleMesh mesh =
+        svolod::baker::Tessellate(svolod::baker::ImportMesh(input),
+                                  svolod::baker::TessellateOptions{.level = 0}, nullptr, nullptr);
+    floor = MeasureEmbreeFloor(mesh, vres);
+  }
+  BakeOptions o;
+  o.input = input;
+  RunBake(state, o);
+  const double floor_s = floor.bvh_s + floor.rays_s;
+  const double bake_s = state.counters["tessellate_s"] + state.counters["bvh_s"] +
+                        state.counters["rays_s"] + state.counters["filter_s"] +
+                        state.counters["write_s"];
+  state.counters["floor_bvh_s"] = floor.bvh_s;
+  state.counters["floor_rays_s"] = floor.rays_s;
+  state.counters["floor_rays"] = static_cast<double>(floor.rays);
+  state.counters["floor_s"] = floor_s;
+  state.counters["bake_excl_load_s"] = bake_s;
+  state.counters["bake_over_floor"] = bake_s / floor_s;
+}
+BENCHMARK(BM_DenseScanVsFloor)
+    ->Name("dense_scan_vs_floor")
+    ->Arg(256)
+    ->Arg(1024)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

@@ -64,14 +64,14 @@ void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
   const TriangleMesh& mesh = mesh_;
   scene_ = rtcNewScene(device_);
   // Robust mode: no rays slip between triangles sharing an edge, which would leave holes in the
-  // sampled surface. Compact leaves (indices into the shared vertices, below) and a medium
-  // quality build, whatever the size: a bake casts about one ray per triangle, or fewer, so the
-  // BVH's build and memory count more than its ray speed. Against high quality with spatial
-  // splits (bench_bake, side by side): 1M triangles at vres 64, bake 0.79 -> 0.63 s and the
-  // peak over the memory budget 3.2 -> 2.1; the displaced 3M-triangle cage at vres 256, the
-  // same 2.5 s at 1.42 -> 0.89 of the budget; rays 5-15% slower.
+  // sampled surface. Compact leaves (indices into the shared vertices, below) and the lowest
+  // build quality, whatever the size: a bake casts about one ray per triangle, or fewer, so the
+  // BVH's build and memory count more than its ray speed. Embree takes a geometry's quality
+  // only under a scene of low quality (a two-level BVH), and low selects its Morton builder:
+  // against the medium quality build, 2-3x faster to build for every bench_bake case, with rays
+  // up to 7% slower.
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
   RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
   // The mesh's own arrays, shared rather than copied (a copy was a fifth of the sampling stage's
   // peak at vres 1024: 17.8M triangles and 8.9M vertices, 320 MB), and with the compact flag
@@ -99,6 +99,7 @@ void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
     rtcSetGeometryIntersectFilterFunction(geometry, CoverageFilter);
     rtcSetGeometryOccludedFilterFunction(geometry, CoverageFilter);
   }
+  rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_LOW);
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene_, geometry);
   rtcReleaseGeometry(geometry);

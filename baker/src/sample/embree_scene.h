@@ -12,6 +12,11 @@
 
 namespace svolod::baker {
 
+// The most memory Embree's build of the BVH below takes a triangle (Morton builder, compact
+// leaves): 61 B measured with rtcSetDeviceMemoryMonitorFunction on a 5.5M-triangle scan, of
+// which 50 B stay for the BVH.
+inline constexpr std::size_t kBvhBuildBytesPerTriangle = 64;
+
 class EmbreeScene {
  public:
   // `textures` reads alpha textures (may be null: only the materials' constant alpha counts).

@@ -258,16 +258,26 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   }
   const std::uint64_t ray_count = row_first.back();
   const std::size_t triangles = mesh.triangles.size();
-  constexpr std::size_t kPartTriangles = std::size_t{1} << 18;
   std::size_t parts = options.bvh_parts;
   if (options.mode == SamplingMode::kAllHits) {
     parts = 1;
   } else if (parts == 0) {
     // A mesh with four times more triangles than rays (a dense scan at a low vres): its BVH,
-    // about 45 bytes a triangle, would be the bake's largest array and most of it never hit.
-    // Parts of 2^18 triangles bound it to 12 MB; each part costs one more cast of every ray,
-    // cheap since the rays are few (1.1M triangles at vres 64: 5 parts, 0.03 s of rays each).
-    parts = ray_count * 4 < triangles ? (triangles + kPartTriangles - 1) / kPartTriangles : 1;
+    // whose build peaks at about kBvhBuildBytesPerTriangle, would be the bake's largest array
+    // (2.5x the mesh itself) and most of it never hit. Parts whose build peaks under the mesh's
+    // own bytes keep the stage within the memory budget of twice the mesh and samples, each
+    // part one more cast of every ray, cheap since the rays are few: 3 parts for 5.5M triangles
+    // at vres 256. Fewer, larger parts than the 2^18 triangles they were: each build has a cost
+    // of its own, and 22 of them took twice one build of all.
+    constexpr std::size_t kMinPartTriangles = std::size_t{1} << 18;
+    const std::size_t mesh_bytes = sizeof(Vec3) * (mesh.positions.size() + mesh.normals.size()) +
+                                   sizeof(mesh.triangles[0]) * triangles +
+                                   sizeof(Vec2) * mesh.corner_uvs.size() +
+                                   sizeof(std::uint32_t) * mesh.triangle_materials.size();
+    const std::size_t bvh_bytes = kBvhBuildBytesPerTriangle * triangles;
+    parts = ray_count * 4 < triangles && triangles > kMinPartTriangles
+                ? (bvh_bytes + mesh_bytes - 1) / mesh_bytes
+                : 1;
   }
   parts = std::clamp<std::size_t>(parts, 1, triangles);
   result.bvh_parts = static_cast<std::uint32_t>(parts);

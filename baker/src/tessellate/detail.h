@@ -21,12 +21,12 @@ std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
 
 // limit_surface.cpp: the limit surface of every base face of r on a uniform grid of 2^level
 // segments per edge (Bfr), triangulated, with limit positions, UVs and normals n_shade; points
-// on base vertices and edges are shared. Level 0: the cage's positions and UVs, fan-triangulated,
-// with limit normals. triangle_materials follow the base faces when the cage has face_materials.
+// on base vertices and edges are shared. Level 1 and up (level 0 is TriangulateCage).
+// triangle_materials follow the base faces when the cage has face_materials.
 TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level);
 
-// limit_surface.cpp: the cage itself, fan-triangulated, with area-weighted normals (for cages
-// OpenSubdiv should not subdivide).
+// limit_surface.cpp: the cage itself, fan-triangulated, with area-weighted normals (level 0, and
+// cages OpenSubdiv should not subdivide).
 TriangleMesh TriangulateCage(const PolyMesh& cage);
 
 // displace.cpp: moves the vertices of displacement-textured triangles along mesh.normals and

@@ -1,5 +1,5 @@
-// RefineToLimit: positions, UVs and n_shade on the limit surface, per base face with Bfr (level
-// 0: the cage with Far's limit normals). TriangulateCage: the cage as it is.
+// RefineToLimit: positions, UVs and n_shade on the limit surface, per base face with Bfr.
+// TriangulateCage: the cage as it is.
 #include <meshoptimizer.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
@@ -7,7 +7,6 @@
 #include <opensubdiv/bfr/refinerSurfaceFactory.h>
 #include <opensubdiv/bfr/surface.h>
 #include <opensubdiv/bfr/tessellation.h>
-#include <opensubdiv/far/primvarRefiner.h>
 
 #include <cmath>
 #include <limits>
@@ -25,18 +24,6 @@ namespace Bfr = OpenSubdiv::Bfr;
 
 namespace {
 
-// Primvar types in the shape Far::PrimvarRefiner interpolates: Clear() and AddWithWeight().
-template <int N>
-struct Primvar {
-  float v[N];
-  void Clear(void* = nullptr) {
-    for (float& x : v) x = 0;
-  }
-  void AddWithWeight(const Primvar& src, float weight) {
-    for (int k = 0; k < N; ++k) v[k] += weight * src.v[k];
-  }
-};
-using Point3 = Primvar<3>;
 float Dot(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
@@ -87,33 +74,6 @@ std::vector<Vec3> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3>
   return normals;
 }
 
-// Level 0: the cage's own vertices and faces, with limit normals from Far.
-TriangleMesh CageWithLimitNormals(const PolyMesh& cage, Refiner& r) {
-  const Far::TopologyRefiner& refiner = *r.refiner;
-  const Far::PrimvarRefiner primvar(refiner);
-  const std::size_t nv = cage.positions.size();
-  std::vector<Point3> points(nv), limit(nv), du(nv), dv(nv);
-  for (std::size_t i = 0; i < nv; ++i)
-    points[i] = {{cage.positions[i][0], cage.positions[i][1], cage.positions[i][2]}};
-  {
-    const Point3* src = points.data();
-    Point3* pos = limit.data();
-    Point3* d1 = du.data();
-    Point3* d2 = dv.data();
-    primvar.Limit(src, pos, d1, d2);
-  }
-  // The cage's faces as TriangulateCage fans them (the refiner's base level is the cage), with
-  // the limit normals in place of its area-weighted ones.
-  TriangleMesh out = TriangulateCage(cage);
-  std::vector<Vec3> du3(nv), dv3(nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    du3[i] = {du[i].v[0], du[i].v[1], du[i].v[2]};
-    dv3[i] = {dv[i].v[0], dv[i].v[1], dv[i].v[2]};
-  }
-  out.normals = LimitNormals(out, du3, dv3);
-  return out;
-}
-
 }  // namespace
 
 // Level L > 0: each base face's limit surface (Bfr), evaluated on a uniform grid of 2^L segments
@@ -126,7 +86,6 @@ TriangleMesh CageWithLimitNormals(const PolyMesh& cage, Refiner& r) {
 // follow, face by face. Each shared point is evaluated by the lowest-numbered face around it, so
 // the arrays are the same whatever the thread count.
 TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
-  if (level == 0) return CageWithLimitNormals(cage, r);
   using Factory = Bfr::RefinerSurfaceFactory<>;
   using Surface = Bfr::Surface<float>;
   const Far::TopologyRefiner& refiner = *r.refiner;

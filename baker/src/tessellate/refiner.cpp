@@ -1,7 +1,8 @@
 // BuildRefiner: PolyMesh -> Far::TopologyDescriptor -> Far::TopologyRefiner (base level only).
 #include "refiner.h"
 
-#include <oneapi/tbb/parallel_sort.h>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <algorithm>
@@ -27,18 +28,62 @@ std::vector<int> ToInt(const std::vector<std::uint32_t>& v) {
 
 }  // namespace
 
-std::vector<std::uint64_t> UniqueEdgeKeys(const PolyMesh& cage) {
-  std::vector<std::uint64_t> keys;
-  keys.reserve(cage.face_vertices.size());
-  std::size_t start = 0;
-  for (std::uint32_t n : cage.face_sizes) {
-    for (std::uint32_t i = 0; i < n; ++i)
-      keys.push_back(
-          EdgeKey(cage.face_vertices[start + i], cage.face_vertices[start + (i + 1) % n]));
-    start += n;
+// A bucket sort by each edge's lower vertex instead of one sort of every half-edge's key: a
+// bucket is a vertex's few higher neighbours, sorted and deduplicated on its own, in parallel.
+// A global parallel sort of the 16.6M half-edges of a 5.5M-triangle scan was most of its
+// level-0 tessellation. ValidateCage has checked that the face corners fit in an int, so the
+// offsets fit in 32 bits.
+UniqueEdges FindUniqueEdges(const PolyMesh& cage) {
+  const std::size_t nv = cage.positions.size();
+  auto for_each_edge = [&](auto&& edge) {
+    std::size_t start = 0;
+    for (std::uint32_t n : cage.face_sizes) {
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t a = cage.face_vertices[start + i];
+        const std::uint32_t b = cage.face_vertices[start + (i + 1) % n];
+        edge(std::min(a, b), std::max(a, b));
+      }
+      start += n;
+    }
+  };
+  UniqueEdges e;
+  e.first.assign(nv + 1, 0);
+  for_each_edge([&](std::uint32_t lo, std::uint32_t) { ++e.first[lo + 1]; });
+  for (std::size_t v = 0; v < nv; ++v) e.first[v + 1] += e.first[v];
+  e.higher.resize(e.first[nv]);
+  {
+    std::vector<std::uint32_t> next(e.first.begin(), e.first.end() - 1);
+    for_each_edge([&](std::uint32_t lo, std::uint32_t hi) { e.higher[next[lo]++] = hi; });
   }
-  oneapi::tbb::parallel_sort(keys.begin(), keys.end());  // 3.3M keys for a 1.1M-triangle scan
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<std::uint32_t> unique(nv, 0);
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      const auto begin = e.higher.begin() + e.first[v];
+      const auto end = e.higher.begin() + e.first[v + 1];
+      std::sort(begin, end);
+      unique[v] = static_cast<std::uint32_t>(std::unique(begin, end) - begin);
+    }
+  });
+  // Each bucket's unique ends moved down over the duplicates before it, in vertex order.
+  std::uint32_t kept = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::uint32_t from = e.first[v];
+    e.first[v] = kept;
+    std::copy_n(e.higher.begin() + from, unique[v], e.higher.begin() + kept);
+    kept += unique[v];
+  }
+  e.first[nv] = kept;
+  e.higher.resize(kept);
+  return e;
+}
+
+std::vector<std::uint64_t> UniqueEdgeKeys(const PolyMesh& cage) {
+  const UniqueEdges e = FindUniqueEdges(cage);
+  std::vector<std::uint64_t> keys;
+  keys.reserve(e.higher.size());
+  for (std::size_t v = 0; v + 1 < e.first.size(); ++v)
+    for (std::uint32_t k = e.first[v]; k < e.first[v + 1]; ++k)
+      keys.push_back(std::uint64_t{v} << 32 | e.higher[k]);
   return keys;
 }
 

@@ -15,7 +15,15 @@ namespace svolod::baker::tessellate_detail {
 
 namespace Far = OpenSubdiv::Far;
 
-// The cage's unique undirected edges as (min << 32 | max) keys, sorted ascending.
+// The cage's unique undirected edges, grouped by their lower vertex: vertex v's edges end at
+// higher[first[v]] to higher[first[v + 1] - 1], ascending.
+struct UniqueEdges {
+  std::vector<std::uint32_t> first;   // one per vertex, and one past the last
+  std::vector<std::uint32_t> higher;  // one per edge
+};
+UniqueEdges FindUniqueEdges(const PolyMesh& cage);
+
+// The same edges as (min << 32 | max) keys, sorted ascending.
 std::vector<std::uint64_t> UniqueEdgeKeys(const PolyMesh& cage);
 
 struct Refiner {

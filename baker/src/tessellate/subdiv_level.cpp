@@ -1,6 +1,8 @@
 // ChooseSubdivLevel: the coarsest uniform level whose micro-edges reach the bake's target.
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <string>
 
@@ -10,25 +12,30 @@
 
 namespace svolod::baker {
 
-// The lower median of the unique edges' lengths (lower: never finer than needed). Each key is
-// overwritten by its length's bits, which order non-negative doubles as their values: a second
-// array of lengths was a fifth of a dense scan's bake peak (13 MB for 1.1M triangles).
+// The lower median of the unique edges' lengths (lower: never finer than needed), computed in
+// parallel into one array beside the edges, which nth_element partitions.
 double MedianEdgeLength(const PolyMesh& cage) {
-  std::vector<std::uint64_t> keys = tessellate_detail::UniqueEdgeKeys(cage);
-  if (keys.empty()) return 0;
-  for (std::uint64_t& key : keys) {
-    const Vec3& a = cage.positions[static_cast<std::uint32_t>(key >> 32)];
-    const Vec3& b = cage.positions[static_cast<std::uint32_t>(key & 0xffffffffu)];
-    double s = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double d = static_cast<double>(a[k]) - static_cast<double>(b[k]);
-      s += d * d;
-    }
-    key = std::bit_cast<std::uint64_t>(std::sqrt(s));
-  }
-  const auto mid = keys.begin() + static_cast<std::ptrdiff_t>((keys.size() - 1) / 2);
-  std::nth_element(keys.begin(), mid, keys.end());
-  return std::bit_cast<double>(*mid);
+  const tessellate_detail::UniqueEdges edges = tessellate_detail::FindUniqueEdges(cage);
+  if (edges.higher.empty()) return 0;
+  std::vector<double> lengths(edges.higher.size());
+  oneapi::tbb::parallel_for(
+      oneapi::tbb::blocked_range<std::size_t>(0, edges.first.size() - 1), [&](const auto& range) {
+        for (std::size_t v = range.begin(); v != range.end(); ++v) {
+          const Vec3& a = cage.positions[v];
+          for (std::uint32_t k = edges.first[v]; k < edges.first[v + 1]; ++k) {
+            const Vec3& b = cage.positions[edges.higher[k]];
+            double s = 0;
+            for (int c = 0; c < 3; ++c) {
+              const double d = static_cast<double>(a[c]) - static_cast<double>(b[c]);
+              s += d * d;
+            }
+            lengths[k] = std::sqrt(s);
+          }
+        }
+      });
+  const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>((lengths.size() - 1) / 2);
+  std::nth_element(lengths.begin(), mid, lengths.end());
+  return *mid;
 }
 
 int SubdivLevelForEdge(double median_edge_length, float target_edge_length, int max_level) {

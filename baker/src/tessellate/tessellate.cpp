@@ -85,31 +85,25 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
     if (report) *report = rep;
     return mesh;
   };
-  // An automatic level of 0 means the cage's edges are already shorter than the micro-edges the
-  // bake asks for (a dense scan, or a coarse cage at a low vres): its limit surface lies a
-  // fraction of an edge from it, below what the voxels resolve, so the cage is used as it is,
-  // with area-weighted normals and no refiner (for a 1.1M-triangle scan at vres 64 the refiner
-  // and its limit normals took 1.7 s of a 3.1 s bake). Non-manifold parts are harmless at
-  // level 0, as below.
-  if (options.level < 0 && level == 0) {
+  // Level 0 is the triangles as given, whether asked for or chosen: an automatic 0 means the
+  // cage's edges are already shorter than the micro-edges the bake asks for (a dense scan, or a
+  // coarse cage at a low vres), so its limit surface lies a fraction of an edge from it, below
+  // what the voxels resolve; an explicit 0 means "my triangles". No refiner is built and the
+  // normals are area-weighted: Far's limit normals of a 5.5M-triangle scan took 6-8 s, and
+  // non-manifold parts are harmless when nothing is subdivided.
+  if (level == 0) {
     rep.scheme = "none";
     return finish(TriangulateCage(cage));
   }
 
   // OpenSubdiv's limit evaluation (Bfr) crashed on a face of 10,000 vertices and took minutes on
-  // one of 3,000: a face beyond kMaxSubdivFaceSize is not subdivided. At level 0 the cage is
-  // used as it is; above, the bake is refused naming the face.
+  // one of 3,000: a cage with a face beyond kMaxSubdivFaceSize is refused, naming the face.
   const auto largest = std::max_element(cage.face_sizes.begin(), cage.face_sizes.end());
-  if (largest != cage.face_sizes.end() && *largest > kMaxSubdivFaceSize) {
-    const std::string face = "face " + std::to_string(largest - cage.face_sizes.begin()) + " has " +
-                             std::to_string(*largest) + " vertices, more than the " +
-                             std::to_string(kMaxSubdivFaceSize) + " subdivision takes";
-    if (level > 0)
-      throw InputError(cage.source + ": " + face + "; triangulate it, or use subdivision level 0");
-    AppendWarning(&rep.warning, face + ": used as it is, not projected to its limit surface");
-    rep.scheme = "none";
-    return finish(TriangulateCage(cage));
-  }
+  if (largest != cage.face_sizes.end() && *largest > kMaxSubdivFaceSize)
+    throw InputError(cage.source + ": face " + std::to_string(largest - cage.face_sizes.begin()) +
+                     " has " + std::to_string(*largest) + " vertices, more than the " +
+                     std::to_string(kMaxSubdivFaceSize) +
+                     " subdivision takes; triangulate it, or use subdivision level 0");
 
   Refiner r = BuildRefiner(cage);
   if (r.dropped_creases)
@@ -124,17 +118,13 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
                               std::to_string(nm.vertices) + " non-manifold vertex(es)";
 
   TriangleMesh mesh;
-  if (nonmanifold && level > 0) {
+  if (nonmanifold) {
     if (!options.allow_nonmanifold)
       throw InputError(cage.source + ": cage has " + nm_text + " and needs subdivision level " +
                        std::to_string(level) +
                        "; fix the mesh or allow non-manifold input (svolod bake "
                        "--allow-nonmanifold) to bake it untessellated");
     AppendWarning(&rep.warning, "cage has " + nm_text + ": baked untessellated");
-  }
-  if (nonmanifold) {
-    // Level 0 subdivides nothing, so non-manifold parts (common in CAD and game assets: bowtie
-    // vertices) are harmless there: the cage is used as it is.
     mesh = TriangulateCage(cage);
     rep.level = 0;
     rep.untessellated = true;

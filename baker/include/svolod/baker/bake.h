@@ -94,8 +94,9 @@ std::vector<std::byte> BakeTriangleMesh(
 // float; dense first-hit bakes trace their BVH in parts (ties between parts may pick another
 // triangle). 6: BRDF sets are clustered from their encoded bytes (the metadata's clustering
 // error no longer counts the file's own rounding). 7: any vres is exact, not rounded up to a
-// power of two (FitRootCube pads the root cube).
-inline constexpr int kBakeRevision = 7;
+// power of two (FitRootCube pads the root cube). 8: level 0 is the triangles as given, with
+// area-weighted normals (limit normals before, when the level was asked for).
+inline constexpr int kBakeRevision = 8;
 
 // The bake parameters and source hashes recorded in the file's METADATA section (and used by
 // content-addressed caches): the same inputs and options give the same string.

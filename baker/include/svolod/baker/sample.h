@@ -34,8 +34,9 @@ struct SampleOptions {
   bool record_hits = true;
   // Embree BVHs built one after another over parts of the mesh, each ray keeping its nearest
   // hit of all: the peak holds one part's BVH. 0 picks: one part, or for a first-hit bake of a
-  // mesh denser than its rays (a dense scan at a low vres) parts of about 2^18 triangles. 1 or
-  // more forces that many (all-hits bakes always use one).
+  // mesh of more than 2^18 triangles and four times more triangles than rays (a dense scan at a
+  // low vres) the fewest parts whose BVH builds each take less memory than the mesh. 1 or more
+  // forces that many (all-hits bakes always use one).
   std::uint32_t bvh_parts = 0;
 };
 

@@ -92,9 +92,9 @@ std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level);
 //   so the mesh is as connected as the cage. In parallel, with memory in proportion to the
 //   output. n_shade is turned to agree with the triangles' winding (counter-clockwise seen from
 //   the front) and replaced by the area-weighted triangle normal where the tangents degenerate.
-// - Level 0 is the cage itself: cage positions and UVs, fan-triangulated, with limit normals.
-//   When options.level is -1 and the automatic level is 0 (the cage is already finer than the
-//   target), no refiner is built and the normals are area-weighted: report->scheme "none".
+// - Level 0, asked for or chosen, is the triangles as given: cage positions and UVs,
+//   fan-triangulated, with area-weighted normals; no refiner is built, faces of any size and
+//   non-manifold parts are kept as they are, report->scheme is "none".
 // - Faces whose material has textures.displacement move along n_shade by
 //   scale * height(uv) + bias (Material::displacement); a vertex takes its UV, material and
 //   footprint from the first triangle (lowest index) that uses it; n_shade is then recomputed,
@@ -104,7 +104,8 @@ std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level);
 // - Quads split along the diagonal from their first vertex ((0,1,2), (0,2,3)), n-gons as fans
 //   from their first vertex; winding kept. corner_uvs when the cage has UVs,
 //   triangle_materials from the base face, materials copied. Unused vertices are dropped.
-// - A non-manifold cage throws InputError naming the counts, unless allow_nonmanifold: then the
+// - Above level 0, a face of more than kMaxSubdivFaceSize vertices throws InputError, and a
+//   non-manifold cage throws InputError naming the counts unless allow_nonmanifold: then the
 //   cage is output fan-triangulated with area-weighted normals (still displaced),
 //   report->untessellated and report->warning set.
 // Deterministic: the same cage and options give identical arrays whatever the thread count.
