@@ -730,6 +730,112 @@ TEST(ImportPly, BinaryTristripsInBothByteOrders) {
   }
 }
 
+// A binary PLY's body is read directly where its layout is the common one (ply.cpp), and by
+// OpenMesh otherwise: both must give the mesh the ASCII file gives, in either byte order, with
+// other vertex properties skipped, any integer list types, quads kept and degenerate faces
+// dropped.
+TEST(ImportPly, BinaryBodyReadsAsTheAsciiFile) {
+  TempDir dir;
+  const std::vector<std::array<double, 3>> vertices = {
+      {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 1}, {0.25, 1e-7, -3.5}};
+  const std::vector<std::vector<int>> faces = {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 2, 4}};
+  std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 4\nproperty list uchar int vertex_indices\n"
+      "end_header\n";
+  for (const auto& v : vertices)
+    ascii += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (const auto& f : faces) {
+    ascii += std::to_string(f.size());
+    for (int i : f) ascii += " " + std::to_string(i);
+    ascii += "\n";
+  }
+  const PolyMesh expected = ImportMesh(dir.Write("ascii.ply", ascii));
+  ASSERT_EQ(expected.face_count(), 3u);  // the face repeating vertex 2 is dropped
+  struct Layout {
+    bool big, doubles, uv;
+    const char* count_type;
+    const char* index_type;
+  };
+  for (const Layout& layout :
+       {Layout{false, false, false, "uchar", "int"}, Layout{true, false, false, "uchar", "int"},
+        Layout{false, true, false, "int", "uint"}, Layout{true, true, false, "ushort", "ushort"},
+        Layout{false, false, true, "uchar", "int"}}) {
+    std::string data;
+    auto put = [&](const void* value, std::size_t size) {
+      std::string bytes(static_cast<const char*>(value), size);
+      if (layout.big) std::reverse(bytes.begin(), bytes.end());
+      data += bytes;
+    };
+    auto put_integer = [&](const char* type, std::int64_t value) {
+      const std::string t = type;
+      if (t == "uchar") {
+        const auto x = static_cast<std::uint8_t>(value);
+        put(&x, 1);
+      } else if (t == "ushort") {
+        const auto x = static_cast<std::uint16_t>(value);
+        put(&x, 2);
+      } else {
+        const auto x = static_cast<std::int32_t>(value);
+        put(&x, 4);
+      }
+    };
+    for (const auto& v : vertices) {
+      const float confidence = 0.5f;
+      put(&confidence, 4);  // a property before x
+      for (const double c : v) {
+        if (layout.doubles) {
+          put(&c, 8);
+        } else {
+          const auto f = static_cast<float>(c);
+          put(&f, 4);
+        }
+      }
+      const std::uint8_t red = 200;
+      put(&red, 1);
+      if (layout.uv) {
+        const float uv[2] = {0.25f, 0.75f};
+        put(&uv[0], 4), put(&uv[1], 4);
+      }
+    }
+    for (const auto& f : faces) {
+      put_integer(layout.count_type, static_cast<std::int64_t>(f.size()));
+      for (int i : f) put_integer(layout.index_type, i);
+    }
+    const std::string coordinate = layout.doubles ? "double" : "float";
+    const std::string header =
+        std::string("ply\nformat ") + (layout.big ? "binary_big_endian" : "binary_little_endian") +
+        " 1.0\ncomment written by the test\nelement vertex 6\nproperty float confidence\n" +
+        "property " + coordinate + " x\nproperty " + coordinate + " y\nproperty " + coordinate +
+        " z\nproperty uchar red\n" + (layout.uv ? "property float u\nproperty float v\n" : "") +
+        "element face 4\nproperty list " + layout.count_type + " " + layout.index_type +
+        " vertex_indices\nend_header\n";
+    const std::string name = std::string(layout.big ? "big" : "little") +
+                             (layout.doubles ? "_double" : "") + (layout.uv ? "_uv" : "") + "_" +
+                             layout.count_type + "_" + layout.index_type;
+    const PolyMesh mesh = ImportMesh(dir.Write(name + ".ply", header + data));
+    EXPECT_EQ(mesh.face_sizes, expected.face_sizes) << name;
+    EXPECT_EQ(mesh.face_vertices, expected.face_vertices) << name;
+    ASSERT_EQ(mesh.positions.size(), vertices.size()) << name;
+    for (std::size_t v = 0; v < vertices.size(); ++v)
+      for (int a = 0; a < 3; ++a)
+        EXPECT_EQ(mesh.positions[v][a], static_cast<float>(vertices[v][a])) << name << " " << v;
+    EXPECT_EQ(mesh.face_uvs.empty(), !layout.uv) << name;  // OpenMesh's reader takes the UVs
+
+    // Cut short in the faces, and an index out of range: refused, naming the problem.
+    if (!layout.uv) {
+      ExpectMeshError(dir.Write(name + "_short.ply", header + data.substr(0, data.size() - 3)),
+                      "cut short");
+      std::string bad = data;
+      const std::size_t last = bad.size() - (std::string(layout.index_type) == "ushort" ? 2 : 4);
+      std::string index(bad.size() - last, '\0');
+      index[layout.big ? index.size() - 1 : 0] = 9;  // vertex 9 of 6
+      bad.replace(last, index.size(), index);
+      ExpectMeshError(dir.Write(name + "_range.ply", header + bad), "refers to vertex 9");
+    }
+  }
+}
+
 TEST(ImportPly, TristripIndexOutOfRangeIsRefused) {
   TempDir dir;
   ExpectMeshError(dir.Write("range.ply",

@@ -319,6 +319,8 @@ void BM_DenseScanVsFloor(benchmark::State& state) {
   state.counters["floor_s"] = floor_s;
   state.counters["bake_excl_load_s"] = bake_s;
   state.counters["bake_over_floor"] = bake_s / floor_s;
+  state.counters["load_MB_per_s"] =
+      static_cast<double>(fs::file_size(input)) / 1e6 / state.counters["load_s"];
 }
 BENCHMARK(BM_DenseScanVsFloor)
     ->Name("dense_scan_vs_floor")

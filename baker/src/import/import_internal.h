@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -97,7 +98,7 @@ struct DeclaredCounts {
   bool vertices_known = true;  // STL declares facets only (readers merge their corners)
 };
 
-// Validates a PLY header before OpenMesh reads the file (ply_tristrips.cpp): a format, at least
+// Validates a PLY header before OpenMesh reads the file (ply.cpp): a format, at least
 // one element, known property types, end_header, and element counts the file's size can hold
 // (OpenMesh reserves what the header says). Throws InputError naming the problem.
 DeclaredCounts CheckPlyHeader(const std::filesystem::path& path);
@@ -107,6 +108,21 @@ std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path);
 // An STL's facets, binary (its count, which must match the file's size) or ASCII (its facet
 // lines); every vertex value must be a finite number (OpenMesh drops a facet with a NaN).
 DeclaredCounts CheckStl(const std::filesystem::path& path);
+
+// Receives the records of a binary PLY as ReadBinaryPly reads them, in file order.
+struct PlyRecords {
+  std::function<void(std::uint64_t vertices, std::uint64_t faces)> reserve;
+  std::function<void(const float position[3])> vertex;
+  std::function<void(std::span<const std::int64_t> corners)> face;
+};
+// Reads the body of a binary PLY (either byte order) laid out as scans and exporters write it:
+// the elements `vertex` (scalar properties only, x, y and z float or double among them, no
+// texture coordinates) and `face` (one list, vertex_indices or vertex_index, of integers), in
+// that order. Streamed in chunks, without OpenMesh's istream reads of one value at a time.
+// Returns false, having read nothing, for any other layout (OpenMesh's reader takes it); a body
+// cut short ends the records early (the caller compares them with the header). The header must
+// have passed CheckPlyHeader.
+bool ReadBinaryPly(const std::filesystem::path& path, const PlyRecords& records);
 
 // The triangles of a PLY file's `tristrips` element (none without one): each `vertex_indices`
 // list is a strip, -1 restarts it, winding alternates, triangles with a repeated vertex are

@@ -55,6 +55,9 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   std::vector<Vec2f> corner_uvs;  // parallel to face_vertices once any face has texcoords
   std::vector<Vec2f> vertex_uvs;  // parallel to positions once any vertex has one
   bool has_corner_uvs = false, has_vertex_uvs = false;
+  // Where each face starts, for texcoords given per face; false where none can come (a fifth of
+  // a large binary PLY's arrays).
+  bool keep_face_starts = true;
   // Faces offered by the reader and not kept: with an index out of range (the first one kept
   // for the message), and degenerate ones (fewer than three distinct vertices).
   std::size_t faces_offered = 0, out_of_range_faces = 0, degenerate_faces = 0;
@@ -84,7 +87,7 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
       ++degenerate_faces;
       return FaceHandle();
     }
-    face_starts.push_back(static_cast<std::uint32_t>(face_vertices.size()));
+    if (keep_face_starts) face_starts.push_back(static_cast<std::uint32_t>(face_vertices.size()));
     face_sizes.push_back(static_cast<std::uint32_t>(corners.size()));
     for (const VertexHandle vh : corners)
       face_vertices.push_back(static_cast<std::uint32_t>(vh.idx()));
@@ -122,7 +125,7 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   void reserve(unsigned int vertices, unsigned int, unsigned int faces) override {
     positions.reserve(vertices);
     face_sizes.reserve(faces);
-    face_starts.reserve(faces);
+    if (keep_face_starts) face_starts.reserve(faces);
     face_vertices.reserve(3 * std::size_t{faces});
   }
   std::size_t n_vertices() const override { return positions.size(); }
@@ -234,11 +237,26 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   if (ext == ".stl") declared = CheckStl(path);
 
   PlainImporter importer;
-  OpenMesh::IO::Options options =
-      OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceTexCoord;
-  // OpenMesh picks its reader by extension, case-sensitively; ours is lower-cased.
-  bool read = false;
-  {
+  // A binary PLY of positions and faces, the common case of large scans, is read directly into
+  // the importer, without texcoords; anything else goes to OpenMesh.
+  OpenMesh::IO::BaseImporter::VHandles handles;
+  bool read =
+      ext == ".ply" &&
+      ReadBinaryPly(
+          path, {[&](std::uint64_t v, std::uint64_t f) {
+                   importer.keep_face_starts = false;
+                   importer.reserve(static_cast<unsigned>(v), 0, static_cast<unsigned>(f));
+                 },
+                 [&](const float p[3]) { importer.add_vertex(OpenMesh::Vec3f(p[0], p[1], p[2])); },
+                 [&](std::span<const std::int64_t> corners) {
+                   handles.clear();
+                   for (const std::int64_t c : corners) handles.emplace_back(static_cast<int>(c));
+                   importer.add_face(handles);
+                 }});
+  if (!read) {
+    OpenMesh::IO::Options options =
+        OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceTexCoord;
+    // OpenMesh picks its reader by extension, case-sensitively; ours is lower-cased.
     const QuietOpenMesh quiet;
     read = OpenMesh::IO::IOManager().read(path.string(), importer, options);
   }

@@ -2,7 +2,7 @@
 target_sources(svolod_baker PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/import.cpp
   ${CMAKE_CURRENT_LIST_DIR}/import_openmesh.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/ply_tristrips.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ply.cpp
   ${CMAKE_CURRENT_LIST_DIR}/obj_extras.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mtl.cpp
   ${CMAKE_CURRENT_LIST_DIR}/import_draco.cpp

@@ -73,6 +73,32 @@ bool TangentPlaneCrossesCell(const SurfaceSample& x, const std::uint32_t cell[3]
   return std::abs(d) <= extent;
 }
 
+// Membership in a sorted array of Morton codes through a table of where each run of equal top
+// bits starts: the search is then within one small run, a cache line or two, rather than a
+// binary search whose last dozen probes each miss the cache. The support pass asks about 2.4
+// neighbours a sample, the cheap tangent-plane test first.
+class SortedCodes {
+ public:
+  SortedCodes(const std::vector<std::uint64_t>& codes, std::uint32_t code_bits)
+      : codes_(codes),
+        shift_(code_bits > kTableBits ? code_bits - kTableBits : 0),
+        start_((std::size_t{1} << std::min(code_bits, kTableBits)) + 1, 0) {
+    for (const std::uint64_t code : codes) ++start_[(code >> shift_) + 1];
+    for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
+  }
+  bool Contains(std::uint64_t code) const {
+    const std::size_t bucket = code >> shift_;
+    return std::binary_search(codes_.begin() + start_[bucket], codes_.begin() + start_[bucket + 1],
+                              code);
+  }
+
+ private:
+  static constexpr std::uint32_t kTableBits = 20;  // 4 MiB of starts
+  const std::vector<std::uint64_t>& codes_;
+  std::uint32_t shift_;
+  std::vector<std::uint32_t> start_;
+};
+
 format::Vec3f MeanDirection(const NodeStats& s) {
   const double* v = s.n_geom;
   double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -183,6 +209,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     // neighbours (bit (dz+1)*9 + (dy+1)*3 + dx+1) it supports; then each block of samples writes
     // its keys at its offset. Per-thread vectors grown by doubling and then merged held up to
     // three copies of the support keys at the filter's peak (armadillo at vres 256: 7 per sample).
+    const SortedCodes occupied(codes, 3 * depth);
     std::vector<std::uint32_t> masks(samples.size());
     oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
       std::uint32_t cell[3];
@@ -199,9 +226,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
           for (int dx = lo[0]; dx <= hi[0]; ++dx) {
             if (dx == 0 && dy == 0 && dz == 0) continue;
             const std::uint32_t nb[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
-            const std::uint64_t code = format::MortonEncode(nb[0], nb[1], nb[2]);
-            if (std::binary_search(codes.begin(), codes.end(), code) ||
-                TangentPlaneCrossesCell(samples[i], nb, options.root_min, voxel))
+            if (TangentPlaneCrossesCell(samples[i], nb, options.root_min, voxel) ||
+                occupied.Contains(format::MortonEncode(nb[0], nb[1], nb[2])))
               mask |= 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1));
           }
       masks[i] = mask;

@@ -1,8 +1,9 @@
 // What OpenMesh's PLY and OFF readers do not do: validate the header before they read (it crashes
-// on a header that declares no element and loops forever on one without end_header), and read the
+// on a header that declares no element and loops forever on one without end_header); read the
 // `tristrips` element of the classic scan archives, whose `vertex_indices` lists are strips with
-// -1 restarting a strip. OpenMesh still reads the vertices; this walks the elements only to find
-// the strips.
+// -1 restarting a strip (OpenMesh still reads the vertices; this walks the elements only to find
+// the strips); and read the common binary layout at the speed of the disk, where OpenMesh's
+// reader takes one value at a time from an istream.
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -214,6 +216,72 @@ class PlyScalarReader {
   std::size_t position_ = 0;
 };
 
+// A binary body read in chunks: Take(n) gives n contiguous bytes, refilling as it goes, so that
+// no copy of the whole file is held beside the mesh.
+class ChunkedInput {
+ public:
+  explicit ChunkedInput(std::ifstream& in) : in_(in) {}
+
+  // The next n bytes, or nullptr when the file holds fewer.
+  const unsigned char* Take(std::size_t n) {
+    if (end_ - position_ < n) Refill(n);
+    if (end_ - position_ < n) return nullptr;
+    const unsigned char* p = buffer_.data() + position_;
+    position_ += n;
+    return p;
+  }
+
+ private:
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
+
+  void Refill(std::size_t n) {
+    std::memmove(buffer_.data(), buffer_.data() + position_, end_ - position_);
+    end_ -= position_;
+    position_ = 0;
+    if (buffer_.size() < std::max(kChunk, n)) buffer_.resize(std::max(kChunk, n));
+    in_.read(reinterpret_cast<char*>(buffer_.data() + end_),
+             static_cast<std::streamsize>(buffer_.size() - end_));
+    end_ += static_cast<std::size_t>(in_.gcount());
+  }
+
+  std::ifstream& in_;
+  std::vector<unsigned char> buffer_;
+  std::size_t position_ = 0, end_ = 0;
+};
+
+// One scalar of a binary record as the header types it.
+struct BinaryScalar {
+  int size = 0;
+  bool is_float = false, is_signed = false, swap = false;
+
+  BinaryScalar(std::string_view type, PlyEncoding encoding)
+      : size(ScalarSize(type)),
+        is_float(IsFloatType(type)),
+        is_signed(IsSignedType(type)),
+        swap((encoding == PlyEncoding::kBinaryBigEndian) ==
+             (std::endian::native == std::endian::little)) {}
+
+  std::uint64_t Bits(const unsigned char* p) const {
+    std::array<unsigned char, 8> b{};
+    std::memcpy(b.data(), p, static_cast<std::size_t>(size));
+    if (swap) std::reverse(b.begin(), b.begin() + size);
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, b.data(), sizeof bits);
+    return bits;
+  }
+  double Real(const unsigned char* p) const {
+    const std::uint64_t bits = Bits(p);
+    return size == 4 ? static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(bits)))
+                     : std::bit_cast<double>(bits);
+  }
+  std::int64_t Integer(const unsigned char* p) const {
+    const std::uint64_t bits = Bits(p);
+    if (is_signed && size < 8 && (bits >> (8 * size - 1)) != 0)
+      return static_cast<std::int64_t>(bits) - (std::int64_t{1} << (8 * size));
+    return static_cast<std::int64_t>(bits);
+  }
+};
+
 // Appends the triangles of one strip: consecutive triples with alternating winding, so that all
 // face the way the first does; triangles with a repeated vertex (strips join through them) are
 // skipped.
@@ -335,6 +403,69 @@ std::optional<DeclaredCounts> CheckOffHeader(const std::filesystem::path& path) 
                    std::to_string(counts[1]) + " faces; the file holds " + std::to_string(records) +
                    " records (cut short)");
   return declared;
+}
+
+bool ReadBinaryPly(const std::filesystem::path& path, const PlyRecords& records) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open");
+  const PlyHeader header = ReadPlyHeader(path, in);
+  if (header.encoding == PlyEncoding::kAscii || header.elements.size() != 2 ||
+      header.elements[0].name != "vertex" || header.elements[1].name != "face")
+    return false;
+  const PlyElement& vertices = header.elements[0];
+  const PlyElement& faces = header.elements[1];
+  // The vertex record: a fixed stride, x y z at their offsets; texture coordinates are
+  // OpenMesh's to read (their names vary).
+  std::size_t stride = 0, offset[3] = {0, 0, 0};
+  std::optional<BinaryScalar> axis[3];
+  for (const PlyProperty& p : vertices.properties) {
+    if (!p.count_type.empty()) return false;
+    for (const char* uv : {"u", "v", "s", "t", "texture_u", "texture_v", "texture_s", "texture_t"})
+      if (p.name == uv) return false;
+    for (int a = 0; a < 3; ++a)
+      if (p.name == std::string(1, static_cast<char>('x' + a))) {
+        if (!IsFloatType(p.type) || axis[a]) return false;
+        axis[a].emplace(p.type, header.encoding);
+        offset[a] = stride;
+      }
+    stride += static_cast<std::size_t>(ScalarSize(p.type));
+  }
+  if (!axis[0] || !axis[1] || !axis[2]) return false;
+  if (faces.properties.size() != 1) return false;
+  const PlyProperty& list = faces.properties[0];
+  if (list.count_type.empty() || IsFloatType(list.type) ||
+      (list.name != "vertex_indices" && list.name != "vertex_index"))
+    return false;
+  const BinaryScalar count(list.count_type, header.encoding);
+  const BinaryScalar index(list.type, header.encoding);
+
+  in.seekg(static_cast<std::streamoff>(header.data_offset));
+  ChunkedInput input(in);
+  if (records.reserve) records.reserve(vertices.count, faces.count);
+  for (std::uint64_t v = 0; v < vertices.count; ++v) {
+    const unsigned char* r = input.Take(stride);
+    if (!r) return true;
+    const float p[3] = {static_cast<float>(axis[0]->Real(r + offset[0])),
+                        static_cast<float>(axis[1]->Real(r + offset[1])),
+                        static_cast<float>(axis[2]->Real(r + offset[2]))};
+    records.vertex(p);
+  }
+  std::vector<std::int64_t> corners;
+  for (std::uint64_t f = 0; f < faces.count; ++f) {
+    const unsigned char* c = input.Take(static_cast<std::size_t>(count.size));
+    if (!c) return true;
+    const std::int64_t n = count.Integer(c);
+    if (n < 0)
+      Fail(path, "face " + std::to_string(f) + ": a list of " + std::to_string(n) + " items");
+    const unsigned char* items =
+        input.Take(static_cast<std::size_t>(n) * static_cast<std::size_t>(index.size));
+    if (!items) return true;
+    corners.resize(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < corners.size(); ++k)
+      corners[k] = index.Integer(items + k * static_cast<std::size_t>(index.size));
+    records.face(corners);
+  }
+  return true;
 }
 
 std::vector<std::array<std::uint32_t, 3>> ReadPlyTristrips(const std::filesystem::path& path,
