@@ -1,5 +1,7 @@
 #include "svolod/baker/memory_budget.h"
 
+#include "release_freed_memory.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -10,6 +12,15 @@
 #include <string>
 
 namespace svolod::baker {
+
+std::atomic<int> keep_freed_memory{0};
+
+KeepFreedMemory::KeepFreedMemory() {
+  ++keep_freed_memory;
+}
+KeepFreedMemory::~KeepFreedMemory() {
+  --keep_freed_memory;
+}
 
 namespace {
 

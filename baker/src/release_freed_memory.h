@@ -5,6 +5,8 @@
 #include <malloc.h>
 #endif
 
+#include <atomic>
+
 namespace svolod::baker {
 
 // Between the stages of a bake, and between the BVH parts of one sampling stage. Each stage's
@@ -12,9 +14,12 @@ namespace svolod::baker {
 // resident in them, so without this the peak of a bake was the sum of its stages' peaks rather
 // than the largest (bench_bake: armadillo at vres 256, 1.43x the memory budget before; a 1.1M-
 // triangle scan at vres 64 in five BVH parts grew by a part's BVH with each part).
+// Not while a KeepFreedMemory lives (memory_budget.h).
+extern std::atomic<int> keep_freed_memory;
+
 inline void ReleaseFreedMemory() {
 #if defined(__GLIBC__)
-  malloc_trim(0);
+  if (keep_freed_memory.load(std::memory_order_relaxed) == 0) malloc_trim(0);
 #endif
 }
 

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "scene_internal.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/runtime/svo_object.h"
@@ -190,6 +191,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   }
 
   std::atomic<std::size_t> baked{0};
+  const baker::KeepFreedMemory keep_freed_memory;  // the next group reuses what one frees
   oneapi::tbb::parallel_for(std::size_t{0}, misses.size(), [&](std::size_t m) {
     const std::size_t g = misses[m];
     const GroupBake& group = plan.groups[g];

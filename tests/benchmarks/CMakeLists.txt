@@ -8,6 +8,17 @@ target_link_libraries(bench_bake PRIVATE svolod::executable_memory svolod::baker
   benchmark::benchmark embree TBB::tbb)
 target_compile_definitions(bench_bake PRIVATE SVOLOD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 svolod_target_warnings(bench_bake)
+# Optional: OpenVDB's meshToLevelSet on the same mesh, the volume builder a studio already has
+# (libopenvdb-dev, Debian 12). Without it that case is not built; nothing else needs it. Its
+# headers include Boost's (libboost-dev), which the package does not depend on.
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+find_path(OPENVDB_BOOST_INCLUDE_DIR boost/numeric/conversion/conversion_traits.hpp)
+find_library(OPENVDB_LIBRARY openvdb)
+if(OPENVDB_INCLUDE_DIR AND OPENVDB_BOOST_INCLUDE_DIR AND OPENVDB_LIBRARY)
+  target_compile_definitions(bench_bake PRIVATE SVOLOD_HAVE_OPENVDB=1)
+  target_include_directories(bench_bake SYSTEM PRIVATE ${OPENVDB_INCLUDE_DIR})
+  target_link_libraries(bench_bake PRIVATE ${OPENVDB_LIBRARY})
+endif()
 
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE svolod::executable_memory svolod::baker svolod::runtime benchmark::benchmark)

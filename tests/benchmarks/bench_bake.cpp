@@ -17,6 +17,11 @@
 #include <fstream>
 #include <string>
 
+#if defined(SVOLOD_HAVE_OPENVDB)
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/MeshToVolume.h>
+#endif
+
 #include "support/process_memory.h"
 #include "svolod/baker/bake.h"
 #include "svolod/baker/import.h"
@@ -329,6 +334,59 @@ BENCHMARK(BM_DenseScanVsFloor)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
+
+#if defined(SVOLOD_HAVE_OPENVDB)
+// The whole bake of the 5.5M-triangle PLY (load included) against OpenVDB's narrow-band level
+// set of the same mesh at the same voxel size (meshToLevelSet, half width 3, the mesh already
+// loaded), side by side in one process.
+void BM_DenseScanVsOpenVdb(benchmark::State& state) {
+  const fs::path input = ArmadilloLevel3Ply();
+  if (input.empty()) {
+    state.SkipWithError("missing scanned/armadillo/armadillo.obj");
+    return;
+  }
+  const auto vres = static_cast<std::uint32_t>(state.range(0));
+  double vdb_s = 0;
+  std::uint64_t vdb_voxels = 0;
+  {
+    const svolod::baker::TriangleMesh mesh =
+        svolod::baker::Tessellate(svolod::baker::ImportMesh(input),
+                                  svolod::baker::TessellateOptions{.level = 0}, nullptr, nullptr);
+    const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
+    float size = 0;
+    for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
+    std::vector<openvdb::Vec3s> points;
+    points.reserve(mesh.positions.size());
+    for (const auto& p : mesh.positions) points.emplace_back(p[0], p[1], p[2]);
+    std::vector<openvdb::Vec3I> triangles;
+    triangles.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+    openvdb::initialize();
+    const auto start = std::chrono::steady_clock::now();
+    const openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
+        *openvdb::math::Transform::createLinearTransform(size / static_cast<float>(vres)), points,
+        triangles, 3.0f);
+    vdb_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    vdb_voxels = grid->activeVoxelCount();
+  }
+  BakeOptions o;
+  o.input = input;
+  RunBake(state, o);
+  const double bake_s = state.counters["load_s"] + state.counters["tessellate_s"] +
+                        state.counters["bvh_s"] + state.counters["rays_s"] +
+                        state.counters["filter_s"] + state.counters["write_s"];
+  state.counters["openvdb_s"] = vdb_s;
+  state.counters["openvdb_active_voxels"] = static_cast<double>(vdb_voxels);
+  state.counters["bake_s"] = bake_s;
+  state.counters["openvdb_over_bake"] = vdb_s / bake_s;
+}
+BENCHMARK(BM_DenseScanVsOpenVdb)
+    ->Name("dense_scan_vs_openvdb")
+    ->Arg(256)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+#endif
 
 void BM_Bunny(benchmark::State& s) {
   RunBake(s, Scan("scanned/bunny/bun_zipper.ply"));

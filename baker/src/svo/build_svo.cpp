@@ -79,10 +79,13 @@ bool TangentPlaneCrossesCell(const SurfaceSample& x, const std::uint32_t cell[3]
 // neighbours a sample, the cheap tangent-plane test first.
 class SortedCodes {
  public:
-  SortedCodes(const std::vector<std::uint64_t>& codes, std::uint32_t code_bits)
-      : codes_(codes),
-        shift_(code_bits > kTableBits ? code_bits - kTableBits : 0),
-        start_((std::size_t{1} << std::min(code_bits, kTableBits)) + 1, 0) {
+  // About one start a code, up to 2^20 (4 MiB): a table much larger than the codes cost more to
+  // clear than the look-ups it saves, on the small groups of a scene.
+  SortedCodes(const std::vector<std::uint64_t>& codes, std::uint32_t code_bits) : codes_(codes) {
+    const auto table_bits = std::min<std::uint32_t>(
+        {code_bits, 20, static_cast<std::uint32_t>(std::bit_width(codes.size()))});
+    shift_ = code_bits - table_bits;
+    start_.assign((std::size_t{1} << table_bits) + 1, 0);
     for (const std::uint64_t code : codes) ++start_[(code >> shift_) + 1];
     for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
   }
@@ -93,9 +96,8 @@ class SortedCodes {
   }
 
  private:
-  static constexpr std::uint32_t kTableBits = 20;  // 4 MiB of starts
   const std::vector<std::uint64_t>& codes_;
-  std::uint32_t shift_;
+  std::uint32_t shift_ = 0;
   std::vector<std::uint32_t> start_;
 };
 
@@ -241,12 +243,15 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         count += static_cast<std::size_t>(std::popcount(masks[i]));
       block_first[b + 1] = block_first[b] + count;
     }
-    // The samples' own keys are made again rather than kept while the array grows: a grown
-    // copy would hold both at once.
+    // The own keys stay sorted, the support keys are sorted on their own and merged in: sorting
+    // all of them again was the filter's largest phase after the statistics. The grown array
+    // holds the own keys twice for a moment, before the statistics' arrays exist.
     const std::size_t n = keys.size();
-    std::vector<typename Key::Type>().swap(keys);
-    keys.resize(n + block_first[blocks]);
-    own_keys();
+    {
+      std::vector<typename Key::Type> grown(n + block_first[blocks]);
+      std::copy(keys.begin(), keys.end(), grown.begin());
+      keys.swap(grown);
+    }
     oneapi::tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
       std::size_t next = n + block_first[b];
       for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i) {
@@ -264,7 +269,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
       }
     });
     std::vector<std::uint32_t>().swap(masks);
-    oneapi::tbb::parallel_sort(keys.begin(), keys.end());
+    oneapi::tbb::parallel_sort(keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
+    std::inplace_merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
   }
   // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
   // these two arrays of 3.6M entries at vres 1024 carried up to 58 MB of slack to the peak.

@@ -29,4 +29,17 @@ std::uint64_t PeakRssBytes();
 // Bytes as "1.2 GB", for messages.
 std::string FormatBytes(std::uint64_t bytes);
 
+// While one lives (in any thread), the baker keeps the memory its stages free for its next
+// allocations instead of handing the heap's free pages back between stages (malloc_trim). For
+// many small bakes in one process, as a scene's groups: each trim madvised pages away that the
+// next group faulted back in, which cost the example city's cold lazy bake a fifth of its time.
+// A single bake keeps the trims, which hold its peak to its largest stage.
+class KeepFreedMemory {
+ public:
+  KeepFreedMemory();
+  ~KeepFreedMemory();
+  KeepFreedMemory(const KeepFreedMemory&) = delete;
+  KeepFreedMemory& operator=(const KeepFreedMemory&) = delete;
+};
+
 }  // namespace svolod::baker
