@@ -129,12 +129,9 @@ std::string JobList(const std::vector<std::size_t>& task) {
 }
 
 void AppendLine(const std::filesystem::path& path, const std::string& line) {
-  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
-  if (fd < 0) throw format::IoError(path.string() + ": cannot append");
-  const std::string text = line + "\n";
-  const bool ok = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
-  close(fd);
-  if (!ok) throw format::IoError(path.string() + ": write failed");
+  LineAppender file(path);
+  if (!file.ok()) throw format::IoError(path.string() + ": cannot append");
+  if (!file.Append(line)) throw format::IoError(path.string() + ": write failed");
 }
 
 }  // namespace

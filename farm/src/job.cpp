@@ -1,7 +1,6 @@
 #include "svolod/farm/job.h"
 #include "farm_internal.h"
 
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -32,32 +31,18 @@ double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Appends JSON lines with one write each (O_APPEND): two attempts of one job on two hosts
-// interleave whole lines, never parts of them.
+// The job's log: JSON lines, each stamped with the time.
 class JobLog {
  public:
-  explicit JobLog(const std::filesystem::path& path) : path_(path) {
-    fd_ = open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
-  }
-  ~JobLog() {
-    if (fd_ >= 0) close(fd_);
-  }
-  JobLog(const JobLog&) = delete;
-  JobLog& operator=(const JobLog&) = delete;
-  bool ok() const { return fd_ >= 0; }
+  explicit JobLog(const std::filesystem::path& path) : file_(path) {}
+  bool ok() const { return file_.ok(); }
   void Write(json line) {
-    if (fd_ < 0) return;
     line["time"] = UtcNow();
-    const std::string text = line.dump() + "\n";
-    if (write(fd_, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
-      close(fd_);
-      fd_ = -1;  // a full disk loses the log, not the bake
-    }
+    (void)file_.Append(line.dump());  // a full disk loses the log, not the bake
   }
 
  private:
-  std::filesystem::path path_;
-  int fd_ = -1;
+  LineAppender file_;
 };
 
 struct Failure {

@@ -75,7 +75,7 @@ GroupBakeEstimate EstimateGroupBake(const Scene& scene, const BakePlan& plan, st
   for (int item : g.items) {
     const Instance& inst = plan.instances[static_cast<std::size_t>(item)];
     const double scale = UniformScale(inst.to_world);
-    area += CageArea(*scene.meshes[static_cast<std::size_t>(inst.mesh)].cage) * scale * scale;
+    area += scene.meshes[static_cast<std::size_t>(inst.mesh)].cage_area * scale * scale;
   }
   GroupBakeEstimate e;
   const double voxel = Extent(plan.selection.groups[group].box) / g.bake.vres;

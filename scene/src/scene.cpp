@@ -9,6 +9,7 @@
 #include "svolod/baker/error.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/limits.h"
+#include "svolod/scene/resource_estimate.h"
 
 namespace svolod::scene {
 
@@ -104,6 +105,7 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
     asset.bounds.max[a] = static_cast<double>(b.max[a]) + pad;
   }
   asset.median_edge_length = baker::MedianEdgeLength(cage);
+  asset.cage_area = CageArea(cage);
   asset.cage = std::make_shared<const baker::PolyMesh>(std::move(cage));
   return asset;
 }

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #if defined(SVOLOD_HAVE_OPENVDB)
@@ -219,6 +220,13 @@ BENCHMARK(BM_MillionTriangles)
     ->Iterations(1)
     ->UseRealTime();
 
+float LargestExtent(const svolod::baker::TriangleMesh& mesh) {
+  const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
+  float size = 0;
+  for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
+  return size;
+}
+
 // The floor a bake cannot go under: Embree's BVH over the whole mesh (one geometry on the
 // mesh's own arrays, Embree's default build) and the six-axis rays at R = vres, one through each
 // cell of the root cube's faces, cast raw with rtcIntersect16 (counted, nothing shaded or
@@ -232,9 +240,7 @@ EmbreeFloor MeasureEmbreeFloor(const svolod::baker::TriangleMesh& mesh, std::uin
   using Clock = std::chrono::steady_clock;
   EmbreeFloor floor;
   const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
-  float size = 0;
-  for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
-  size *= 1.001f;
+  const float size = 1.001f * LargestExtent(mesh);
   const float spacing = size / static_cast<float>(vres);
   RTCDevice device = rtcNewDevice(nullptr);
   auto start = Clock::now();
@@ -294,26 +300,36 @@ EmbreeFloor MeasureEmbreeFloor(const svolod::baker::TriangleMesh& mesh, std::uin
   return floor;
 }
 
-// The 5.5M-triangle Armadillo against the floor on the same mesh, in the same process: the
-// floor first (the PLY loaded and kept at level 0, as the bake's auto level keeps it), then the
-// bake, which loads the file again. bake_over_floor excludes the bake's load_s.
-void BM_DenseScanVsFloor(benchmark::State& state) {
+// The 5.5M-triangle Armadillo against another method on the same mesh, in the same process: the
+// other first, on the PLY loaded and kept at level 0 (as the bake's auto level keeps it), then
+// the bake, which loads the file again. False when the input is missing.
+bool DenseScanAgainst(
+    benchmark::State& state,
+    const std::function<void(const svolod::baker::TriangleMesh&, std::uint32_t vres)>& other) {
   const fs::path input = ArmadilloLevel3Ply();
   if (input.empty()) {
     state.SkipWithError("missing scanned/armadillo/armadillo.obj");
-    return;
+    return false;
   }
   const auto vres = static_cast<std::uint32_t>(state.range(0));
-  EmbreeFloor floor;
-  {
-    const svolod::baker::TriangleMesh mesh =
-        svolod::baker::Tessellate(svolod::baker::ImportMesh(input),
-                                  svolod::baker::TessellateOptions{.level = 0}, nullptr, nullptr);
-    floor = MeasureEmbreeFloor(mesh, vres);
-  }
+  other(svolod::baker::Tessellate(svolod::baker::ImportMesh(input),
+                                  svolod::baker::TessellateOptions{.level = 0}, nullptr, nullptr),
+        vres);
   BakeOptions o;
   o.input = input;
   RunBake(state, o);
+  state.counters["load_MB_per_s"] =
+      static_cast<double>(fs::file_size(input)) / 1e6 / state.counters["load_s"];
+  return true;
+}
+
+// bake_over_floor excludes the bake's load_s.
+void BM_DenseScanVsFloor(benchmark::State& state) {
+  EmbreeFloor floor;
+  if (!DenseScanAgainst(state, [&](const svolod::baker::TriangleMesh& mesh, std::uint32_t vres) {
+        floor = MeasureEmbreeFloor(mesh, vres);
+      }))
+    return;
   const double floor_s = floor.bvh_s + floor.rays_s;
   const double bake_s = state.counters["tessellate_s"] + state.counters["bvh_s"] +
                         state.counters["rays_s"] + state.counters["filter_s"] +
@@ -324,8 +340,6 @@ void BM_DenseScanVsFloor(benchmark::State& state) {
   state.counters["floor_s"] = floor_s;
   state.counters["bake_excl_load_s"] = bake_s;
   state.counters["bake_over_floor"] = bake_s / floor_s;
-  state.counters["load_MB_per_s"] =
-      static_cast<double>(fs::file_size(input)) / 1e6 / state.counters["load_s"];
 }
 BENCHMARK(BM_DenseScanVsFloor)
     ->Name("dense_scan_vs_floor")
@@ -340,38 +354,24 @@ BENCHMARK(BM_DenseScanVsFloor)
 // set of the same mesh at the same voxel size (meshToLevelSet, half width 3, the mesh already
 // loaded), side by side in one process.
 void BM_DenseScanVsOpenVdb(benchmark::State& state) {
-  const fs::path input = ArmadilloLevel3Ply();
-  if (input.empty()) {
-    state.SkipWithError("missing scanned/armadillo/armadillo.obj");
-    return;
-  }
-  const auto vres = static_cast<std::uint32_t>(state.range(0));
   double vdb_s = 0;
   std::uint64_t vdb_voxels = 0;
-  {
-    const svolod::baker::TriangleMesh mesh =
-        svolod::baker::Tessellate(svolod::baker::ImportMesh(input),
-                                  svolod::baker::TessellateOptions{.level = 0}, nullptr, nullptr);
-    const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
-    float size = 0;
-    for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
-    std::vector<openvdb::Vec3s> points;
-    points.reserve(mesh.positions.size());
-    for (const auto& p : mesh.positions) points.emplace_back(p[0], p[1], p[2]);
-    std::vector<openvdb::Vec3I> triangles;
-    triangles.reserve(mesh.triangles.size());
-    for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-    openvdb::initialize();
-    const auto start = std::chrono::steady_clock::now();
-    const openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
-        *openvdb::math::Transform::createLinearTransform(size / static_cast<float>(vres)), points,
-        triangles, 3.0f);
-    vdb_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    vdb_voxels = grid->activeVoxelCount();
-  }
-  BakeOptions o;
-  o.input = input;
-  RunBake(state, o);
+  if (!DenseScanAgainst(state, [&](const svolod::baker::TriangleMesh& mesh, std::uint32_t vres) {
+        std::vector<openvdb::Vec3s> points;
+        points.reserve(mesh.positions.size());
+        for (const auto& p : mesh.positions) points.emplace_back(p[0], p[1], p[2]);
+        std::vector<openvdb::Vec3I> triangles;
+        triangles.reserve(mesh.triangles.size());
+        for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+        openvdb::initialize();
+        const float voxel = LargestExtent(mesh) / static_cast<float>(vres);
+        const auto start = std::chrono::steady_clock::now();
+        const openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
+            *openvdb::math::Transform::createLinearTransform(voxel), points, triangles, 3.0f);
+        vdb_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        vdb_voxels = grid->activeVoxelCount();
+      }))
+    return;
   const double bake_s = state.counters["load_s"] + state.counters["tessellate_s"] +
                         state.counters["bvh_s"] + state.counters["rays_s"] +
                         state.counters["filter_s"] + state.counters["write_s"];

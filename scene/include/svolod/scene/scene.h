@@ -32,6 +32,9 @@ struct MeshAsset {
   baker::Box3 bounds;
   // baker::MedianEdgeLength of the cage, once: every instance's level is chosen by it.
   double median_edge_length = 0;
+  // The cage's surface area (CageArea, resource_estimate.h), once: a group's bake estimate sums
+  // it over every instance.
+  double cage_area = 0;
   bool emissive() const;
 };
 
