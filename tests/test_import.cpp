@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -834,6 +835,43 @@ TEST(ImportPly, BinaryBodyReadsAsTheAsciiFile) {
       ExpectMeshError(dir.Write(name + "_range.ply", header + bad), "refers to vertex 9");
     }
   }
+}
+
+// A list count the body cannot hold ends the records, refused as cut short, before anything is
+// allocated for it (a 4G-item count asked for 16 GiB); a face of many corners is checked for
+// repeats in n log n.
+TEST(ImportPly, BinaryListCountsAreBoundedByTheFile) {
+  TempDir dir;
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uint int vertex_indices\nend_header\n";
+  std::string body;
+  for (const float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f})
+    body.append(reinterpret_cast<const char*>(&v), 4);
+  const std::uint32_t huge = 0xFFFFFFFFu;
+  body.append(reinterpret_cast<const char*>(&huge), 4);
+  for (const std::int32_t i : {0, 1, 2}) body.append(reinterpret_cast<const char*>(&i), 4);
+  ExpectMeshError(dir.Write("huge_count.ply", header + body), "cut short");
+
+  constexpr int kCorners = 200000;  // a disc of one face
+  std::string disc = "ply\nformat binary_little_endian 1.0\nelement vertex " +
+                     std::to_string(kCorners) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                     "property list int int vertex_indices\nend_header\n";
+  for (int i = 0; i < kCorners; ++i) {
+    const float angle = 6.283f * static_cast<float>(i) / kCorners;
+    for (const float v : {std::cos(angle), std::sin(angle), 0.f})
+      disc.append(reinterpret_cast<const char*>(&v), 4);
+  }
+  disc.append(reinterpret_cast<const char*>(&kCorners), 4);
+  for (std::int32_t i = 0; i < kCorners; ++i) disc.append(reinterpret_cast<const char*>(&i), 4);
+  const PolyMesh mesh = ImportMesh(dir.Write("disc.ply", disc));
+  ASSERT_EQ(mesh.face_sizes, (std::vector<std::uint32_t>{kCorners}));
+  // The same face with one corner repeated is degenerate, found among the 200,000, and dropped:
+  // nothing is left.
+  std::memcpy(disc.data() + disc.size() - 4, disc.data() + disc.size() - 8, 4);
+  ExpectMeshError(dir.Write("disc_repeat.ply", disc), "no faces");
 }
 
 TEST(ImportPly, TristripIndexOutOfRangeIsRefused) {

@@ -340,6 +340,30 @@ TEST(Tessellate, LevelZeroIsTheCageAsGiven) {
   EXPECT_THROW(Tess(disc, 1, &report), InputError);
 }
 
+// The median of the unique edges (each shared edge once): the unit cube's twelve are all 1, and
+// a diagonal per face (the cube fanned into triangles) adds six of sqrt(2), which the lower
+// median of eighteen does not reach. Indices and sizes are checked, not trusted.
+TEST(Tessellate, MedianEdgeLengthOfTheUniqueEdges) {
+  EXPECT_DOUBLE_EQ(MedianEdgeLength(Cube()), 1.0);
+  PolyMesh fanned = Cube();
+  fanned.face_sizes.clear();
+  fanned.face_vertices.clear();
+  const PolyMesh cube = Cube();
+  for (std::size_t f = 0, start = 0; f < cube.face_sizes.size(); start += cube.face_sizes[f++])
+    for (std::uint32_t k = 1; k + 1 < cube.face_sizes[f]; ++k) {
+      fanned.face_sizes.push_back(3);
+      for (const std::uint32_t c : {0u, k, k + 1})
+        fanned.face_vertices.push_back(cube.face_vertices[start + c]);
+    }
+  EXPECT_DOUBLE_EQ(MedianEdgeLength(fanned), 1.0);
+  PolyMesh bad = Cube();
+  bad.face_vertices[0] = 99;
+  EXPECT_THROW(MedianEdgeLength(bad), InputError);
+  bad = Cube();
+  bad.face_sizes.push_back(3);
+  EXPECT_THROW(MedianEdgeLength(bad), InputError);
+}
+
 TEST(Tessellate, SmoothCubeLimitIsInsideAndRoughlySpherical) {
   const TriangleMesh mesh = Tess(Cube(), 4);
   ExpectUnitNormals(mesh);

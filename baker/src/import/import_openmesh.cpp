@@ -1,5 +1,6 @@
-// OBJ, PLY, OFF and STL through OpenMesh's readers, into a polygon mesh kept as it is (the
-// subdivision cage), plus the OBJ extras of obj_extras.cpp and the MTL materials of mtl.cpp.
+// OBJ, PLY, OFF and STL through OpenMesh's readers (binary PLY of the common layout through
+// ply.cpp's ReadBinaryPly), into a polygon mesh kept as it is (the subdivision cage), plus the
+// OBJ extras of obj_extras.cpp and the MTL materials of mtl.cpp.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -81,8 +82,14 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
         return FaceHandle();
       }
     bool degenerate = corners.size() < 3;
-    for (std::size_t i = 0; i < corners.size() && !degenerate; ++i)
-      for (std::size_t j = 0; j < i; ++j) degenerate = degenerate || corners[j] == corners[i];
+    if (corners.size() <= 16) {
+      for (std::size_t i = 0; i < corners.size() && !degenerate; ++i)
+        for (std::size_t j = 0; j < i; ++j) degenerate = degenerate || corners[j] == corners[i];
+    } else {  // a face of a million corners took minutes pair by pair
+      sorted_.assign(corners.begin(), corners.end());
+      std::sort(sorted_.begin(), sorted_.end());
+      degenerate = std::adjacent_find(sorted_.begin(), sorted_.end()) != sorted_.end();
+    }
     if (degenerate) {
       ++degenerate_faces;
       return FaceHandle();
@@ -97,7 +104,9 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   // Texcoords of a face's corners from corner `first` on, as OpenMesh's importer assigns them.
   void add_face_texcoords(FaceHandle fh, VertexHandle first,
                           const std::vector<Vec2f>& uvs) override {
-    if (!fh.is_valid() || static_cast<std::size_t>(fh.idx()) >= face_sizes.size()) return;
+    if (!keep_face_starts || !fh.is_valid() ||
+        static_cast<std::size_t>(fh.idx()) >= face_sizes.size())
+      return;
     if (!has_corner_uvs) corner_uvs.resize(face_vertices.size(), Vec2f(0, 0));
     has_corner_uvs = true;
     const std::uint32_t start = face_starts[static_cast<std::size_t>(fh.idx())];
@@ -166,6 +175,7 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   void add_texture_information(int, std::string) override {}
 
  private:
+  VHandles sorted_;  // a large face's corners, sorted to find a repeated one
   bool Valid(VertexHandle vh) const {
     return vh.idx() >= 0 && static_cast<std::size_t>(vh.idx()) < positions.size();
   }

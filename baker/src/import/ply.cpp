@@ -217,13 +217,19 @@ class PlyScalarReader {
 };
 
 // A binary body read in chunks: Take(n) gives n contiguous bytes, refilling as it goes, so that
-// no copy of the whole file is held beside the mesh.
+// no copy of the whole file is held beside the mesh. It knows the bytes the body has left, so
+// that no count read from the file can make it allocate more than that.
 class ChunkedInput {
  public:
-  explicit ChunkedInput(std::ifstream& in) : in_(in) {}
+  ChunkedInput(std::ifstream& in, std::uint64_t body_bytes)
+      : in_(in), unread_(body_bytes), buffer_(kChunk) {}
+
+  // The bytes not yet taken.
+  std::uint64_t left() const { return unread_ + (end_ - position_); }
 
   // The next n bytes, or nullptr when the file holds fewer.
   const unsigned char* Take(std::size_t n) {
+    if (n > left()) return nullptr;
     if (end_ - position_ < n) Refill(n);
     if (end_ - position_ < n) return nullptr;
     const unsigned char* p = buffer_.data() + position_;
@@ -235,16 +241,22 @@ class ChunkedInput {
   static constexpr std::size_t kChunk = std::size_t{1} << 20;
 
   void Refill(std::size_t n) {
-    std::memmove(buffer_.data(), buffer_.data() + position_, end_ - position_);
+    if (position_ > 0 && end_ > position_)
+      std::memmove(buffer_.data(), buffer_.data() + position_, end_ - position_);
     end_ -= position_;
     position_ = 0;
-    if (buffer_.size() < std::max(kChunk, n)) buffer_.resize(std::max(kChunk, n));
-    in_.read(reinterpret_cast<char*>(buffer_.data() + end_),
-             static_cast<std::streamsize>(buffer_.size() - end_));
-    end_ += static_cast<std::size_t>(in_.gcount());
+    if (buffer_.size() < n) buffer_.resize(n);  // at most left(): Take checked
+    const auto want =
+        static_cast<std::streamsize>(std::min<std::uint64_t>(buffer_.size() - end_, unread_));
+    in_.read(reinterpret_cast<char*>(buffer_.data() + end_), want);
+    const auto got = static_cast<std::size_t>(in_.gcount());
+    end_ += got;
+    unread_ -= std::min<std::uint64_t>(got, unread_);
+    if (got < static_cast<std::size_t>(want)) unread_ = 0;  // the file is shorter than it was
   }
 
   std::ifstream& in_;
+  std::uint64_t unread_;
   std::vector<unsigned char> buffer_;
   std::size_t position_ = 0, end_ = 0;
 };
@@ -252,21 +264,19 @@ class ChunkedInput {
 // One scalar of a binary record as the header types it.
 struct BinaryScalar {
   int size = 0;
-  bool is_float = false, is_signed = false, swap = false;
+  bool is_float = false, is_signed = false, little_endian = true;  // the file's byte order
 
   BinaryScalar(std::string_view type, PlyEncoding encoding)
       : size(ScalarSize(type)),
         is_float(IsFloatType(type)),
         is_signed(IsSignedType(type)),
-        swap((encoding == PlyEncoding::kBinaryBigEndian) ==
-             (std::endian::native == std::endian::little)) {}
+        little_endian(encoding != PlyEncoding::kBinaryBigEndian) {}
 
+  // The value's bits, assembled by shifts: right on a host of either byte order.
   std::uint64_t Bits(const unsigned char* p) const {
-    std::array<unsigned char, 8> b{};
-    std::memcpy(b.data(), p, static_cast<std::size_t>(size));
-    if (swap) std::reverse(b.begin(), b.begin() + size);
     std::uint64_t bits = 0;
-    std::memcpy(&bits, b.data(), sizeof bits);
+    for (int k = 0; k < size; ++k)
+      bits |= std::uint64_t{p[little_endian ? k : size - 1 - k]} << (8 * k);
     return bits;
   }
   double Real(const unsigned char* p) const {
@@ -439,8 +449,10 @@ bool ReadBinaryPly(const std::filesystem::path& path, const PlyRecords& records)
   const BinaryScalar count(list.count_type, header.encoding);
   const BinaryScalar index(list.type, header.encoding);
 
+  std::error_code error;
+  const std::uint64_t size = std::filesystem::file_size(path, error);
   in.seekg(static_cast<std::streamoff>(header.data_offset));
-  ChunkedInput input(in);
+  ChunkedInput input(in, size > header.data_offset ? size - header.data_offset : 0);
   if (records.reserve) records.reserve(vertices.count, faces.count);
   for (std::uint64_t v = 0; v < vertices.count; ++v) {
     const unsigned char* r = input.Take(stride);
@@ -457,6 +469,9 @@ bool ReadBinaryPly(const std::filesystem::path& path, const PlyRecords& records)
     const std::int64_t n = count.Integer(c);
     if (n < 0)
       Fail(path, "face " + std::to_string(f) + ": a list of " + std::to_string(n) + " items");
+    // A list longer than the body's rest ends the records (cut short), before any allocation.
+    if (static_cast<std::uint64_t>(n) > input.left() / static_cast<unsigned>(index.size))
+      return true;
     const unsigned char* items =
         input.Take(static_cast<std::size_t>(n) * static_cast<std::size_t>(index.size));
     if (!items) return true;

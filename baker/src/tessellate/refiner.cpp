@@ -6,6 +6,8 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <algorithm>
+#include <limits>
+#include <string>
 
 #include "svolod/baker/error.h"
 
@@ -31,8 +33,8 @@ std::vector<int> ToInt(const std::vector<std::uint32_t>& v) {
 // A bucket sort by each edge's lower vertex instead of one sort of every half-edge's key: a
 // bucket is a vertex's few higher neighbours, sorted and deduplicated on its own, in parallel.
 // A global parallel sort of the 16.6M half-edges of a 5.5M-triangle scan was most of its
-// level-0 tessellation. ValidateCage has checked that the face corners fit in an int, so the
-// offsets fit in 32 bits.
+// level-0 tessellation. The offsets are 32-bit: the corners and indices are checked here, since
+// the median edge length is also asked of cages ValidateCage has not seen.
 UniqueEdges FindUniqueEdges(const PolyMesh& cage) {
   const std::size_t nv = cage.positions.size();
   auto for_each_edge = [&](auto&& edge) {
@@ -46,9 +48,22 @@ UniqueEdges FindUniqueEdges(const PolyMesh& cage) {
       start += n;
     }
   };
+  if (cage.face_vertices.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw InputError(cage.source + ": " + std::to_string(cage.face_vertices.size()) +
+                     " face corners, more than 2^32");
+  std::uint64_t corners = 0;
+  for (const std::uint32_t n : cage.face_sizes) corners += n;
+  if (corners != cage.face_vertices.size())
+    throw InputError(cage.source + ": the face sizes add up to " + std::to_string(corners) +
+                     " corners, not the " + std::to_string(cage.face_vertices.size()) + " given");
   UniqueEdges e;
   e.first.assign(nv + 1, 0);
-  for_each_edge([&](std::uint32_t lo, std::uint32_t) { ++e.first[lo + 1]; });
+  for_each_edge([&](std::uint32_t lo, std::uint32_t hi) {
+    if (hi >= nv)
+      throw InputError(cage.source + ": a face refers to vertex " + std::to_string(hi) + " of " +
+                       std::to_string(nv));
+    ++e.first[lo + 1];
+  });
   for (std::size_t v = 0; v < nv; ++v) e.first[v + 1] += e.first[v];
   e.higher.resize(e.first[nv]);
   {

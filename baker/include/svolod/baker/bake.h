@@ -95,7 +95,8 @@ std::vector<std::byte> BakeTriangleMesh(
 // triangle). 6: BRDF sets are clustered from their encoded bytes (the metadata's clustering
 // error no longer counts the file's own rounding). 7: any vres is exact, not rounded up to a
 // power of two (FitRootCube pads the root cube). 8: level 0 is the triangles as given, with
-// area-weighted normals (limit normals before, when the level was asked for).
+// area-weighted normals (limit normals before, when the level was asked for); Embree's Morton
+// builder and fewer BVH parts (ties between triangles may fall the other way).
 inline constexpr int kBakeRevision = 8;
 
 // The bake parameters and source hashes recorded in the file's METADATA section (and used by

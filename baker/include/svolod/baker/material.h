@@ -49,7 +49,8 @@ enum class AlphaMode : std::uint8_t {
   kBlend,   // stochastic transparency: a ray hits with probability alpha
 };
 
-// Displacement along the limit normal: offset = scale * height(uv) + bias (object units).
+// Displacement along n_shade (the limit normal; at level 0 the area-weighted one): offset =
+// scale * height(uv) + bias (object units).
 struct Displacement {
   float scale = 1;
   float bias = 0;

@@ -3,7 +3,8 @@
 // Section 5.3 is "the five times subdivided and displaced T-Rex model").
 // Uniform subdivision with OpenSubdiv Far (Catmull-Clark, or Loop for all-triangle cages) to
 // the level the voxel resolution needs, positions and shading normals n_shade on the limit
-// surface, then displacement along the limit normal. Plain functions over plain arrays.
+// surface (at level 0 the cage as it is), then displacement along n_shade. Plain functions over
+// plain arrays.
 #pragma once
 
 #include <cstddef>
