@@ -32,9 +32,8 @@ target_link_libraries(svolod_baker
           meshoptimizer::meshoptimizer)
 target_compile_definitions(svolod_baker PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")
 svolod_target_warnings(svolod_baker)
-# Each stage of the pipeline lists its own sources.
+# Each stage of the pipeline lists its own sources; a missing list is an error, not a smaller
+# build.
 foreach(stage import tessellate sample svo lowpoly)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/sources.cmake)
-    include(src/${stage}/sources.cmake)
-  endif()
+  include(src/${stage}/sources.cmake)
 endforeach()

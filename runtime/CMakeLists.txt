@@ -7,9 +7,7 @@ target_include_directories(svolod_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(svolod_runtime PUBLIC svolod::format)
 svolod_target_warnings(svolod_runtime)
-# Parts of the runtime list their own sources.
+# Parts of the runtime list their own sources; a missing list is an error, not a smaller build.
 foreach(part shading render)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake)
-    include(src/${part}/sources.cmake)
-  endif()
+  include(src/${part}/sources.cmake)
 endforeach()

@@ -39,23 +39,19 @@ if(NOT SVOLOD_FORMAT_ONLY)
   find_package(OpenImageIOFixed REQUIRED)  # tests write small textures
   foreach(stage_test test_import test_tessellate test_sample test_svo_build test_bake_cli
       test_lowpoly)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage_test}.cpp)
-      svolod_add_test(${stage_test} baker svolod::baker svolod::runtime svolod_test_shapes
-        OpenImageIO::OpenImageIO)
-      target_compile_definitions(${stage_test} PRIVATE
-        SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>"
-        SVOLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-      add_dependencies(${stage_test} svolod)
-    endif()
+    svolod_add_test(${stage_test} baker svolod::baker svolod::runtime svolod_test_shapes
+      OpenImageIO::OpenImageIO)
+    target_compile_definitions(${stage_test} PRIVATE
+      SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>"
+      SVOLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${stage_test} svolod)
   endforeach()
   svolod_add_test(test_runtime_locate runtime svolod::runtime)
   svolod_add_test(test_executable_memory cli svolod::executable_memory)
   foreach(runtime_test test_disney_brdf test_normal_sampling test_traversal test_render)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${runtime_test}.cpp)
-      svolod_add_test(${runtime_test} runtime svolod::runtime svolod_test_shapes)
-      target_compile_definitions(${runtime_test} PRIVATE
-        SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>")
-    endif()
+    svolod_add_test(${runtime_test} runtime svolod::runtime svolod_test_shapes)
+    target_compile_definitions(${runtime_test} PRIVATE
+      SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>")
   endforeach()
   # The lights test writes environment maps with OpenImageIO.
   svolod_add_test(test_lights runtime svolod::runtime svolod_test_shapes OpenImageIO::OpenImageIO)

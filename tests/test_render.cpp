@@ -170,10 +170,24 @@ TEST(PathTracer, LittleLightLeaksIntoAClosedSvo) {
     return MeanValue(RenderImage(scene, inside, sky, sun, s, nullptr));
   };
   const double with_lod = mean(true), without = mean(false);
-  std::printf("inside a closed box: mean radiance %.4f with footprint LOD, %.4f without\n",
-              with_lod, without);
   EXPECT_LT(without, 0.12);
   EXPECT_LT(with_lod, 0.2);
+  // The control: the same box with its top (+y, towards the sun) open is lit inside, so the
+  // bounds above are not met by a renderer that returns black.
+  baker::TriangleMesh open = test_support::Box({-0.9f, -0.5f, -0.7f}, {0.9f, 0.5f, 0.7f});
+  open.triangles.erase(open.triangles.begin() + 6, open.triangles.begin() + 8);  // the +y face
+  RenderScene open_scene;
+  open_scene.AddSvo(SvoObject::Open(test_support::BakeTriangleMesh(open, 6, -1.01f, 2.02f,
+                                                                   dir.path() / "open.svo")),
+                    Transform::Identity());
+  open_scene.Commit();
+  s.footprint_lod = false;
+  const double lit = MeanValue(RenderImage(open_scene, inside, sky, sun, s, nullptr));
+  ::testing::Test::RecordProperty("closed_mean_radiance", std::to_string(without));
+  ::testing::Test::RecordProperty("closed_mean_radiance_lod", std::to_string(with_lod));
+  ::testing::Test::RecordProperty("open_mean_radiance", std::to_string(lit));
+  EXPECT_GT(lit, 4 * without) << "open " << lit << ", closed " << without;
+  EXPECT_GT(lit, 0.3);
 }
 
 // A shared mesh instanced twice (one of them mirrored) hits as the same mesh copied twice to

@@ -9,6 +9,7 @@
 #include <bit>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <utility>
 
@@ -175,7 +176,11 @@ void SvoFile::Parse() {
   // 5. Header fields.
   header_.flags = LoadU32(h + 16);
   const std::uint32_t unknown = header_.flags & kRequiredFlagMask & ~kKnownRequiredFlags;
-  if (unknown) Fail("unknown required flags 0x" + std::to_string(unknown));
+  if (unknown) {
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "%08x", unknown);
+    Fail("unknown required flags 0x" + std::string(hex));
+  }
   auto vec = [&](std::size_t at) -> Vec3f {
     return {LoadF32(h + at), LoadF32(h + at + 4), LoadF32(h + at + 8)};
   };

@@ -46,10 +46,10 @@ std::string ShortForMessage(const std::string& path);
 Scene LoadJsonScene(const std::filesystem::path& path, const SceneLoadOptions& options);
 Scene LoadGltfScene(const std::filesystem::path& path);
 
-// What one triangle costs the renderer, measured on the example city at lambda 0 (RenderScene's
-// memory(): 10.2 M triangles in 1,104 MB of vertices, indices, normals and Embree's BVH, plus
-// 3.5 B of material index): about 108 B. The estimate errs low, so a group is kept as an SVO
-// only when it is clearly smaller (PrepareOptions::max_svo_fraction).
+// What one triangle costs the renderer: RenderScene's memory() for its vertices, indices,
+// normals, material index and Embree's BVH, per triangle of the example city at lambda 0,
+// rounded down. The estimate errs low, so a group is kept as an SVO only when it is clearly
+// smaller (PrepareOptions::max_svo_fraction).
 constexpr std::uint64_t kTriangleBytes = 100;
 
 // "Model no more than the scene needs" for an instance rendered as triangles: its asset's fixed
