@@ -1,8 +1,8 @@
 // Statistical tests of the Disney BRDF and its sampler (svolod/runtime/disney_brdf.h):
-//  - chi-square goodness of fit of DisneySample's distribution against DisneyPdf, after
+//  - chi-square goodness of fit of SampleDisney's distribution against DisneyPdf, after
 //    pbrt-v3's tests/bsdfs.cpp and Mitsuba's chi2 test: wi binned in (cos theta, phi), the
 //    expected count of each cell from an adaptive Gauss-Kronrod quadrature of the pdf, cells with
-//    an expected count below 5 pooled, one extra cell for the samples DisneySample rejects
+//    an expected count below 5 pooled, one extra cell for the samples SampleDisney rejects
 //    (expected n (1 - integral of the pdf)), p-value from the regularized incomplete gamma
 //    function, rejection at 1% with a Sidak correction for the number of tests;
 //  - the pdf's integral over the hemisphere (<= 1, = 1 without horizon loss);
@@ -179,11 +179,11 @@ struct Chi2Outcome {
   double statistic = 0, p_value = 0;
   int dof = 0;
   double pdf_integral = 0;       // of the tested pdf over the hemisphere
-  double accepted_fraction = 0;  // of the samples DisneySample did not reject
+  double accepted_fraction = 0;  // of the samples SampleDisney did not reject
   std::string error;             // a hard failure (samples where the pdf is 0, bad records)
 };
 
-// Draws n samples of DisneySample(m, wo) and tests them against the density `pdf` (DisneyPdf
+// Draws n samples of SampleDisney(m, wo) and tests them against the density `pdf` (DisneyPdf
 // unless a test deliberately passes a wrong one).
 Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed,
                     const PdfFunction& pdf) {
@@ -194,7 +194,7 @@ Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed,
   for (int k = 0; k < n; ++k) {
     const float u_lobe = rng.Uniform();
     const Vec2 u{rng.Uniform(), rng.Uniform()};
-    const auto s = DisneySample(m, wo, u_lobe, u);
+    const auto s = SampleDisney(m, wo, u_lobe, u);
     if (!s) {
       observed[kCells] += 1.0;
       continue;
@@ -435,14 +435,14 @@ struct Albedo {
 };
 
 // The directional albedo integral of f cos over the hemisphere, by importance sampling with
-// DisneySample (rejected samples count as 0).
+// SampleDisney (rejected samples count as 0).
 Albedo MonteCarloAlbedo(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed) {
   Pcg32 rng(seed);
   double sum = 0, sum2 = 0;
   for (int k = 0; k < n; ++k) {
     const float u_lobe = rng.Uniform();
     const Vec2 u{rng.Uniform(), rng.Uniform()};
-    const auto s = DisneySample(m, wo, u_lobe, u);
+    const auto s = SampleDisney(m, wo, u_lobe, u);
     if (!s) continue;
     const double v = double(Luminance(s->f)) * s->wi.z / s->pdf;
     sum += v;
@@ -559,11 +559,11 @@ TEST(DisneyBrdfProperties, BelowHorizon) {
   EXPECT_EQ(DisneyPdf(m, up, Normalize(down)), 0.0f);
   EXPECT_EQ(DisneyPdf(m, Normalize(down), up), 0.0f);
   for (float u : {0.1f, 0.5f, 0.99f}) {
-    EXPECT_FALSE(DisneySample(m, Normalize(down), u, {0.3f, 0.6f}).has_value());
+    EXPECT_FALSE(SampleDisney(m, Normalize(down), u, {0.3f, 0.6f}).has_value());
   }
 }
 
-// Every record DisneySample returns is a unit direction above the horizon with f and pdf equal
+// Every record SampleDisney returns is a unit direction above the horizon with f and pdf equal
 // to DisneyEval and DisneyPdf there, and the lobes are chosen with DisneyLobeSelection's
 // probabilities.
 TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
@@ -577,7 +577,7 @@ TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
     constexpr int kN = 2000;
     for (int j = 0; j < kN; ++j) {
       const float u_lobe = rng.Uniform();
-      const auto s = DisneySample(m, wo, u_lobe, {rng.Uniform(), rng.Uniform()});
+      const auto s = SampleDisney(m, wo, u_lobe, {rng.Uniform(), rng.Uniform()});
       const int expected_lobe = u_lobe < w.diffuse                ? kDisneyLobeDiffuse
                                 : u_lobe < w.diffuse + w.specular ? kDisneyLobeSpecular
                                                                   : kDisneyLobeClearcoat;

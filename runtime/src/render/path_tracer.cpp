@@ -324,7 +324,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       }
       if (bounce == settings.max_bounces) break;
 
-      const auto s = DisneySample(m, wo, rng.Uniform(), rng.Uniform2());
+      const auto s = SampleDisney(m, wo, rng.Uniform(), rng.Uniform2());
       if (!s || !(s->pdf > 0)) break;
       const Vec3 wi_world = frame.ToWorld(s->wi);
       if (Dot(wi_world, n_geom) <= 0) break;  // below the geometric surface

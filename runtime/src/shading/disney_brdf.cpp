@@ -133,12 +133,11 @@ float DisneyPdf(const DisneyMaterial& m, Vec3 wo, Vec3 wi) {
   return Pdf(p, Selection(m, p, wo), wo, wi);
 }
 
-std::optional<DisneySampleRecord> DisneySample(const DisneyMaterial& m, Vec3 wo, float u_lobe,
-                                               Vec2 u) {
+std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float u_lobe, Vec2 u) {
   if (wo.z <= 0.0f) return std::nullopt;
   const Prepared p = Prepare(m);
   const DisneyLobeProbabilities w = Selection(m, p, wo);
-  DisneySampleRecord s;
+  DisneySample s;
   // Pick the lobe; rounding can leave u_lobe past the last interval, which then goes to the
   // last lobe of positive probability.
   const bool only_diffuse = w.specular <= 0.0f && w.clearcoat <= 0.0f;

@@ -91,7 +91,7 @@ struct DisneyTextures {
   bool alpha_from_first_channel = false;
 };
 
-// The lobes DisneySample chooses between (DisneySample::lobe).
+// The lobes SampleDisney chooses between (DisneySample::lobe).
 inline constexpr int kDisneyLobeDiffuse = 0;    // diffuse + subsurface + sheen, cosine sampled
 inline constexpr int kDisneyLobeSpecular = 1;   // GTR2, visible normals sampled
 inline constexpr int kDisneyLobeClearcoat = 2;  // GTR1, half vector sampled
@@ -105,10 +105,7 @@ struct DisneySample {
   float pdf = 0;
   int lobe = kDisneyLobeDiffuse;
 };
-// The function DisneySample below hides the struct's name; this alias names the type.
-using DisneySampleRecord = DisneySample;
-
-// Probabilities with which DisneySample picks each lobe for a given wo; they sum to 1.
+// Probabilities with which SampleDisney picks each lobe for a given wo; they sum to 1.
 // They approximate each lobe's directional albedo:
 //   diffuse   (1 - metallic) (lum(Cdlin) + sheen lum(Csheen) F(wo.z))
 //   specular  lum(mix(Cspec0, 1, F(wo.z)))
@@ -124,27 +121,17 @@ DisneyLobeProbabilities DisneyLobeSelection(const DisneyMaterial& m, Vec3 wo);
 // The BRDF value f(wo, wi), without the cosine; 0 when wo.z <= 0 or wi.z <= 0.
 Vec3 DisneyEval(const DisneyMaterial& m, Vec3 wo, Vec3 wi);
 
-// The solid-angle density with which DisneySample produces wi:
+// The solid-angle density with which SampleDisney produces wi:
 //   p(wi) = P_d wi.z / pi + P_s G1(wo) D_GTR2(h) / (4 wo.z) + P_c D_GTR1(h) h.z / (4 wo.h)
 // with the probabilities of DisneyLobeSelection; 0 when wo.z <= 0 or wi.z <= 0. It integrates to
 // less than 1 over the hemisphere where the specular or clearcoat reflection of a sampled
-// microfacet normal falls below the horizon (DisneySample then returns nullopt).
+// microfacet normal falls below the horizon (SampleDisney then returns nullopt).
 float DisneyPdf(const DisneyMaterial& m, Vec3 wo, Vec3 wi);
 
 // Samples wi: u_lobe in [0, 1) picks the lobe, u in [0, 1)^2 the direction within it (cosine-
 // weighted hemisphere for the diffuse and sheen, Heitz 2018 visible-normal sampling of GTR2 for
 // the specular, Burley 2012's half-vector sampling of GTR1 for the clearcoat). nullopt when
 // wo.z <= 0 or the sampled direction is below the horizon.
-// The function deliberately shares the struct's name (the struct is DisneySampleRecord from here
-// on); GCC's -Wshadow reports that it hides the struct's constructor.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wshadow"
-#endif
-std::optional<DisneySampleRecord> DisneySample(const DisneyMaterial& m, Vec3 wo, float u_lobe,
-                                               Vec2 u);
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float u_lobe, Vec2 u);
 
 }  // namespace svolod::runtime
