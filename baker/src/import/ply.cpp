@@ -137,6 +137,37 @@ PlyHeader ReadPlyHeader(const std::filesystem::path& path, std::istream& in) {
   Fail(path, "PLY header without end_header");
 }
 
+// One scalar of a binary record as the header types it.
+struct BinaryScalar {
+  int size = 0;
+  bool is_float = false, is_signed = false, little_endian = true;  // the file's byte order
+
+  BinaryScalar(std::string_view type, PlyEncoding encoding)
+      : size(ScalarSize(type)),
+        is_float(IsFloatType(type)),
+        is_signed(IsSignedType(type)),
+        little_endian(encoding != PlyEncoding::kBinaryBigEndian) {}
+
+  // The value's bits, assembled by shifts: right on a host of either byte order.
+  std::uint64_t Bits(const unsigned char* p) const {
+    std::uint64_t bits = 0;
+    for (int k = 0; k < size; ++k)
+      bits |= std::uint64_t{p[little_endian ? k : size - 1 - k]} << (8 * k);
+    return bits;
+  }
+  double Real(const unsigned char* p) const {
+    const std::uint64_t bits = Bits(p);
+    return size == 4 ? static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(bits)))
+                     : std::bit_cast<double>(bits);
+  }
+  std::int64_t Integer(const unsigned char* p) const {
+    const std::uint64_t bits = Bits(p);
+    if (is_signed && size < 8 && (bits >> (8 * size - 1)) != 0)
+      return static_cast<std::int64_t>(bits) - (std::int64_t{1} << (8 * size));
+    return static_cast<std::int64_t>(bits);
+  }
+};
+
 // Reads element data one scalar at a time, in either encoding; every read is bounds-checked.
 class PlyScalarReader {
  public:
@@ -146,24 +177,12 @@ class PlyScalarReader {
   // The next scalar of `type` as a double (exact for every integer type).
   double Next(std::string_view type) {
     if (encoding_ == PlyEncoding::kAscii) return NextAscii();
-    const int size = ScalarSize(type);
-    if (data_.size() - position_ < static_cast<std::size_t>(size))
-      Fail(path_, "PLY data ends early");
-    std::array<unsigned char, 8> b{};
-    std::memcpy(b.data(), data_.data() + position_, static_cast<std::size_t>(size));
-    position_ += static_cast<std::size_t>(size);
-    const bool swap = (encoding_ == PlyEncoding::kBinaryBigEndian) ==
-                      (std::endian::native == std::endian::little);
-    if (swap) std::reverse(b.begin(), b.begin() + size);
-    if (IsFloatType(type)) {
-      if (size == 4) return static_cast<double>(std::bit_cast<float>(Load<std::uint32_t>(b)));
-      return std::bit_cast<double>(Load<std::uint64_t>(b));
-    }
-    std::uint64_t bits = 0;
-    std::memcpy(&bits, b.data(), static_cast<std::size_t>(size));
-    if (IsSignedType(type) && size < 8 && (bits >> (8 * size - 1)) != 0)
-      return static_cast<double>(bits) - std::ldexp(1.0, 8 * size);
-    return static_cast<double>(bits);
+    const BinaryScalar scalar(type, encoding_);
+    const auto size = static_cast<std::size_t>(scalar.size);
+    if (data_.size() - position_ < size) Fail(path_, "PLY data ends early");
+    const auto* p = reinterpret_cast<const unsigned char*>(data_.data() + position_);
+    position_ += size;
+    return scalar.is_float ? scalar.Real(p) : static_cast<double>(scalar.Integer(p));
   }
 
   std::string context;  // "vertex 7: ", the record being read, for messages
@@ -187,13 +206,6 @@ class PlyScalarReader {
   }
 
  private:
-  template <typename T>
-  static T Load(const std::array<unsigned char, 8>& b) {
-    T v;
-    std::memcpy(&v, b.data(), sizeof(T));
-    return v;
-  }
-
   double NextAscii() {
     // from_chars reads "inf" and "nan"; the caller judges finiteness.
     while (position_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[position_])))
@@ -259,37 +271,6 @@ class ChunkedInput {
   std::uint64_t unread_;
   std::vector<unsigned char> buffer_;
   std::size_t position_ = 0, end_ = 0;
-};
-
-// One scalar of a binary record as the header types it.
-struct BinaryScalar {
-  int size = 0;
-  bool is_float = false, is_signed = false, little_endian = true;  // the file's byte order
-
-  BinaryScalar(std::string_view type, PlyEncoding encoding)
-      : size(ScalarSize(type)),
-        is_float(IsFloatType(type)),
-        is_signed(IsSignedType(type)),
-        little_endian(encoding != PlyEncoding::kBinaryBigEndian) {}
-
-  // The value's bits, assembled by shifts: right on a host of either byte order.
-  std::uint64_t Bits(const unsigned char* p) const {
-    std::uint64_t bits = 0;
-    for (int k = 0; k < size; ++k)
-      bits |= std::uint64_t{p[little_endian ? k : size - 1 - k]} << (8 * k);
-    return bits;
-  }
-  double Real(const unsigned char* p) const {
-    const std::uint64_t bits = Bits(p);
-    return size == 4 ? static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(bits)))
-                     : std::bit_cast<double>(bits);
-  }
-  std::int64_t Integer(const unsigned char* p) const {
-    const std::uint64_t bits = Bits(p);
-    if (is_signed && size < 8 && (bits >> (8 * size - 1)) != 0)
-      return static_cast<std::int64_t>(bits) - (std::int64_t{1} << (8 * size));
-    return static_cast<std::int64_t>(bits);
-  }
 };
 
 // Appends the triangles of one strip: consecutive triples with alternating winding, so that all
