@@ -84,6 +84,47 @@ TEST(SimplifyMesh, ReachesTheTargetKeepsVerticesOnTheSurfaceAndEachFaceItsMateri
   EXPECT_EQ(SimplifyMesh(sphere, o).triangles.size(), sphere.triangles.size());
 }
 
+// Leaves: many small open pieces, each two sheets a hair apart of 4x4 quads, so that every piece
+// is mostly border and locked borders stall simplification early. Every target from a fifth to four
+// fifths of the mesh is still reached within a few percent, not left to sloppy simplification's
+// grid, which jumps by whole leaves.
+TEST(SimplifyMesh, PiecesOfAllBorderReachEveryTarget) {
+  TriangleMesh leaves;
+  constexpr int kPieces = 40, kQuads = 4;
+  for (int piece = 0; piece < kPieces; ++piece) {
+    const float a = 0.7f * static_cast<float>(piece), y = 0.05f * static_cast<float>(piece);
+    const Vec3 origin{std::cos(a), y, std::sin(a)}, u{-std::sin(a), 0.2f, std::cos(a)},
+        v{0.3f * std::cos(a), 0.1f, 0.3f * std::sin(a)};
+    for (const float sheet : {0.001f, -0.001f}) {  // two faces a hair apart, as a leaf's
+      const auto first = static_cast<std::uint32_t>(leaves.positions.size());
+      for (int j = 0; j <= kQuads; ++j)
+        for (int i = 0; i <= kQuads; ++i) {
+          const float s = 0.1f * static_cast<float>(i), t = 0.1f * static_cast<float>(j);
+          leaves.positions.push_back({origin[0] + s * u[0] + t * v[0],
+                                      origin[1] + s * u[1] + t * v[1] + sheet,
+                                      origin[2] + s * u[2] + t * v[2]});
+        }
+      for (int j = 0; j < kQuads; ++j)
+        for (int i = 0; i < kQuads; ++i) {
+          const auto c = first + static_cast<std::uint32_t>(j * (kQuads + 1) + i);
+          const std::uint32_t row = kQuads + 1;
+          leaves.triangles.push_back({c, c + 1, c + row + 1});
+          leaves.triangles.push_back({c, c + row + 1, c + row});
+        }
+    }
+  }
+  leaves.materials.resize(1);
+  leaves.triangle_materials.assign(leaves.triangles.size(), 0);
+  const std::size_t n = leaves.triangles.size();
+  for (std::size_t fifths = 1; fifths <= 4; ++fifths) {
+    SimplifyOptions o;
+    o.target_triangles = n * fifths / 5;
+    const std::size_t got = SimplifyMesh(leaves, o).triangles.size();
+    EXPECT_LE(got, o.target_triangles * 105 / 100) << fifths << " fifths";
+    EXPECT_GE(got, o.target_triangles * 90 / 100) << fifths << " fifths";
+  }
+}
+
 TEST(WriteObj, TheImportersReadBackTheTrianglesAndMaterials) {
   const TempDir dir;
   SimplifyOptions o;

@@ -3,7 +3,9 @@
 // tessellated, displaced surface. --bytes aims at the memory render reports for it
 // (triangle_bytes: arrays plus Embree's BVH, measured by building it), so that "the same memory"
 // means the same thing in every comparison. Writes OUT.obj and OUT.mtl together, or neither.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -50,53 +52,94 @@ baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int
   return mesh;
 }
 
-// The simplification whose rendered bytes are closest to `bytes` from below: a first guess from
-// the full mesh's bytes per triangle, then bisection on the target count between the largest that
-// fits and the smallest that does not (meshoptimizer lands on counts of its own, so the bytes
-// move in steps), until within 2%.
-baker::TriangleMesh SimplifyToBytes(const baker::TriangleMesh& mesh, std::uint64_t bytes,
-                                    baker::SimplifyReport* report, std::uint64_t* measured) {
-  const double per_triangle = static_cast<double>(RenderedTriangleBytes(mesh)) /
-                              static_cast<double>(std::max<std::size_t>(1, mesh.triangles.size()));
-  std::size_t fits = 0, too_many = mesh.triangles.size() + 1;
-  std::size_t target = static_cast<std::size_t>(static_cast<double>(bytes) / per_triangle);
-  baker::TriangleMesh best;
-  *measured = 0;
-  for (int step = 0; step < 10; ++step) {
-    target = std::clamp<std::size_t>(target, 1, mesh.triangles.size());
+// The simplification whose rendered bytes are closest to `bytes` from below. The bytes are not
+// monotone in meshoptimizer's target count: it lands on counts of its own, sloppy simplification
+// takes over where locked borders stall it (foliage, small parts), and Embree's BVH of two meshes
+// of one count can differ by 7%. So the search brackets the target, then probes above the
+// bracket.
+class BytesSearch {
+ public:
+  BytesSearch(const baker::TriangleMesh& mesh, std::uint64_t bytes) : mesh_(mesh), bytes_(bytes) {}
+
+  baker::TriangleMesh Run(baker::SimplifyReport* report, std::uint64_t* measured) {
+    Bracket();
+    ProbeAboveBracket();
+    *report = best_report_;
+    *measured = best_bytes_;
+    return std::move(best_);
+  }
+
+ private:
+  bool CloseEnough() const {
+    return best_bytes_ <= bytes_ &&
+           static_cast<double>(best_bytes_) >= 0.98 * static_cast<double>(bytes_);
+  }
+
+  // Simplifies to `target` triangles and keeps the result if it is the largest that fits, or,
+  // while nothing fits, the smallest.
+  std::uint64_t Try(std::size_t target) {
     baker::SimplifyOptions o;
     o.target_triangles = target;
     baker::SimplifyReport r;
-    baker::TriangleMesh candidate = baker::SimplifyMesh(mesh, o, &r);
+    baker::TriangleMesh candidate = baker::SimplifyMesh(mesh_, o, &r);
     const std::uint64_t got = RenderedTriangleBytes(candidate);
-    if (got <= bytes) {
-      fits = std::max(fits, target);
-      if (best.triangles.empty() || got > *measured || *measured > bytes) {
-        best = std::move(candidate);
-        *report = r;
-        *measured = got;
-      }
-      if (static_cast<double>(got) >= 0.98 * static_cast<double>(bytes) ||
-          target >= mesh.triangles.size())
-        break;
-    } else {
-      too_many = std::min(too_many, target);
-      if (best.triangles.empty() || (*measured > bytes && got < *measured)) {
-        best = std::move(candidate);
-        *report = r;
-        *measured = got;
-      }
+    const bool better =
+        best_.triangles.empty() || (got <= bytes_ ? got > best_bytes_ || best_bytes_ > bytes_
+                                                  : best_bytes_ > bytes_ && got < best_bytes_);
+    if (better) {
+      best_ = std::move(candidate);
+      best_report_ = r;
+      best_bytes_ = got;
     }
-    const std::size_t next =
-        too_many > mesh.triangles.size()
-            ? static_cast<std::size_t>(static_cast<double>(target) * static_cast<double>(bytes) /
-                                       static_cast<double>(std::max<std::uint64_t>(1, got)))
-            : (fits + too_many) / 2;
-    if (next == target || (too_many <= mesh.triangles.size() && too_many - fits <= 1)) break;
-    target = next;
+    return got;
   }
-  return best;
-}
+
+  // A first guess from the full mesh's bytes per triangle, then the secant step while nothing is
+  // too large, and bisection between the largest count that fits and the smallest that does not.
+  void Bracket() {
+    const std::size_t n = mesh_.triangles.size();
+    const double per_triangle = static_cast<double>(RenderedTriangleBytes(mesh_)) /
+                                static_cast<double>(std::max<std::size_t>(1, n));
+    std::size_t target = static_cast<std::size_t>(static_cast<double>(bytes_) / per_triangle);
+    for (int step = 0; step < 10; ++step) {
+      target = std::clamp<std::size_t>(target, 1, n);
+      const std::uint64_t got = Try(target);
+      if (got <= bytes_) {
+        fits_ = std::max(fits_, target);
+        if (CloseEnough() || target >= n) return;
+      } else {
+        too_many_ = std::min(too_many_, target);
+      }
+      const std::size_t next =
+          too_many_ > n
+              ? static_cast<std::size_t>(static_cast<double>(target) * static_cast<double>(bytes_) /
+                                         static_cast<double>(std::max<std::uint64_t>(1, got)))
+              : (fits_ + too_many_) / 2;
+      if (next == target || (too_many_ <= n && too_many_ - fits_ <= 1)) return;
+      target = next;
+    }
+  }
+
+  // Counts a little above the smallest that did not fit can fit again (another sloppy grid,
+  // another BVH): eight of them, up to an eighth above it.
+  void ProbeAboveBracket() {
+    const std::size_t n = mesh_.triangles.size();
+    if (CloseEnough() || too_many_ > n) return;
+    const std::size_t stride = std::max<std::size_t>(1, too_many_ / 64);
+    for (std::size_t target = too_many_ + stride; target <= std::min(n, too_many_ + 8 * stride);
+         target += stride) {
+      Try(target);
+      if (CloseEnough()) return;
+    }
+  }
+
+  const baker::TriangleMesh& mesh_;
+  const std::uint64_t bytes_;
+  std::size_t fits_ = 0, too_many_ = SIZE_MAX;
+  baker::TriangleMesh best_;
+  baker::SimplifyReport best_report_;
+  std::uint64_t best_bytes_ = 0;
+};
 
 }  // namespace
 
@@ -154,7 +197,7 @@ Command RegisterLowpoly(CLI::App& app) {
         baker::TriangleMesh low;
         std::uint64_t measured = 0;
         if (*bytes) {
-          low = SimplifyToBytes(full, o->bytes, &report, &measured);
+          low = BytesSearch(full, o->bytes).Run(&report, &measured);
         } else {
           baker::SimplifyOptions s;
           s.target_triangles =

@@ -37,27 +37,41 @@ std::vector<std::vector<std::uint32_t>> IndicesByMaterial(const TriangleMesh& me
   return by_material;
 }
 
-// meshopt_simplify to target_triangles, then meshopt_simplifySloppy if that stalled more than 5%
-// above it. Returns the kept indices; error is relative (to the mesh extent).
+// Whether a simplification stalled more than 5% above its target.
+bool Stalled(std::size_t index_count, std::size_t target_indices) {
+  return index_count > target_indices + target_indices / 20;
+}
+
+// meshopt_simplify to target_triangles. Where locked borders stall it (a mesh of small open
+// pieces, leaves, is all border), again with the borders free to slide along themselves; where
+// that stalls too, meshopt_simplifySloppy. Each fallback starts from the last result, so it moves
+// only what the stricter one could not reach, and the counts stay fine-grained in the target
+// instead of jumping to sloppy's grid. Returns the kept indices; error is relative (to the mesh
+// extent).
 std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& indices,
                                            const std::vector<Vec3>& positions,
                                            std::size_t target_triangles, bool lock_border,
                                            float* error, bool* sloppy) {
-  std::vector<std::uint32_t> out(indices.size());
   const std::size_t target_indices = 3 * target_triangles;
   *error = 0;
   *sloppy = false;
-  const std::size_t n =
-      meshopt_simplify(out.data(), indices.data(), indices.size(), positions[0].data(),
-                       positions.size(), sizeof(Vec3), target_indices, /*target_error=*/1.0f,
-                       lock_border ? meshopt_SimplifyLockBorder : 0, error);
-  out.resize(n);
-  if (n <= target_indices + target_indices / 20) return out;
-  std::vector<std::uint32_t> coarser(n);
+  std::vector<std::uint32_t> out = indices;
+  for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
+    std::vector<std::uint32_t> simpler(out.size());
+    float pass_error = 0;
+    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), positions[0].data(),
+                                    positions.size(), sizeof(Vec3), target_indices,
+                                    /*target_error=*/1.0f, options, &pass_error));
+    *error = std::max(*error, pass_error);
+    out = std::move(simpler);
+    if (!Stalled(out.size(), target_indices) || options == 0) break;
+  }
+  if (!Stalled(out.size(), target_indices)) return out;
+  std::vector<std::uint32_t> coarser(out.size());
   float sloppy_error = 0;
   const std::size_t m =
-      meshopt_simplifySloppy(coarser.data(), out.data(), n, positions[0].data(), positions.size(),
-                             sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
+      meshopt_simplifySloppy(coarser.data(), out.data(), out.size(), positions[0].data(),
+                             positions.size(), sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
   if (m == 0) return out;  // sloppy may take a mesh of small pieces to nothing
   coarser.resize(m);
   *error = std::max(*error, sloppy_error);

@@ -13,7 +13,8 @@ namespace svolod::baker {
 struct SimplifyOptions {
   std::size_t target_triangles = 0;  // at least 1 per material that has triangles
   // Borders stay where they are: open edges, and the edges between materials, so that the faces
-  // of each material still meet.
+  // of each material still meet. Where that stalls a material above its target (a material of
+  // small open pieces is all border), its borders slide along themselves for the rest.
   bool lock_border = true;
 };
 
@@ -23,8 +24,8 @@ struct SimplifyReport {
   // extent (meshopt_simplifyScale), and the same in object units.
   float relative_error = 0;
   float error = 0;
-  // Materials where meshopt_simplify stalled above the target (locked borders, topology) and
-  // meshopt_simplifySloppy took them the rest of the way.
+  // Materials where meshopt_simplify stalled above the target, borders free included
+  // (topology), and meshopt_simplifySloppy took them the rest of the way.
   std::size_t sloppy_materials = 0;
 };
 
