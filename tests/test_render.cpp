@@ -334,7 +334,7 @@ TEST(PathTracer, BakedBunnyMatchesTheTriangleBunnyWithinTheNoiseFloor) {
   baker::BakeOptions bake;
   bake.input = ply;
   bake.output = dir.path() / "bunny.svo";
-  bake.vres = 256;
+  bake.mesh.vres = 256;
   baker::Bake(bake);
 
   RenderScene triangles, voxels;

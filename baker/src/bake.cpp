@@ -77,17 +77,6 @@ std::uint64_t ArrayBytes(const std::vector<T>& v) {
 
 }  // namespace
 
-MeshBakeOptions MeshOptionsOf(const BakeOptions& o, std::uint32_t vres) {
-  MeshBakeOptions m;
-  m.vres = vres;
-  m.distribution = o.distribution;
-  m.contours = o.contours;
-  m.samples_per_voxel = o.samples_per_voxel;
-  m.sampling = o.sampling;
-  m.seed = o.seed;
-  return m;
-}
-
 std::vector<std::byte> BakeTriangleMesh(
     TriangleMesh mesh, TextureCache& textures, const MeshBakeOptions& options,
     const std::string& what, BakeSummary& summary,
@@ -160,12 +149,12 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   auto report = [&](const char* stage, double fraction) {
     if (progress) progress(stage, fraction);
   };
-  if (options.vres == 0 || options.vres > (1u << format::kMaxDepth))
+  if (options.mesh.vres == 0 || options.mesh.vres > (1u << format::kMaxDepth))
     throw InputError("--vres must be between 1 and " + std::to_string(1u << format::kMaxDepth));
-  if (options.samples_per_voxel == 0 || options.samples_per_voxel > 4096)
+  if (options.mesh.samples_per_voxel == 0 || options.mesh.samples_per_voxel > 4096)
     throw InputError("--samples-per-voxel must be from 1 to 4096");
   BakeSummary summary;
-  summary.vres = options.vres;  // any: FitRootCube pads the root cube to the octree's
+  summary.vres = options.mesh.vres;  // any: FitRootCube pads the root cube to the octree's
 
   // Load.
   auto start = Clock::now();
@@ -210,8 +199,8 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   ReleaseFreedMemory();
 
   const std::vector<std::byte> bytes = BakeTriangleMesh(
-      std::move(mesh), textures, MeshOptionsOf(options, summary.vres), options.input.string(),
-      summary, [&](const BakeSummary& filled) { return BakeMetadata(options, filled); }, progress);
+      std::move(mesh), textures, options.mesh, options.input.string(), summary,
+      [&](const BakeSummary& filled) { return BakeMetadata(options, filled); }, progress);
 
   // Write, atomically.
   start = Clock::now();
@@ -227,14 +216,14 @@ std::string BakeMetadata(const BakeOptions& o, const BakeSummary& s) {
   using nlohmann::json;
   json bake = {
       {"vres", s.vres},
-      {"distribution", std::string(format::DistributionName(o.distribution))},
-      {"contours", o.contours},
+      {"distribution", std::string(format::DistributionName(o.mesh.distribution))},
+      {"contours", o.mesh.contours},
       {"subdiv", o.subdiv_level < 0 ? json("auto") : json(o.subdiv_level)},
       {"subdiv_level", s.subdiv_level},
       {"max_subdiv_level", o.max_subdiv_level},
-      {"samples_per_voxel", o.samples_per_voxel},
-      {"sampling", SamplingModeName(o.sampling)},
-      {"seed", o.seed},
+      {"samples_per_voxel", o.mesh.samples_per_voxel},
+      {"sampling", SamplingModeName(o.mesh.sampling)},
+      {"seed", o.mesh.seed},
       {"allow_nonmanifold", o.allow_nonmanifold},
   };
   if (!o.displace_map.empty())

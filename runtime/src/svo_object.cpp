@@ -392,9 +392,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   // footprint width + t * spread) is shaded with its filtered attributes instead of
   // descending further. Not the full width: a coarse node's slab covers its whole box, more
   // than the surface inside it, so stopping at nodes as wide as the footprint over-occludes
-  // (on the displaced Big Guy's bounce rays 17.4% hit against 15.3% without LOD; 16.1% at
-  // the radius), and on the example city at lambda 1 the radius gave a lower RMSE against
-  // lambda 0 (0.0328 against 0.0352, 640x360, 64 spp) in the same render time.
+  // bounce rays; the radius also has the lower LOD error against lambda 0 for the same render
+  // time (the README's runtime section).
   // Solved for t once per ray: a node of level l stops the descent where the ray enters it at
   // max(t0, 0) >= stop_t[l], i.e. size_l <= 0.5 * (width + t * spread); the voxels always do.
   // NaN marks a level that never stops (no compare with it holds, not even at t0 = +inf).

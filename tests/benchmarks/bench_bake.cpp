@@ -55,7 +55,7 @@ void RunBake(benchmark::State& state, BakeOptions options) {
     state.SkipWithError(("missing " + options.input.string()).c_str());
     return;
   }
-  options.vres = static_cast<std::uint32_t>(state.range(0));
+  options.mesh.vres = static_cast<std::uint32_t>(state.range(0));
   options.output =
       fs::temp_directory_path() / ("svolod-bench-" + std::to_string(getpid()) + ".svo");
   BakeSummary s;
@@ -63,7 +63,7 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   // in code and state that stay for good (Embree's builders, OpenMesh's readers, TBB's worker
   // stacks), 3-4 MB that made the bunny at vres 64 read 1.45x its 8 MB budget when it ran first
   // and 0.8-1.1x after another case.
-  if (options.vres <= 64) (void)svolod::baker::Bake(options);
+  if (options.mesh.vres <= 64) (void)svolod::baker::Bake(options);
   const bool own_peak = ResetPeakRss();
   if (!own_peak) state.SetLabel("peak: the process's, not this case's");
   const double start_mib = own_peak ? ProcessStatusMiB("VmRSS") : 0;

@@ -112,7 +112,7 @@ Command RegisterBake(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("bake", "Bake a mesh into an .svo file");
   sub->add_option("input", o->input, "mesh: .obj .ply .off .stl .drc .gltf .glb")->required();
   sub->add_option("-o,--output", o->output, "the .svo file to write")->required();
-  sub->add_option("--vres", o->bake.vres,
+  sub->add_option("--vres", o->bake.mesh.vres,
                   "voxels across the mesh's largest extent, any from 1 (default 256; the octree "
                   "pads its root cube to a power of two)");
   sub->add_option("--distribution", o->distribution, "normal distribution: vmf, ellipse, gauss")
@@ -125,11 +125,11 @@ Command RegisterBake(CLI::App& app) {
   sub->add_option("--displace-scale", o->bake.displace_scale, "displacement = scale * map + bias");
   sub->add_option("--displace-bias", o->bake.displace_bias, "displacement = scale * map + bias");
   sub->add_option("--material", o->material, "JSON material file");
-  sub->add_option("--samples-per-voxel", o->bake.samples_per_voxel,
+  sub->add_option("--samples-per-voxel", o->bake.mesh.samples_per_voxel,
                   "rays per voxel face, rounded up to a square (default 4)");
   sub->add_option("--sampling", o->sampling, "first-hit (the paper) or all-hits (cavities)")
       ->check(CLI::IsMember({"first-hit", "all-hits"}));
-  sub->add_option("--seed", o->bake.seed, "ray jitter seed (default 0)");
+  sub->add_option("--seed", o->bake.mesh.seed, "ray jitter seed (default 0)");
   sub->add_flag("--allow-nonmanifold", o->bake.allow_nonmanifold,
                 "bake a non-manifold cage untessellated instead of refusing it");
   sub->add_option("--threads", o->threads, "worker threads (default: all cores)");
@@ -142,9 +142,9 @@ Command RegisterBake(CLI::App& app) {
         b.input = o->input;
         b.output = o->output;
         b.material_file = o->material;
-        b.contours = !o->no_contours;
-        format::ParseDistribution(o->distribution, &b.distribution);
-        baker::ParseSamplingMode(o->sampling, &b.sampling);  // checked by CLI11 above
+        b.mesh.contours = !o->no_contours;
+        format::ParseDistribution(o->distribution, &b.mesh.distribution);
+        baker::ParseSamplingMode(o->sampling, &b.mesh.sampling);  // checked by CLI11 above
         if (o->subdiv != "auto") {
           try {
             std::size_t used = 0;

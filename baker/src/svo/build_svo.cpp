@@ -273,7 +273,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
     std::inplace_merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
   }
   // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
-  // these two arrays of 3.6M entries at vres 1024 carried up to 58 MB of slack to the peak.
+  // these two arrays of millions of entries would carry up to their own size in slack to the
+  // peak.
   std::size_t n_voxels = 0;
   for (std::size_t i = 0; i < keys.size(); ++i) n_voxels += starts_voxel(i);
   std::vector<std::uint64_t>().swap(codes);
@@ -296,20 +297,20 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   // 2-3. Statistics and attributes. Each node's samples are one contiguous run of the sorted keys
   //    (children are contiguous and in Morton order), so a node's run spans its first child's to
   //    its last child's. Leaf statistics are made where they are used, once per leaf, and added
-  //    to their parent: only inner nodes keep theirs (for the bunny at vres 1024, 3.57M leaves,
-  //    that saves 0.7 GB). A parent adds its children from the last to the first.
+  //    to their parent: only inner nodes keep theirs, and the leaves are most of the nodes. A
+  //    parent adds its children from the last to the first.
   const std::vector<std::uint64_t> first_child = format::FirstChildIndices(topo.child_masks);
   // Statistics are kept for the levels above the bottom two only: the voxels' parents are made
   // within their own parents' pass, from statistics that never leave the stack. Levels are in
   // index order, so those levels are the first nodes. The voxels' parents are most of the inner
-  // nodes (3/4 on a surface): at vres 1024 on the displaced cage, 0.9M nodes of 152-byte
-  // statistics, 135 MB of the filter's peak.
+  // nodes (3/4 on a surface), and their 152-byte statistics would be a large part of the
+  // filter's peak.
   std::vector<NodeStats> inner_stats;
   std::vector<std::size_t> inner_begin, inner_end;
   std::vector<format::GeometryRecord> records(n_total);
   // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
-  // output's NormalParams once the samples and statistics are gone: at vres 1024, 4.8M nodes,
-  // that is 96 MB less at the filter's peak for vMF.
+  // output's NormalParams once the samples and statistics are gone, so that the filter's peak
+  // holds 4 B a node for vMF instead of 24.
   const std::size_t fit_size = format::DistributionParamCount(options.distribution);
   std::vector<float> fits(n_total * fit_size);
   std::vector<EncodedBrdf> node_sets(n_total);

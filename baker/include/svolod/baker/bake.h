@@ -18,20 +18,28 @@
 
 namespace svolod::baker {
 
+// What sampling and filtering need besides the mesh: the options of a bake after its
+// tessellation stage, which scene groups (scene/group_bake.h) set on their own.
+struct MeshBakeOptions {
+  // Voxels across the mesh's largest extent, 1 to 2^format::kMaxDepth (FitRootCube: the octree
+  // is the next power of two, its root cube padded).
+  std::uint32_t vres = 256;
+  format::Distribution distribution = format::Distribution::kVmf;
+  bool contours = true;
+  std::uint32_t samples_per_voxel = 4;
+  SamplingMode sampling = SamplingMode::kFirstHit;
+  std::uint64_t seed = 0;
+};
+
 struct BakeOptions {
   std::filesystem::path input;
   std::filesystem::path output;
-  std::uint32_t vres = 256;  // rounded up to a power of two
-  format::Distribution distribution = format::Distribution::kVmf;
-  bool contours = true;
+  MeshBakeOptions mesh;   // sampling and filtering
   int subdiv_level = -1;  // -1: auto, micro-edges about half a voxel, never finer
   int max_subdiv_level = 6;
   std::string displace_map;  // applied to every material; empty: the materials' own
   float displace_scale = 1, displace_bias = 0;
   std::filesystem::path material_file;  // JSON materials (import.h), optional
-  std::uint32_t samples_per_voxel = 4;
-  SamplingMode sampling = SamplingMode::kFirstHit;
-  std::uint64_t seed = 0;
   bool allow_nonmanifold = false;
 };
 
@@ -59,20 +67,6 @@ using BakeProgress = std::function<void(const char* stage, double fraction)>;
 // no partial file is left) or std::runtime_error.
 BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress = {});
 
-// What sampling and filtering need besides the mesh: the fields of BakeOptions after the
-// tessellation stage.
-struct MeshBakeOptions {
-  // Voxels across the mesh's largest extent, 1 to 2^format::kMaxDepth (FitRootCube: the octree
-  // is the next power of two, its root cube padded).
-  std::uint32_t vres = 256;
-  format::Distribution distribution = format::Distribution::kVmf;
-  bool contours = true;
-  std::uint32_t samples_per_voxel = 4;
-  SamplingMode sampling = SamplingMode::kFirstHit;
-  std::uint64_t seed = 0;
-};
-MeshBakeOptions MeshOptionsOf(const BakeOptions& options, std::uint32_t vres);
-
 // The bake's last stages on a mesh already tessellated, in the space the SVO is to live in:
 // sample from six axes, filter into an octree whose root cube encloses the mesh, serialize. Bake
 // calls it; so do scene groups (many instances merged into one mesh, scene/bake_cache.h).
@@ -88,15 +82,8 @@ std::vector<std::byte> BakeTriangleMesh(
 
 // The revision of what a bake makes of the same inputs and options. Bumped whenever
 // tessellation, sampling or filtering change their output, so that content-addressed caches
-// (scene/bake_cache.h) miss instead of serving bakes of the old code. 2: Bfr tessellation.
-// 3: sample normals normalized by one reciprocal, and a compact BVH for every mesh (last-bit
-// differences). 4: the filter sums BRDF parameters in float. 5: area-weighted normals sum in
-// float; dense first-hit bakes trace their BVH in parts (ties between parts may pick another
-// triangle). 6: BRDF sets are clustered from their encoded bytes (the metadata's clustering
-// error no longer counts the file's own rounding). 7: any vres is exact, not rounded up to a
-// power of two (FitRootCube pads the root cube). 8: level 0 is the triangles as given, with
-// area-weighted normals (limit normals before, when the level was asked for); Embree's Morton
-// builder and fewer BVH parts (ties between triangles may fall the other way).
+// (scene/bake_cache.h) miss instead of serving bakes of the old code. What each revision
+// changed is listed in the README ("Bake revisions").
 inline constexpr int kBakeRevision = 8;
 
 // The bake parameters and source hashes recorded in the file's METADATA section (and used by
