@@ -578,14 +578,14 @@ TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
     for (int j = 0; j < kN; ++j) {
       const float u_lobe = rng.Uniform();
       const auto s = SampleDisney(m, wo, u_lobe, {rng.Uniform(), rng.Uniform()});
-      const int expected_lobe = u_lobe < w.diffuse                ? kDisneyLobeDiffuse
-                                : u_lobe < w.diffuse + w.specular ? kDisneyLobeSpecular
-                                                                  : kDisneyLobeClearcoat;
+      const DisneyLobe expected_lobe = u_lobe < w.diffuse                ? DisneyLobe::kDiffuse
+                                       : u_lobe < w.diffuse + w.specular ? DisneyLobe::kSpecular
+                                                                         : DisneyLobe::kClearcoat;
       if (!s) {
-        EXPECT_NE(expected_lobe, kDisneyLobeDiffuse);  // cosine sampling never fails
+        EXPECT_NE(expected_lobe, DisneyLobe::kDiffuse);  // cosine sampling never fails
         continue;
       }
-      ++chosen[s->lobe];
+      ++chosen[static_cast<std::size_t>(s->lobe)];
       EXPECT_EQ(s->lobe, expected_lobe);
       EXPECT_GT(s->wi.z, 0.0f);
       EXPECT_NEAR(Length(s->wi), 1.0f, 1e-4f);
@@ -593,7 +593,8 @@ TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
       const Vec3 f = DisneyEval(m, wo, s->wi);
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(s->f[c], f[c], 1e-5f * f[c]);
     }
-    EXPECT_EQ(chosen[kDisneyLobeClearcoat] > 0 || w.clearcoat < 0.01f, true);
+    EXPECT_EQ(chosen[static_cast<std::size_t>(DisneyLobe::kClearcoat)] > 0 || w.clearcoat < 0.01f,
+              true);
   }
 }
 

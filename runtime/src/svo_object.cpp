@@ -563,7 +563,7 @@ std::optional<SvoObject::Shading> SvoObject::ShadingAt(std::uint64_t node) const
   if (!b) return std::nullopt;
   Shading s;
   s.brdf = *b;
-  s.distribution = static_cast<int>(f.header().distribution);
+  s.distribution = f.header().distribution;
   s.normal_params = *n;
   return s;
 }

@@ -52,7 +52,8 @@ Vec3 RotateY(Vec3 d, float cos_a, float sin_a) {
 // the others.
 Vec3 SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
   const Vec2 u = rng.Uniform2();
-  return SampleHitNormal(h, {u.x, u.y, h.distribution == 2 ? rng.Uniform() : 0.0f});
+  return SampleHitNormal(
+      h, {u.x, u.y, h.distribution == format::Distribution::kGauss ? rng.Uniform() : 0.0f});
 }
 
 // What the viewer sees of a voxel's normal distribution is its visible part: normals facing wo,
@@ -343,7 +344,8 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       ray.width = settings.footprint_lod ? footprint : 0;
       ray.spread =
           settings.footprint_lod
-              ? spread + kDiffuseBounceSpread * (s->lobe == 0 ? 1.0f : m.roughness * m.roughness)
+              ? spread + kDiffuseBounceSpread *
+                             (s->lobe == DisneyLobe::kDiffuse ? 1.0f : m.roughness * m.roughness)
               : 0;
     }
     return radiance;

@@ -43,6 +43,13 @@ Vec3 Transform::Normal(Vec3 n) const {
 
 namespace {
 
+// What a geometry ID of the top scene is, and so which table its index points into.
+enum class GeometryKind : std::uint8_t {
+  kTriangles,         // triangle_geometries
+  kSvoInstance,       // svos
+  kTriangleInstance,  // triangle_instances
+};
+
 // The intersect context carries the ray cone into the user-geometry callbacks (Embree's way of
 // passing per-ray data: a context struct that starts with RTCIntersectContext).
 struct ConeContext {
@@ -259,7 +266,7 @@ struct RenderScene::Impl {
   RTCScene scene = nullptr;
   std::atomic<std::int64_t> embree_bytes{0};
   std::vector<TriangleGeometry> triangle_geometries;  // indexed by geomID of the top scene
-  std::vector<int> geometry_kind;   // 0 triangles, 1 SVO instance, 2 triangle instance
+  std::vector<GeometryKind> geometry_kind;
   std::vector<int> geometry_index;  // into triangle_geometries, svos or triangle_instances
   std::vector<SvoInstance> svos;
   std::vector<SharedMesh> shared_meshes;
@@ -289,7 +296,7 @@ struct RenderScene::Impl {
                        is_shared ? shared_meshes.size() : triangle_geometries.size(), &textures}));
     return coverage_targets.back().get();
   }
-  void Register(unsigned id, int kind, int index) {
+  void Register(unsigned id, GeometryKind kind, int index) {
     if (geometry_kind.size() <= id) geometry_kind.resize(id + 1), geometry_index.resize(id + 1);
     geometry_kind[id] = kind;
     geometry_index[id] = index;
@@ -453,7 +460,8 @@ void RenderScene::AddTriangles(std::span<const Vec3> positions, std::span<const 
                           corner_uvs, textures, /*with_emitters=*/true);
   impl_->triangles += triangles.size();
   impl_->triangle_geometries.push_back(std::move(t));
-  impl_->Register(id, 0, static_cast<int>(impl_->triangle_geometries.size() - 1));
+  impl_->Register(id, GeometryKind::kTriangles,
+                  static_cast<int>(impl_->triangle_geometries.size() - 1));
 }
 
 int RenderScene::AddTriangleMesh(std::span<const Vec3> positions, std::span<const Vec3> normals,
@@ -503,7 +511,8 @@ void RenderScene::AddTriangleInstance(int mesh, const Transform& to_world) {
     impl_->Grow(to_world.Point({m.vertices[3 * i], m.vertices[3 * i + 1], m.vertices[3 * i + 2]}));
   impl_->triangles += m.geometry.triangles.size();
   impl_->triangle_instances.push_back({mesh, to_world});
-  impl_->Register(id, 2, static_cast<int>(impl_->triangle_instances.size() - 1));
+  impl_->Register(id, GeometryKind::kTriangleInstance,
+                  static_cast<int>(impl_->triangle_instances.size() - 1));
 }
 
 void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& to_world) {
@@ -543,7 +552,7 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
         to_world.Point({(corner & 1) ? b.max[0] : b.min[0], (corner & 2) ? b.max[1] : b.min[1],
                         (corner & 4) ? b.max[2] : b.min[2]}));
   impl_->svos.push_back(std::move(inst));
-  impl_->Register(id, 1, static_cast<int>(impl_->svos.size() - 1));
+  impl_->Register(id, GeometryKind::kSvoInstance, static_cast<int>(impl_->svos.size() - 1));
 }
 
 void RenderScene::Commit() {
@@ -596,7 +605,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   h.p = ray.origin + ray.direction * h.t;
   const bool instanced = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID;
   const unsigned top_id = instanced ? rh.hit.instID[0] : rh.hit.geomID;
-  if (impl_->geometry_kind[top_id] == 1) {
+  if (impl_->geometry_kind[top_id] == GeometryKind::kSvoInstance) {
     const SvoInstance& inst = impl_->svos[static_cast<std::size_t>(impl_->geometry_index[top_id])];
     const auto high = std::bit_cast<std::uint32_t>(rh.hit.u);
     const std::uint64_t node = (std::uint64_t{high & 0xFFu} << 32) | rh.hit.primID;
@@ -619,7 +628,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   }
   // Plain triangles live in world space; a shared mesh's instance hit reports Ng in object
   // space, its normals and UV scale are per object unit, and the instance maps them to world.
-  const bool shared = impl_->geometry_kind[top_id] == 2;
+  const bool shared = impl_->geometry_kind[top_id] == GeometryKind::kTriangleInstance;
   const TriangleInstance* inst =
       shared ? &impl_->triangle_instances[static_cast<std::size_t>(impl_->geometry_index[top_id])]
              : nullptr;
@@ -734,13 +743,13 @@ Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u) {
   const auto& p = hit.normal_params;
   Vec3 n = mean;
   switch (hit.distribution) {
-    case 0:
+    case format::Distribution::kVmf:
       n = SampleVmf(mean, p[0], {u.x, u.y});
       break;
-    case 1:
+    case format::Distribution::kEllipse:
       n = SampleEllipse(mean, p[0], p[1], p[2], {u.x, u.y});
       break;
-    case 2:
+    case format::Distribution::kGauss:
       n = SampleGauss(mean, p.data(), u);
       break;
   }

@@ -142,15 +142,15 @@ std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float
   // last lobe of positive probability.
   const bool only_diffuse = w.specular <= 0.0f && w.clearcoat <= 0.0f;
   if (u_lobe < w.diffuse || only_diffuse) {
-    s.lobe = kDisneyLobeDiffuse;
+    s.lobe = DisneyLobe::kDiffuse;
     s.wi = shading::SampleCosineHemisphere(u);
   } else {
     Vec3 h;
     if (u_lobe < w.diffuse + w.specular || w.clearcoat <= 0.0f) {
-      s.lobe = kDisneyLobeSpecular;
+      s.lobe = DisneyLobe::kSpecular;
       h = shading::SampleGgxVisibleNormal(wo, p.ax, p.ay, u);
     } else {
-      s.lobe = kDisneyLobeClearcoat;
+      s.lobe = DisneyLobe::kClearcoat;
       h = shading::SampleGtr1(p.clearcoat_alpha, u);
     }
     if (!(Dot(wo, h) > 0.0f)) return std::nullopt;  // the mirrored wi would be below

@@ -92,9 +92,11 @@ struct DisneyTextures {
 };
 
 // The lobes SampleDisney chooses between (DisneySample::lobe).
-inline constexpr int kDisneyLobeDiffuse = 0;    // diffuse + subsurface + sheen, cosine sampled
-inline constexpr int kDisneyLobeSpecular = 1;   // GTR2, visible normals sampled
-inline constexpr int kDisneyLobeClearcoat = 2;  // GTR1, half vector sampled
+enum class DisneyLobe : std::uint8_t {
+  kDiffuse,    // diffuse + subsurface + sheen, cosine sampled
+  kSpecular,   // GTR2, visible normals sampled
+  kClearcoat,  // GTR1, half vector sampled
+};
 
 // One sampled direction. f = DisneyEval(m, wo, wi) and pdf = DisneyPdf(m, wo, wi), the density
 // of the whole one-sample mixture (not of the chosen lobe alone), so f wi.z / pdf is an
@@ -103,7 +105,7 @@ struct DisneySample {
   Vec3 wi;
   Vec3 f;
   float pdf = 0;
-  int lobe = kDisneyLobeDiffuse;
+  DisneyLobe lobe = DisneyLobe::kDiffuse;
 };
 // Probabilities with which SampleDisney picks each lobe for a given wo; they sum to 1.
 // They approximate each lobe's directional albedo:

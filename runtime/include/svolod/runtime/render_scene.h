@@ -45,7 +45,7 @@ struct SceneHit {
   bool svo = false;
   int svo_index = -1;  // SVO hits: which AddSvo call (0, 1, ...) the hit belongs to
   // SVO hits: the normal distribution to draw n_shade from, and the offset rule inputs.
-  int distribution = 0;
+  format::Distribution distribution = format::Distribution::kVmf;
   std::array<float, 6> normal_params{};
   float node_size = 0;    // world units
   float exit_offset = 0;  // world units along n_geom to the slab's far plane

@@ -92,7 +92,7 @@ class SvoObject {
   // three unstored ones take their defaults) and the normal distribution's parameters.
   struct Shading {
     format::BrdfParams brdf;
-    int distribution;  // format::Distribution
+    format::Distribution distribution;
     std::array<float, 6> normal_params;
   };
   std::optional<Shading> ShadingAt(std::uint64_t node) const;
