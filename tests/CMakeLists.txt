@@ -29,6 +29,7 @@ endfunction()
 svolod_add_test(test_codecs format)
 svolod_add_test(test_topology format)
 svolod_add_test(test_roundtrip format)
+target_compile_definitions(test_roundtrip PRIVATE SVOLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svolod_add_test(test_corruption format)
 
 if(NOT SVOLOD_FORMAT_ONLY)

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "support/file_bytes.h"
@@ -265,6 +266,66 @@ TEST(Mapping, OpeningALargeFileTouchesOnlyAFewPages) {
   std::printf("file %llu bytes: resident %llu after open, %llu after verify\n",
               static_cast<unsigned long long>(size), static_cast<unsigned long long>(on_open),
               static_cast<unsigned long long>(on_verify));
+}
+
+// spec.h's named offsets are SPEC.md's: each table row "| offset | type | name |" of the header,
+// the section table and the geometry record gives the offset spec.h names the field by.
+std::map<std::string, std::size_t> SpecTableOffsets(const std::string& heading) {
+  std::ifstream spec(std::string(SVOLOD_SOURCE_DIR) + "/format/SPEC.md");
+  EXPECT_TRUE(spec) << "format/SPEC.md";
+  std::map<std::string, std::size_t> offsets;
+  bool inside = false;
+  for (std::string line; std::getline(spec, line);) {
+    if (line.rfind("#", 0) == 0) inside = line.find(heading) != std::string::npos;
+    unsigned offset = 0;
+    char type[32], name[64];
+    if (inside && std::sscanf(line.c_str(), "| %u | %31s | %63s |", &offset, type, name) == 3)
+      offsets[name] = offset;
+  }
+  return offsets;
+}
+
+TEST(SpecOffsets, SpecHNamesTheOffsetsOfSpecMd) {
+  const auto header = SpecTableOffsets("## Header");
+  namespace h = header_offset;
+  const std::map<std::string, std::size_t> named = {
+      {"magic", h::kMagic},
+      {"version_major", h::kVersionMajor},
+      {"version_minor", h::kVersionMinor},
+      {"header_size", h::kHeaderSize},
+      {"flags", h::kFlags},
+      {"section_count", h::kSectionCount},
+      {"section_table_offset", h::kSectionTableOffset},
+      {"bbox_min", h::kBboxMin},
+      {"bbox_max", h::kBboxMax},
+      {"root_min", h::kRootMin},
+      {"root_size", h::kRootSize},
+      {"vres", h::kVres},
+      {"depth", h::kDepth},
+      {"distribution", h::kDistribution},
+      {"brdf_entry_size", h::kBrdfEntrySize},
+      {"brdf_entry_count", h::kBrdfEntryCount},
+      {"inner_node_count", h::kInnerNodeCount},
+      {"voxel_count", h::kVoxelCount},
+      {"file_size", h::kFileSize},
+      {"header_checksum", h::kHeaderChecksum}};
+  for (const auto& [name, offset] : named) {
+    ASSERT_TRUE(header.count(name)) << name << " is not in SPEC.md's header table";
+    EXPECT_EQ(header.at(name), offset) << name;
+  }
+  const auto entry = SpecTableOffsets("## Section table");
+  namespace e = section_entry_offset;
+  EXPECT_EQ(entry, (std::map<std::string, std::size_t>{{"kind", e::kKind},
+                                                       {"reserved", 4},
+                                                       {"offset", e::kOffset},
+                                                       {"size", e::kSize},
+                                                       {"checksum", e::kChecksum}}));
+  const auto geometry = SpecTableOffsets("### GEOMETRY");
+  namespace g = geometry_offset;
+  EXPECT_EQ(geometry, (std::map<std::string, std::size_t>{{"plane_near", g::kPlaneNear},
+                                                          {"plane_far", g::kPlaneFar},
+                                                          {"normal", g::kNormal},
+                                                          {"brdf_index", g::kBrdfIndex}}));
 }
 
 }  // namespace

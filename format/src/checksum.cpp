@@ -13,7 +13,7 @@ std::uint64_t Checksum(std::span<const std::byte> bytes) {
 std::uint64_t HeaderChecksum(const std::byte* header, std::span<const std::byte> section_table) {
   XXH3_state_t* state = XXH3_createState();
   XXH3_64bits_reset(state);
-  XXH3_64bits_update(state, header, kHeaderChecksumOffset);
+  XXH3_64bits_update(state, header, header_offset::kHeaderChecksum);
   XXH3_64bits_update(state, section_table.data(), section_table.size());
   const std::uint64_t digest = XXH3_64bits_digest(state);
   XXH3_freeState(state);

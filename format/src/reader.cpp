@@ -140,8 +140,8 @@ void SvoFile::Parse() {
     Fail("truncated: " + std::to_string(size) + " bytes, shorter than the 128-byte header");
 
   // 2. Version before anything else that a newer version may have changed.
-  header_.version_major = LoadU16(h + 8);
-  header_.version_minor = LoadU16(h + 10);
+  header_.version_major = LoadU16(h + header_offset::kVersionMajor);
+  header_.version_minor = LoadU16(h + header_offset::kVersionMinor);
   if (header_.version_major != kVersionMajor) {
     const std::string theirs = VersionString(header_.version_major, header_.version_minor);
     const std::string ours = VersionString(kVersionMajor, kVersionMinor);
@@ -152,8 +152,9 @@ void SvoFile::Parse() {
   }
 
   // 3. Sizes.
-  if (LoadU32(h + 12) != kHeaderSize) Fail("bad header size " + std::to_string(LoadU32(h + 12)));
-  header_.file_size = LoadU64(h + 104);
+  const std::uint32_t header_size = LoadU32(h + header_offset::kHeaderSize);
+  if (header_size != kHeaderSize) Fail("bad header size " + std::to_string(header_size));
+  header_.file_size = LoadU64(h + header_offset::kFileSize);
   if (header_.file_size != size) {
     if (size < header_.file_size)
       Fail("truncated: " + std::to_string(size) + " bytes, the header says " +
@@ -161,8 +162,9 @@ void SvoFile::Parse() {
     Fail("size mismatch: " + std::to_string(size) + " bytes, the header says " +
          std::to_string(header_.file_size));
   }
-  const std::uint32_t section_count = LoadU32(h + 20);
-  if (LoadU64(h + 24) != kHeaderSize) Fail("bad section table offset");
+  const std::uint32_t section_count = LoadU32(h + header_offset::kSectionCount);
+  if (LoadU64(h + header_offset::kSectionTableOffset) != kHeaderSize)
+    Fail("bad section table offset");
   if (section_count == 0 || section_count > kMaxSections)
     Fail("bad section count " + std::to_string(section_count));
   const std::uint64_t table_end = kHeaderSize + std::uint64_t{section_count} * kSectionEntrySize;
@@ -170,11 +172,11 @@ void SvoFile::Parse() {
 
   // 4. Header checksum: every later field is covered.
   const std::span<const std::byte> table(h + kHeaderSize, table_end - kHeaderSize);
-  if (!ChecksumMatches(HeaderChecksum(h, table), LoadU64(h + kHeaderChecksumOffset)))
+  if (!ChecksumMatches(HeaderChecksum(h, table), LoadU64(h + header_offset::kHeaderChecksum)))
     Fail("header checksum mismatch (the header or section table is corrupted)");
 
   // 5. Header fields.
-  header_.flags = LoadU32(h + 16);
+  header_.flags = LoadU32(h + header_offset::kFlags);
   const std::uint32_t unknown = header_.flags & kRequiredFlagMask & ~kKnownRequiredFlags;
   if (unknown) {
     char hex[16];
@@ -184,21 +186,22 @@ void SvoFile::Parse() {
   auto vec = [&](std::size_t at) -> Vec3f {
     return {LoadF32(h + at), LoadF32(h + at + 4), LoadF32(h + at + 8)};
   };
-  header_.bbox_min = vec(32);
-  header_.bbox_max = vec(44);
-  header_.root_min = vec(56);
-  header_.root_size = LoadF32(h + 68);
-  header_.vres = LoadU32(h + 72);
-  header_.depth = LoadU32(h + 76);
-  const auto distribution = static_cast<std::uint8_t>(h[80]);
-  header_.brdf_entry_count = LoadU32(h + 84);
-  header_.inner_node_count = LoadU64(h + 88);
-  header_.voxel_count = LoadU64(h + 96);
+  header_.bbox_min = vec(header_offset::kBboxMin);
+  header_.bbox_max = vec(header_offset::kBboxMax);
+  header_.root_min = vec(header_offset::kRootMin);
+  header_.root_size = LoadF32(h + header_offset::kRootSize);
+  header_.vres = LoadU32(h + header_offset::kVres);
+  header_.depth = LoadU32(h + header_offset::kDepth);
+  const auto distribution = static_cast<std::uint8_t>(h[header_offset::kDistribution]);
+  header_.brdf_entry_count = LoadU32(h + header_offset::kBrdfEntryCount);
+  header_.inner_node_count = LoadU64(h + header_offset::kInnerNodeCount);
+  header_.voxel_count = LoadU64(h + header_offset::kVoxelCount);
   if (header_.depth > kMaxDepth) Fail("depth " + std::to_string(header_.depth) + " exceeds 20");
   if (header_.vres != (std::uint32_t{1} << header_.depth)) Fail("vres is not 2^depth");
   if (distribution > 2) Fail("unknown normal distribution " + std::to_string(distribution));
   header_.distribution = static_cast<Distribution>(distribution);
-  if (static_cast<std::uint8_t>(h[81]) != kBrdfEntrySize) Fail("bad BRDF entry size");
+  if (static_cast<std::uint8_t>(h[header_offset::kBrdfEntrySize]) != kBrdfEntrySize)
+    Fail("bad BRDF entry size");
   if (header_.brdf_entry_count > kMaxBrdfEntries) Fail("BRDF table larger than 65536 entries");
   if (!IsFinite(header_.bbox_min) || !IsFinite(header_.bbox_max) || !IsFinite(header_.root_min) ||
       !std::isfinite(header_.root_size) || !(header_.root_size > 0))
@@ -214,7 +217,9 @@ void SvoFile::Parse() {
   std::uint64_t previous_end = table_end;
   for (std::uint32_t i = 0; i < section_count; ++i) {
     const std::byte* e = h + kHeaderSize + std::uint64_t{i} * kSectionEntrySize;
-    SectionInfo s{LoadU32(e), LoadU64(e + 8), LoadU64(e + 16), LoadU64(e + 24)};
+    SectionInfo s{
+        LoadU32(e + section_entry_offset::kKind), LoadU64(e + section_entry_offset::kOffset),
+        LoadU64(e + section_entry_offset::kSize), LoadU64(e + section_entry_offset::kChecksum)};
     const std::string label =
         "section " + std::to_string(i) + " (kind " + std::to_string(s.kind) + ")";
     if (s.kind == 0 || (s.kind > kLastKnownSectionKind && s.kind < kFirstOptionalSectionKind))

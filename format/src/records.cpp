@@ -10,14 +10,15 @@ static_assert(std::endian::native == std::endian::little,
               "svolod maps files in place and assumes a little-endian host");
 
 void EncodeGeometry(const GeometryRecord& g, std::byte* out) {
-  StoreU16(out + 0, g.plane_near);
-  StoreU16(out + 2, g.plane_far);
-  StoreU32(out + 4, g.normal);
-  StoreU16(out + 8, g.brdf_index);
+  StoreU16(out + geometry_offset::kPlaneNear, g.plane_near);
+  StoreU16(out + geometry_offset::kPlaneFar, g.plane_far);
+  StoreU32(out + geometry_offset::kNormal, g.normal);
+  StoreU16(out + geometry_offset::kBrdfIndex, g.brdf_index);
 }
 
 GeometryRecord DecodeGeometry(const std::byte* in) {
-  return {LoadU16(in + 0), LoadU16(in + 2), LoadU32(in + 4), LoadU16(in + 8)};
+  return {LoadU16(in + geometry_offset::kPlaneNear), LoadU16(in + geometry_offset::kPlaneFar),
+          LoadU32(in + geometry_offset::kNormal), LoadU16(in + geometry_offset::kBrdfIndex)};
 }
 
 void EncodeBrdf(const BrdfParams& p, std::byte* out) {

@@ -126,37 +126,41 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
   std::vector<std::byte> out(file_size, std::byte{0});
   std::byte* h = out.data();
   std::copy(kMagic.begin(), kMagic.end(), reinterpret_cast<std::uint8_t*>(h));
-  StoreU16(h + 8, kVersionMajor);
-  StoreU16(h + 10, kVersionMinor);
-  StoreU32(h + 12, kHeaderSize);
+  StoreU16(h + header_offset::kVersionMajor, kVersionMajor);
+  StoreU16(h + header_offset::kVersionMinor, kVersionMinor);
+  StoreU32(h + header_offset::kHeaderSize, kHeaderSize);
   std::uint32_t flags = 0;
   if (c.contours) flags |= kFlagContours;
   if (inner_attributes) flags |= kFlagInnerAttributes;
-  StoreU32(h + 16, flags);
-  StoreU32(h + 20, static_cast<std::uint32_t>(sections.size()));
-  StoreU64(h + 24, kHeaderSize);
-  const float floats[] = {c.bbox_min.x, c.bbox_min.y, c.bbox_min.z, c.bbox_max.x, c.bbox_max.y,
-                          c.bbox_max.z, c.root_min.x, c.root_min.y, c.root_min.z, c.root_size};
-  for (int i = 0; i < 10; ++i) StoreF32(h + 32 + 4 * i, floats[i]);
-  StoreU32(h + 72, std::uint32_t{1} << c.depth);
-  StoreU32(h + 76, c.depth);
-  h[80] = static_cast<std::byte>(dist);
-  h[81] = static_cast<std::byte>(kBrdfEntrySize);
-  StoreU32(h + 84, static_cast<std::uint32_t>(c.brdf.size()));
-  StoreU64(h + 88, c.child_masks.size());
-  StoreU64(h + 96, c.level_counts[c.depth]);
-  StoreU64(h + 104, file_size);
+  StoreU32(h + header_offset::kFlags, flags);
+  StoreU32(h + header_offset::kSectionCount, static_cast<std::uint32_t>(sections.size()));
+  StoreU64(h + header_offset::kSectionTableOffset, kHeaderSize);
+  auto store_vec = [h](std::size_t at, Vec3f v) {
+    StoreF32(h + at, v.x), StoreF32(h + at + 4, v.y), StoreF32(h + at + 8, v.z);
+  };
+  store_vec(header_offset::kBboxMin, c.bbox_min);
+  store_vec(header_offset::kBboxMax, c.bbox_max);
+  store_vec(header_offset::kRootMin, c.root_min);
+  StoreF32(h + header_offset::kRootSize, c.root_size);
+  StoreU32(h + header_offset::kVres, std::uint32_t{1} << c.depth);
+  StoreU32(h + header_offset::kDepth, c.depth);
+  h[header_offset::kDistribution] = static_cast<std::byte>(dist);
+  h[header_offset::kBrdfEntrySize] = static_cast<std::byte>(kBrdfEntrySize);
+  StoreU32(h + header_offset::kBrdfEntryCount, static_cast<std::uint32_t>(c.brdf.size()));
+  StoreU64(h + header_offset::kInnerNodeCount, c.child_masks.size());
+  StoreU64(h + header_offset::kVoxelCount, c.level_counts[c.depth]);
+  StoreU64(h + header_offset::kFileSize, file_size);
 
   for (std::size_t i = 0; i < sections.size(); ++i) {
     std::byte* e = h + kHeaderSize + i * kSectionEntrySize;
     const auto& bytes = sections[i].bytes;
-    StoreU32(e + 0, static_cast<std::uint32_t>(sections[i].kind));
-    StoreU64(e + 8, offsets[i]);
-    StoreU64(e + 16, bytes.size());
-    StoreU64(e + 24, Checksum(bytes));
+    StoreU32(e + section_entry_offset::kKind, static_cast<std::uint32_t>(sections[i].kind));
+    StoreU64(e + section_entry_offset::kOffset, offsets[i]);
+    StoreU64(e + section_entry_offset::kSize, bytes.size());
+    StoreU64(e + section_entry_offset::kChecksum, Checksum(bytes));
     std::copy(bytes.begin(), bytes.end(), out.begin() + static_cast<std::ptrdiff_t>(offsets[i]));
   }
-  StoreU64(h + kHeaderChecksumOffset,
+  StoreU64(h + header_offset::kHeaderChecksum,
            HeaderChecksum(h, {h + kHeaderSize, sections.size() * kSectionEntrySize}));
   return out;
 }

@@ -348,10 +348,14 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
                       float t1) {
     const std::byte* g = m.GeometryRecord(node);
     if (!g) return false;
-    const format::Vec3f n = format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + 4));
+    namespace field = format::geometry_offset;
+    const format::Vec3f n =
+        format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + field::kNormal));
     const float r = m.half_diagonal[level];
-    const float d_near = format::DecodePlane(format::LoadLittle<std::uint16_t>(g + 0), r);
-    const float d_far = format::DecodePlane(format::LoadLittle<std::uint16_t>(g + 2), r);
+    const float d_near =
+        format::DecodePlane(format::LoadLittle<std::uint16_t>(g + field::kPlaneNear), r);
+    const float d_far =
+        format::DecodePlane(format::LoadLittle<std::uint16_t>(g + field::kPlaneFar), r);
     const float nv[3] = {n.x, n.y, n.z};
     const double size = m.size[level];
     double s0 = 0, sd = 0, from_centre[3];
@@ -542,7 +546,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // slab test.
     if (const std::byte* n = m.file.NormalRecord(best.node)) __builtin_prefetch(n);
     const std::byte* g = m.GeometryRecord(best.node);
-    const std::uint16_t index = g ? format::LoadU16(g + 8) : 0;
+    const std::uint16_t index = g ? format::LoadU16(g + format::geometry_offset::kBrdfIndex) : 0;
     if (m.brdf && index < m.brdf_count) __builtin_prefetch(m.brdf + format::kBrdfEntrySize * index);
   }
   return best;

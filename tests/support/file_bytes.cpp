@@ -32,9 +32,9 @@ void ResealHeader(Bytes& file) {
                                                   (file.size() - kHeaderSize) / kSectionEntrySize);
   XXH3_state_t* s = XXH3_createState();
   XXH3_64bits_reset(s);
-  XXH3_64bits_update(s, file.data(), kHeaderChecksumOffset);
+  XXH3_64bits_update(s, file.data(), header_offset::kHeaderChecksum);
   XXH3_64bits_update(s, file.data() + kHeaderSize, count * kSectionEntrySize);
-  StoreU64(file.data() + kHeaderChecksumOffset, XXH3_64bits_digest(s));
+  StoreU64(file.data() + header_offset::kHeaderChecksum, XXH3_64bits_digest(s));
   XXH3_freeState(s);
 }
 

@@ -14,7 +14,6 @@ inline constexpr std::uint16_t kVersionMajor = 1;
 inline constexpr std::uint16_t kVersionMinor = 0;
 
 inline constexpr std::size_t kHeaderSize = 128;
-inline constexpr std::size_t kHeaderChecksumOffset = 120;
 inline constexpr std::size_t kSectionEntrySize = 32;
 inline constexpr std::size_t kSectionAlignment = 64;
 inline constexpr std::uint32_t kMaxSections = 64;
@@ -26,6 +25,51 @@ inline constexpr std::size_t kChildDescriptorSize = 4;
 // NODES links are relative to a base stored once per block of this many nodes (SPEC.md, NODES).
 inline constexpr unsigned kNodeBlockShift = 16;
 inline constexpr std::uint64_t kNodeBlockSize = std::uint64_t{1} << kNodeBlockShift;
+
+// The byte offset of every field of the fixed layouts, as SPEC.md's tables give them (each
+// field's type beside it; all little-endian). The reader, the writer, the runtime and the tests
+// address the bytes through these alone. Fields are loaded one by one (codecs.h), not read in
+// place as structs, because a section's records need not be aligned.
+
+// The header (SPEC.md, "Header"): kHeaderSize bytes at offset 0.
+namespace header_offset {
+inline constexpr std::size_t kMagic = 0;                // u8[8]
+inline constexpr std::size_t kVersionMajor = 8;         // u16
+inline constexpr std::size_t kVersionMinor = 10;        // u16
+inline constexpr std::size_t kHeaderSize = 12;          // u32
+inline constexpr std::size_t kFlags = 16;               // u32
+inline constexpr std::size_t kSectionCount = 20;        // u32
+inline constexpr std::size_t kSectionTableOffset = 24;  // u64
+inline constexpr std::size_t kBboxMin = 32;             // f32[3]
+inline constexpr std::size_t kBboxMax = 44;             // f32[3]
+inline constexpr std::size_t kRootMin = 56;             // f32[3]
+inline constexpr std::size_t kRootSize = 68;            // f32
+inline constexpr std::size_t kVres = 72;                // u32
+inline constexpr std::size_t kDepth = 76;               // u32
+inline constexpr std::size_t kDistribution = 80;        // u8
+inline constexpr std::size_t kBrdfEntrySize = 81;       // u8
+inline constexpr std::size_t kBrdfEntryCount = 84;      // u32
+inline constexpr std::size_t kInnerNodeCount = 88;      // u64
+inline constexpr std::size_t kVoxelCount = 96;          // u64
+inline constexpr std::size_t kFileSize = 104;           // u64
+inline constexpr std::size_t kHeaderChecksum = 120;     // u64, over bytes 0..119 and the table
+}  // namespace header_offset
+
+// One entry of the section table (SPEC.md, "Section table"): kSectionEntrySize bytes.
+namespace section_entry_offset {
+inline constexpr std::size_t kKind = 0;       // u32
+inline constexpr std::size_t kOffset = 8;     // u64
+inline constexpr std::size_t kSize = 16;      // u64
+inline constexpr std::size_t kChecksum = 24;  // u64
+}  // namespace section_entry_offset
+
+// One record of GEOMETRY and INNER_GEOMETRY (SPEC.md, "GEOMETRY"): kGeometryRecordSize bytes.
+namespace geometry_offset {
+inline constexpr std::size_t kPlaneNear = 0;  // u16
+inline constexpr std::size_t kPlaneFar = 2;   // u16
+inline constexpr std::size_t kNormal = 4;     // u32, octahedral
+inline constexpr std::size_t kBrdfIndex = 8;  // u16
+}  // namespace geometry_offset
 
 // Header flags. Bits 0-15 are required (a reader refuses unknown ones), 16-31 optional.
 enum HeaderFlags : std::uint32_t {
