@@ -16,7 +16,6 @@ add_library(svolod_baker
   src/normal_fit.cpp
   src/json_input.cpp
   src/memory_budget.cpp
-  src/resolution.cpp
   src/texture_cache.cpp)
 add_library(svolod::baker ALIAS svolod_baker)
 target_include_directories(svolod_baker PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -11,6 +11,7 @@ add_library(svolod_scene
   src/group_bake.cpp
   src/lod_selection.cpp
   src/prepare.cpp
+  src/resolution.cpp
   src/resource_estimate.cpp
   src/scene.cpp
   src/scene_gltf.cpp

@@ -36,7 +36,7 @@ bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptio
   return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
 }
 
-double Extent(const baker::Box3& b) {
+double Extent(const Box3& b) {
   return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 

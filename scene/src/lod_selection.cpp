@@ -14,20 +14,20 @@ void Normalize3(double v[3]) {
     for (int a = 0; a < 3; ++a) v[a] /= len;
 }
 
-baker::Box3 EmptyBox() {
-  baker::Box3 b;
+Box3 EmptyBox() {
+  Box3 b;
   for (int a = 0; a < 3; ++a) b.min[a] = 1e300, b.max[a] = -1e300;
   return b;
 }
 
-void Grow(baker::Box3& b, const baker::Box3& other) {
+void Grow(Box3& b, const Box3& other) {
   for (int a = 0; a < 3; ++a) {
     b.min[a] = std::min(b.min[a], other.min[a]);
     b.max[a] = std::max(b.max[a], other.max[a]);
   }
 }
 
-bool IsEmpty(const baker::Box3& b) {
+bool IsEmpty(const Box3& b) {
   return b.min[0] > b.max[0];
 }
 
@@ -110,7 +110,7 @@ class Selector {
   struct Element {
     bool is_node;
     int id;
-    baker::Box3 box;
+    Box3 box;
   };
 
   bool Overrides(int n) const {
@@ -165,11 +165,11 @@ class Selector {
         out_.triangle_items.push_back(e.id);
       return;
     }
-    baker::Box3 box = EmptyBox();
-    baker::Box3 centroids = EmptyBox();
+    Box3 box = EmptyBox();
+    Box3 centroids = EmptyBox();
     for (std::size_t k = begin; k < end; ++k) {
       Grow(box, elements[k].box);
-      baker::Box3 c;
+      Box3 c;
       for (int a = 0; a < 3; ++a)
         c.min[a] = c.max[a] = 0.5 * (elements[k].box.min[a] + elements[k].box.max[a]);
       Grow(centroids, c);
@@ -230,8 +230,8 @@ class Selector {
     for (int c : node.children) CollectAlways(c, out);
   }
 
-  baker::Box3 BoxOf(const std::vector<int>& items) const {
-    baker::Box3 b = EmptyBox();
+  Box3 BoxOf(const std::vector<int>& items) const {
+    Box3 b = EmptyBox();
     for (int item : items) Grow(b, items_[static_cast<std::size_t>(item)].box);
     return b;
   }
@@ -242,7 +242,7 @@ class Selector {
   const LodSettings& settings_;
   std::vector<LodMode> mode_;
   std::vector<double> lambda_;
-  std::vector<baker::Box3> box_;
+  std::vector<Box3> box_;
   std::vector<bool> whole_;
   std::vector<int> state_;
   LodSelection out_;
@@ -267,7 +267,7 @@ LodView MakeLodView(const runtime::Camera& camera, int width, int height) {
   return v;
 }
 
-bool OutsideFrustum(const LodView& view, const baker::Box3& box) {
+bool OutsideFrustum(const LodView& view, const Box3& box) {
   // Inward normals of the four side planes through the eye, and the near plane at the eye.
   double planes[5][3];
   for (int a = 0; a < 3; ++a) {
@@ -291,12 +291,12 @@ bool OutsideFrustum(const LodView& view, const baker::Box3& box) {
 }
 
 bool TestGroup(const LodView& view, const LodSettings& settings, double lambda, LodGroup& group) {
-  group.vres = baker::RequiredResolution(view.pinhole, group.box);  // Eq. (1)
+  group.vres = RequiredResolution(view.pinhole, group.box);  // Eq. (1)
   group.offscreen = OutsideFrustum(view, group.box);
   group.lambda = lambda * (group.offscreen ? settings.offscreen_multiplier : 1);
   const auto vmax = static_cast<std::uint32_t>(std::max(1.0, settings.vmax));
-  group.bake_vres = baker::BakeResolution(group.vres, group.lambda, vmax);
-  return group.lambda > 0 && baker::PassesLodTest(group.vres, group.lambda, settings.vmax);  // (2)
+  group.bake_vres = BakeResolution(group.vres, group.lambda, vmax);
+  return group.lambda > 0 && PassesLodTest(group.vres, group.lambda, settings.vmax);  // (2)
 }
 
 LodSelection SelectLod(std::span<const LodNode> nodes, std::span<const int> roots,

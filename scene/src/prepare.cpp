@@ -34,10 +34,8 @@ double Since(Clock::time_point start) {
 namespace {
 
 // PixelSubdivLevel's target edge in object units, or a negative value with the eye inside.
-double PixelTarget(const LodView& view, const baker::Box3& world_bounds,
-                   double object_to_world_scale) {
-  const double d =
-      baker::RayDiameter(view.pinhole, baker::DistanceToBox(view.pinhole.eye, world_bounds));
+double PixelTarget(const LodView& view, const Box3& world_bounds, double object_to_world_scale) {
+  const double d = RayDiameter(view.pinhole, DistanceToBox(view.pinhole.eye, world_bounds));
   const double target = d / object_to_world_scale;
   if (!(target > 0) || !std::isfinite(target)) return -1;
   return std::min(target, 3e38);  // a float: far enough away, level 0
@@ -45,15 +43,15 @@ double PixelTarget(const LodView& view, const baker::Box3& world_bounds,
 
 }  // namespace
 
-int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
-                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3& world_bounds,
+                     double object_to_world_scale, int max_level) {
   const double target = PixelTarget(view, world_bounds, object_to_world_scale);
   if (target < 0) return max_level;  // eye inside: finest
   return baker::ChooseSubdivLevel(cage, static_cast<float>(target), max_level);
 }
 
-int PixelSubdivLevel(double median_edge_length, const LodView& view,
-                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level) {
+int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3& world_bounds,
+                     double object_to_world_scale, int max_level) {
   const double target = PixelTarget(view, world_bounds, object_to_world_scale);
   if (target < 0) return max_level;
   return baker::SubdivLevelForEdge(median_edge_length, static_cast<float>(target), max_level);

@@ -153,8 +153,8 @@ runtime::Transform Compose(const runtime::Transform& a, const runtime::Transform
   return out;
 }
 
-baker::Box3 TransformBox(const runtime::Transform& t, const baker::Box3& box) {
-  baker::Box3 out;
+Box3 TransformBox(const runtime::Transform& t, const Box3& box) {
+  Box3 out;
   for (int a = 0; a < 3; ++a) out.min[a] = 1e300, out.max[a] = -1e300;
   for (int corner = 0; corner < 8; ++corner) {
     const runtime::Vec3 p = t.Point({static_cast<float>((corner & 1) ? box.max[0] : box.min[0]),

@@ -137,9 +137,9 @@ class SceneJsonReader {
     if (j.contains("width")) c.width = Integer(j["width"], 1, 1 << 15, "camera.width");
     if (j.contains("height")) c.height = Integer(j["height"], 1, 1 << 15, "camera.height");
     if (j.contains("aperture"))
-      c.aperture = static_cast<float>(NonNegative(j["aperture"], "camera.aperture"));
+      c.camera.aperture_radius = static_cast<float>(NonNegative(j["aperture"], "camera.aperture"));
     if (j.contains("focus_distance"))
-      c.focus_distance =
+      c.camera.focus_distance =
           static_cast<float>(NonNegative(j["focus_distance"], "camera.focus_distance"));
     const runtime::Vec3 forward = c.camera.target - c.camera.eye;
     if (!(Dot(forward, forward) > 0)) Fail("camera", "eye and target coincide");

@@ -25,7 +25,7 @@
 #include "image_io.h"
 #include "progress.h"
 #include "svolod/baker/import.h"
-#include "svolod/baker/resolution.h"
+#include "svolod/baker/sample.h"
 #include "svolod/format/error.h"
 #include "svolod/runtime/image_error.h"
 

@@ -40,7 +40,7 @@ ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::Ren
     stats.warnings.insert(stats.warnings.end(), cage.warnings.begin(), cage.warnings.end());
     const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
     Grow(read, {b.min[0], b.min[1], b.min[2]}, {b.max[0], b.max[1], b.max[2]});
-    baker::Box3& box = read.cage_bounds.emplace_back();
+    scene::Box3& box = read.cage_bounds.emplace_back();
     for (int a = 0; a < 3; ++a) box.min[a] = b.min[a], box.max[a] = b.max[a];
     read.mesh_paths.push_back(path);
     read.cages.push_back(std::move(cage));

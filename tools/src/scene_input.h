@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "svolod/baker/mesh.h"
-#include "svolod/baker/resolution.h"
 #include "svolod/runtime/path_tracer.h"
 #include "svolod/runtime/render_scene.h"
+#include "svolod/scene/resolution.h"
 
 namespace svolod::tools {
 
@@ -27,7 +27,7 @@ struct SceneInputStats {
 struct ReadInputs {
   std::vector<std::filesystem::path> mesh_paths;
   std::vector<baker::PolyMesh> cages;
-  std::vector<baker::Box3> cage_bounds;  // per cage, for its pixel-sized tessellation
+  std::vector<scene::Box3> cage_bounds;  // per cage, for its pixel-sized tessellation
   runtime::Vec3 bounds_min{1e30f, 1e30f, 1e30f}, bounds_max{-1e30f, -1e30f, -1e30f};
 };
 

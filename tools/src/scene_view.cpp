@@ -78,11 +78,7 @@ std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size
 runtime::Camera ChooseCamera(const SceneViewOptions& o, const std::optional<scene::CameraSpec>& own,
                              runtime::Vec3 lo, runtime::Vec3 hi) {
   runtime::Camera camera = runtime::FrameBounds(lo, hi);
-  if (own) {
-    camera = own->camera;
-    camera.aperture_radius = own->aperture;
-    camera.focus_distance = own->focus_distance;
-  }
+  if (own) camera = own->camera;
   if (const auto c = ParseFloats(o.camera, 10)) {
     camera.eye = {(*c)[0], (*c)[1], (*c)[2]}, camera.target = {(*c)[3], (*c)[4], (*c)[5]};
     camera.up = {(*c)[6], (*c)[7], (*c)[8]}, camera.vertical_fov_degrees = (*c)[9];

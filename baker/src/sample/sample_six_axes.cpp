@@ -13,9 +13,9 @@
 
 #include "../release_freed_memory.h"
 #include "embree_scene.h"
-#include "svolod/baker/resolution.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
+#include "svolod/format/spec.h"
 #include "svolod/format/split_mix.h"
 
 namespace svolod::baker {
@@ -189,6 +189,12 @@ struct RayGrid {
 };
 
 }  // namespace
+
+std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
+  std::uint32_t r = 1;
+  while (r < v && r < (1u << format::kMaxDepth)) r <<= 1;
+  return r;
+}
 
 void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options) {
   float size = 0;

@@ -11,7 +11,6 @@
 
 #include "svolod/baker/build_svo.h"
 #include "svolod/baker/mesh.h"
-#include "svolod/baker/resolution.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/spec.h"

@@ -61,6 +61,10 @@ struct SurfaceSample {
 // without extent.
 void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options);
 
+// The smallest power of two >= v, at most 2^format::kMaxDepth: the octree resolution that holds
+// voxels of 1 / v of an extent (FitRootCube).
+std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);
+
 // The fewest leaf voxels a first-hit bake with these options can give the mesh, counted before
 // any work: along each axis, the voxel columns whose whole face one triangle's projection covers.
 // Every ray cast into such a column hits, so it holds at least one voxel; the axis that counts

@@ -12,25 +12,12 @@
 #include <memory>
 #include <vector>
 
+#include "svolod/runtime/camera.h"
 #include "svolod/runtime/environment_map.h"
 #include "svolod/runtime/math.h"
 #include "svolod/runtime/render_scene.h"
 
 namespace svolod::runtime {
-
-// A perspective camera; with aperture_radius > 0 a thin lens (PBR 4th ed. Section 5.2.3): rays
-// leave a point on the lens disk of that radius (world units), drawn with Shirley and Chiu's
-// concentric mapping, towards the point where the pinhole ray through the pixel meets the plane
-// of focus, focus_distance in front of the eye along the view axis (0: the distance from eye to
-// target). Points on that plane stay sharp; a point at distance z blurs into a disk of radius
-// aperture_radius |z - focus| / z on the plane of focus. aperture_radius = 0 is the pinhole
-// camera, and the same image bit for bit.
-struct Camera {
-  Vec3 eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
-  float vertical_fov_degrees = 40;
-  float aperture_radius = 0;
-  float focus_distance = 0;
-};
 
 // The pinhole rays of a camera through an image: the primary rays of the path tracer, the group
 // view and the normal divergence, which therefore see the same pixels at the same footprint.
@@ -46,12 +33,6 @@ struct PinholeRays {
   float pixel_spread = 0;
   int width = 0, height = 0;
 };
-
-// What makes a camera untraceable, as a phrase ("the eye equals the target"), or "" for none:
-// non-finite or out-of-range values (beyond format::kMaxCoordinate), eye at the target, an up
-// vector of zero length or along the view, a field of view outside (0, 180) degrees, a negative
-// aperture or focus distance.
-std::string CameraProblem(const Camera& camera);
 
 // The light from infinitely far away: a constant radiance, or a lat-long HDR map
 // (environment_map.h for the mapping) times `intensity`, turned by `rotation_degrees` about +Y
@@ -130,8 +111,5 @@ inline constexpr float kShadowRaySpread = 0.05f;
 Image RenderImage(const RenderScene& scene, const Camera& camera, const Environment& environment,
                   const Sun& sun, const RenderSettings& settings, RenderStats* stats = nullptr,
                   const std::function<void(double)>& progress = {});
-
-// A camera that frames the scene's bounds from the front-right-above.
-Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees = 40);
 
 }  // namespace svolod::runtime

@@ -9,16 +9,18 @@
 #include <span>
 #include <vector>
 
-#include "svolod/baker/resolution.h"
-#include "svolod/runtime/path_tracer.h"
-#include "svolod/scene/scene.h"
+#include "svolod/runtime/camera.h"
+#include "svolod/scene/resolution.h"
 
 namespace svolod::scene {
+
+// Per-node LOD overrides (SCHEMA.md), inherited by the subtree until a descendant sets its own.
+enum class LodMode { kInherit, kAuto, kNever, kAlways };
 
 // The camera as the selection needs it: Eq. (1)'s pinhole (eye, fov, image height) and the
 // frustum for the off-screen multiplier.
 struct LodView {
-  baker::PinholeView pinhole;
+  PinholeView pinhole;
   double forward[3] = {0, 0, -1}, right[3] = {1, 0, 0}, up[3] = {0, 1, 0};
   double tan_half_x = 0.5, tan_half_y = 0.5;
 };
@@ -26,7 +28,7 @@ LodView MakeLodView(const runtime::Camera& camera, int width, int height);
 
 // True when the box lies entirely outside the view frustum (behind the eye or beyond one of the
 // four side planes). Conservative: a box that straddles a plane corner may count as inside.
-bool OutsideFrustum(const LodView& view, const baker::Box3& box);
+bool OutsideFrustum(const LodView& view, const Box3& box);
 
 struct LodSettings {
   double lambda = 1;  // the user's LOD tolerance, voxel extent in pixels; 0: all triangles
@@ -45,13 +47,13 @@ struct LodNode {
 // One piece of geometry: its world box, and whether it may be baked at all (emissive geometry
 // may not: an SVO stores no emission).
 struct LodItem {
-  baker::Box3 box;
+  Box3 box;
   bool bakeable = true;
 };
 
 struct LodGroup {
   std::vector<int> items;  // replaced by one SVO
-  baker::Box3 box;
+  Box3 box;
   double vres = 0;    // Eq. (1) for the group's box
   double lambda = 0;  // the lambda it was tested with, off-screen multiplier included
   std::uint32_t bake_vres = 1;

@@ -98,11 +98,11 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
 // `world_bounds` nearest the eye, in object units (`object_to_world_scale` converts), never finer
 // (baker::ChooseSubdivLevel, so a cage already finer renders as it is), at most max_level. The
 // eye inside the bounds gets max_level.
-int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view,
-                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level);
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3& world_bounds,
+                     double object_to_world_scale, int max_level);
 // The same for a cage whose baker::MedianEdgeLength is known (MeshAsset::median_edge_length).
-int PixelSubdivLevel(double median_edge_length, const LodView& view,
-                     const baker::Box3& world_bounds, double object_to_world_scale, int max_level);
+int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3& world_bounds,
+                     double object_to_world_scale, int max_level);
 
 // The cache key of a group bake: the cages (geometry, UVs, creases), their materials and the
 // bytes of every texture they read, each instance's transform and subdivision level, the bake

@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "svolod/baker/mesh.h"
-#include "svolod/baker/resolution.h"
 #include "svolod/runtime/math.h"
 #include "svolod/runtime/path_tracer.h"
 #include "svolod/runtime/render_scene.h"
+#include "svolod/scene/lod_selection.h"
+#include "svolod/scene/resolution.h"
 
 namespace svolod::scene {
 
@@ -29,7 +30,7 @@ struct MeshAsset {
   // Linear emitted radiance per cage material (same order as cage->materials).
   std::vector<runtime::Vec3> emission;
   // Object-space bounds of anything tessellation and displacement can make of the cage.
-  baker::Box3 bounds;
+  Box3 bounds;
   // baker::MedianEdgeLength of the cage, once: every instance's level is chosen by it.
   double median_edge_length = 0;
   // The cage's surface area (CageArea, resource_estimate.h), once: a group's bake estimate sums
@@ -37,9 +38,6 @@ struct MeshAsset {
   double cage_area = 0;
   bool emissive() const;
 };
-
-// Per-node LOD overrides (SCHEMA.md), inherited by the subtree until a descendant sets its own.
-enum class LodMode { kInherit, kAuto, kNever, kAlways };
 
 struct SceneNode {
   std::string name;
@@ -59,7 +57,6 @@ struct EnvironmentSpec {
 struct CameraSpec {
   runtime::Camera camera;
   int width = 0, height = 0;  // 0: not given
-  float aperture = 0, focus_distance = 0;
 };
 
 // A camera a scene file holds: glTF nodes that instance a camera, in document order.
@@ -120,7 +117,7 @@ struct Instance {
   int node = -1;
   int mesh = -1;
   runtime::Transform to_world;
-  baker::Box3 world_bounds;
+  Box3 world_bounds;
   std::string path;  // node names from the root, "city/block_0/tower_1"
 };
 std::vector<Instance> FlattenInstances(const Scene& scene);
@@ -131,7 +128,7 @@ std::vector<std::string> NodePaths(const Scene& scene);
 
 // a * b: apply b, then a.
 runtime::Transform Compose(const runtime::Transform& a, const runtime::Transform& b);
-baker::Box3 TransformBox(const runtime::Transform& t, const baker::Box3& box);
+Box3 TransformBox(const runtime::Transform& t, const Box3& box);
 // Uniform part of a transform: the cube root of |det|, world units per object unit.
 double UniformScale(const runtime::Transform& t);
 

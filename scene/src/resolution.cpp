@@ -1,13 +1,11 @@
-#include "svolod/baker/resolution.h"
+#include "svolod/scene/resolution.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
-#include "svolod/format/spec.h"
-
-namespace svolod::baker {
+namespace svolod::scene {
 
 double DistanceToBox(const double point[3], const Box3& box) {
   double sum = 0;
@@ -45,10 +43,4 @@ std::uint32_t BakeResolution(double vres, double lambda, std::uint32_t vmax) {
       std::clamp(std::ceil(wanted * (1 - 1e-9)), 1.0, static_cast<double>(std::max(1u, vmax))));
 }
 
-std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
-  std::uint32_t r = 1;
-  while (r < v && r < (1u << format::kMaxDepth)) r <<= 1;
-  return r;
-}
-
-}  // namespace svolod::baker
+}  // namespace svolod::scene

@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-namespace svolod::baker {
+namespace svolod::scene {
 
 struct Box3 {
   double min[3] = {0, 0, 0};
@@ -36,8 +36,4 @@ bool PassesLodTest(double vres, double lambda, double vmax);
 // next power of two (FitRootCube), so lambda keeps meaning voxel extent in pixels.
 std::uint32_t BakeResolution(double vres, double lambda, std::uint32_t vmax);
 
-// The smallest power of two >= v, at most 2^format::kMaxDepth: the octree resolution that holds
-// voxels of 1 / v of an extent (FitRootCube).
-std::uint32_t PowerOfTwoAtLeast(std::uint32_t v);
-
-}  // namespace svolod::baker
+}  // namespace svolod::scene
