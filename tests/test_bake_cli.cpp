@@ -17,6 +17,7 @@
 #include <set>
 
 #include "support/cli.h"
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "svolod/format/reader.h"
 
@@ -116,7 +117,7 @@ TEST(BakeCli, DracoAndPlyBunnyGiveMatchingOccupancy) {
   const double jaccard =
       static_cast<double>(common) / static_cast<double>(ca.size() + cb.size() - common);
   EXPECT_GT(jaccard, 0.9) << ca.size() << " vs " << cb.size();
-  RecordProperty("occupancy_jaccard", std::to_string(jaccard));
+  test_support::RecordFigure("occupancy_jaccard", jaccard);
 }
 
 TEST(BakeCli, OpenSubdivRegressionCagesWithCreasesTessellate) {

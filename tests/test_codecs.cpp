@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/figures.h"
 #include "svolod/format/codecs.h"
 #include "svolod/format/morton.h"
 
@@ -54,7 +55,7 @@ TEST(Octahedral, MillionRandomDirectionsWithinBound) {
     worst = std::max(worst, AngleDegrees(n, DecodeOctahedral(EncodeOctahedral(n))));
   }
   EXPECT_LT(worst, 0.003);  // measured 0.00247 over these directions
-  RecordProperty("worst_angle_degrees", std::to_string(worst));
+  test_support::RecordFigure("worst_angle_degrees", worst);
 }
 
 TEST(Octahedral, AxesAndDegenerateInputs) {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <random>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/random_octree.h"
 #include "svolod/format/error.h"
@@ -280,7 +281,7 @@ TEST(Corruption, RandomFlipsWithResealedChecksumsNeverCrashTraversal) {
   }
   // Flips inside octahedral normals or plane codes can leave a valid file, most others not.
   EXPECT_GT(rejected, 1000);
-  RecordProperty("rejected_of_2000", std::to_string(rejected));
+  test_support::RecordFigure("rejected_of_2000", rejected);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 //  - the white furnace (directional albedo of base_color = 1);
 //  - reciprocity, known answers, and the consistency of the sample records.
 // Every random number comes from a seeded generator: the results are deterministic.
+#include "support/figures.h"
 #include "svolod/runtime/disney_brdf.h"
 
 #include <gtest/gtest.h>
@@ -327,10 +328,10 @@ TEST(DisneyBrdfChi2, SamplerMatchesPdf) {
       const DisneyMaterial& m = c.material;
       const Chi2Outcome r = RunChi2(m, wo, kChi2Samples, seed++,
                                     [&](Vec3 wi) { return double(DisneyPdf(m, wo, wi)); });
-      std::printf(
-          "chi2 %-20s theta_o %4.1f: chi2 %8.2f dof %3d p %.4f  int pdf %.6f  accepted %.6f\n",
-          c.name.c_str(), theta, r.statistic, r.dof, r.p_value, r.pdf_integral,
-          r.accepted_fraction);
+      test_support::RecordFigure(test_support::FigureKey("chi2_p", c.name, "theta_o", theta),
+                                 r.p_value);
+      test_support::RecordFigure(test_support::FigureKey("pdf_integral", c.name, "theta_o", theta),
+                                 r.pdf_integral);
       min_p = std::min(min_p, r.p_value);
       EXPECT_TRUE(r.error.empty()) << c.name << " theta_o " << theta << ":" << r.error;
       EXPECT_GT(r.p_value, alpha) << c.name << " theta_o " << theta << ": chi2 " << r.statistic
@@ -339,8 +340,9 @@ TEST(DisneyBrdfChi2, SamplerMatchesPdf) {
       EXPECT_LE(r.pdf_integral, 1.0 + 1e-5) << c.name << " theta_o " << theta;
     }
   }
-  std::printf("chi2: %d tests, Sidak-corrected significance %.3g, smallest p-value %.4f\n", tests,
-              alpha, min_p);
+  test_support::RecordFigure("chi2_tests", tests);
+  test_support::RecordFigure("chi2_sidak_significance", alpha);
+  test_support::RecordFigure("chi2_smallest_p", min_p);
 }
 
 double HemisphereIntegral(const PdfFunction& f, Vec3 wo) {
@@ -360,8 +362,7 @@ TEST(DisneyBrdfChi2, RejectsWrongPdf) {
   const Vec3 wo = DirectionDeg(45.0, kIncidentPhi);
   const Chi2Outcome r =
       RunChi2(m, wo, kChi2Samples, 99, [&](Vec3 wi) { return double(DisneyPdf(wrong, wo, wi)); });
-  std::printf("chi2 roughness 0.5 vs pdf 0.55: chi2 %.1f dof %d p %.3g\n", r.statistic, r.dof,
-              r.p_value);
+  test_support::RecordFigure("wrong_roughness_chi2_p", r.p_value);
   EXPECT_LT(r.p_value, 1e-6);
 
   // Clearcoat only (black metal at normal incidence: the specular weight is F(1) = 0): replace
@@ -381,7 +382,7 @@ TEST(DisneyBrdfChi2, RejectsWrongPdf) {
       HemisphereIntegral(no_jacobian, wo_cc);
   const Chi2Outcome r2 =
       RunChi2(cc, wo_cc, kChi2Samples, 98, [&](Vec3 wi) { return scale * no_jacobian(wi); });
-  std::printf("chi2 clearcoat without Jacobian: chi2 %.1f p %.3g\n", r2.statistic, r2.p_value);
+  test_support::RecordFigure("clearcoat_without_jacobian_chi2_p", r2.p_value);
   EXPECT_LT(r2.p_value, 1e-6);
 }
 
@@ -397,7 +398,7 @@ TEST(DisneyBrdfPdf, IntegratesToAtMostOne) {
   ASSERT_EQ(DisneyLobeSelection(diffuse, normal).diffuse, 1.0f);
   const double d =
       HemisphereIntegral([&](Vec3 wi) { return DisneyPdf(diffuse, normal, wi); }, normal);
-  std::printf("int pdf diffuse: %.7f\n", d);
+  test_support::RecordFigure("pdf_integral_diffuse", d);
   EXPECT_NEAR(d, 1.0, 1e-5);
   DisneyMaterial metal;
   metal.metallic = 1;
@@ -408,8 +409,7 @@ TEST(DisneyBrdfPdf, IntegratesToAtMostOne) {
   // reflection falls below the horizon exactly when theta_h > 45 degrees: GGX puts
   // alpha^2 / (1 + alpha^2) of its mass there (the CDF of tan^2 theta_h is t / (alpha^2 + t)).
   const double alpha2 = std::pow(0.2, 4.0);
-  std::printf("int pdf metal r0.2 normal incidence: %.7f (analytic %.7f)\n", s,
-              1.0 - alpha2 / (1.0 + alpha2));
+  test_support::RecordFigure("pdf_integral_metal_r0.2_normal", s);
   EXPECT_NEAR(s, 1.0 - alpha2 / (1.0 + alpha2), 1e-5);
   // Rough and grazing: below 1, never above.
   Pcg32 rng(7);
@@ -473,8 +473,8 @@ TEST(DisneyBrdfFurnace, AlbedoOfWhiteMaterial) {
         m.roughness = r;
         m.metallic = mt;
         const Albedo a = MonteCarloAlbedo(m, DirectionDeg(t, kIncidentPhi), kSamples, seed++);
-        std::printf("furnace r %.2f metallic %.1f theta_o %4.1f: %.4f +- %.4f\n", r, mt, t, a.mean,
-                    a.sigma);
+        test_support::RecordFigure(
+            test_support::FigureKey("furnace_r", r, "metallic", mt, "theta_o", t), a.mean);
         max_any = std::max(max_any, a.mean);
         if (mt == 1.0f) {
           max_metal = std::max(max_metal, a.mean);
@@ -488,7 +488,8 @@ TEST(DisneyBrdfFurnace, AlbedoOfWhiteMaterial) {
       }
     }
   }
-  std::printf("furnace maxima: metal %.4f, any %.4f\n", max_metal, max_any);
+  test_support::RecordFigure("furnace_max_metal", max_metal);
+  test_support::RecordFigure("furnace_max_any", max_any);
 }
 
 // Importance sampling is unbiased: the Monte Carlo albedo agrees with a quadrature of f cos.
@@ -501,8 +502,8 @@ TEST(DisneyBrdfFurnace, MonteCarloMatchesQuadrature) {
     const double quad = HemisphereIntegral(
         [&](Vec3 wi) { return double(Luminance(DisneyEval(m, wo, wi))) * wi.z; }, wo);
     const Albedo mc = MonteCarloAlbedo(m, wo, 200000, seed++);
-    std::printf("albedo %-20s theta_o 60: quadrature %.5f, Monte Carlo %.5f +- %.5f\n",
-                c.name.c_str(), quad, mc.mean, mc.sigma);
+    test_support::RecordFigure(test_support::FigureKey("albedo_quadrature", c.name), quad);
+    test_support::RecordFigure(test_support::FigureKey("albedo_monte_carlo", c.name), mc.mean);
     EXPECT_NEAR(mc.mean, quad, 4.0 * mc.sigma + 1e-4) << c.name;
   }
 }
@@ -545,7 +546,7 @@ TEST(DisneyBrdfProperties, Reciprocity) {
       ASSERT_LE(rel, 1e-4) << "pair " << k << " channel " << c;
     }
   }
-  std::printf("reciprocity: largest relative difference %.3g\n", worst);
+  test_support::RecordFigure("reciprocity_largest_relative_difference", worst);
 }
 
 TEST(DisneyBrdfProperties, BelowHorizon) {

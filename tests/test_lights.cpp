@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <oneapi/tbb/global_control.h>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/statistics.h"
 
@@ -282,9 +283,7 @@ TEST(EnvironmentMap, SamplerMatchesItsPdf) {
   const auto r = ChiSquareOnTheMapGrid(
       64, 32, [&](Rng& rng) { return map->Sample(rng.Uniform2()).direction; },
       [&](Vec3 d) { return map->Pdf(d); }, [](Vec3 d) { return d; }, 2000000);
-  std::printf("[chi2] map sampler: chi2 = %.1f, dof = %d, p = %.4f (reject below %.4f)\n", r.chi2,
-              r.dof, r.p_value, kAlpha);
-  RecordProperty("map_chi2_p", std::to_string(r.p_value));
+  test_support::RecordFigure("map_chi2_p", r.p_value);
   EXPECT_EQ(r.outside_support, 0u);
   EXPECT_GT(r.dof, 1000);
   EXPECT_GE(r.p_value, kAlpha);
@@ -308,8 +307,7 @@ TEST(EnvironmentMap, SamplerMatchesItsPdf) {
                     std::sin(a) * d.x + std::cos(a) * d.z};
       },
       1000000);
-  std::printf("[chi2] rotated environment: chi2 = %.1f, dof = %d, p = %.4f\n", rotated.chi2,
-              rotated.dof, rotated.p_value);
+  test_support::RecordFigure("rotated_map_chi2_p", rotated.p_value);
   EXPECT_EQ(rotated.outside_support, 0u);
   EXPECT_GE(rotated.p_value, kAlpha);
 }
@@ -339,7 +337,8 @@ TEST(EnvironmentMap, PdfIntegratesToOne) {
                                                    }));
   const double a = IntegrateOverSphere([&](Vec3 d) { return non_uniform->Pdf(d); });
   const double b = IntegrateOverSphere([&](Vec3 d) { return constant->Pdf(d); });
-  std::printf("pdf integrals: non-uniform %.5f, constant %.5f\n", a, b);
+  test_support::RecordFigure("pdf_integral_map", a);
+  test_support::RecordFigure("pdf_integral_constant", b);
   EXPECT_NEAR(a, 1.0, 5e-3);
   EXPECT_NEAR(b, 1.0, 5e-3);
   // A map of one colour samples close to uniformly: sin theta at the row centres stands for the
@@ -388,11 +387,10 @@ TEST(EnvironmentMap, ImportanceSamplingBeatsCosineSamplingOnABrightSpot) {
   }
   const double var_is = Variance(is), var_cos = Variance(cosine);
   const double se_is = std::sqrt(var_is / n), se_cos = std::sqrt(var_cos / n);
-  std::printf(
-      "bright spot irradiance: reference %.4f, importance %.4f +- %.4f, cosine %.4f +- %.4f, "
-      "variance ratio %.1f\n",
-      reference, Mean(is), se_is, Mean(cosine), se_cos, var_cos / var_is);
-  RecordProperty("variance_ratio", std::to_string(var_cos / var_is));
+  test_support::RecordFigure("irradiance_reference", reference);
+  test_support::RecordFigure("irradiance_importance_sampled", Mean(is));
+  test_support::RecordFigure("irradiance_cosine_sampled", Mean(cosine));
+  test_support::RecordFigure("variance_ratio", var_cos / var_is);
   EXPECT_NEAR(Mean(is), reference, 5 * se_is + 1e-3 * reference);
   EXPECT_NEAR(Mean(cosine), reference, 5 * se_cos + 1e-3 * reference);
   EXPECT_LT(var_is, var_cos / 100);
@@ -492,14 +490,14 @@ TEST(PathTracerLights, ConstantMapRendersLikeTheConstantEnvironment) {
   // hemisphere). Quadrature error < 1e-4; the view directions' 4.3 degree spread changes the
   // Disney BRDF by far less than 0.5%, the slack added to 5 standard errors.
   const double albedo = ReflectedRadiance(Diffuse(rho), [](Vec3) { return 1.0; });
-  std::printf("directional albedo %.4f for base colour %.2f (ratio %.4f)\n", albedo, rho,
-              albedo / rho);
+  test_support::RecordFigure("albedo_over_base_colour", albedo / rho);
   EXPECT_NEAR(albedo / rho, 1.0, 0.1);  // diffuse-like: within 10% of rho
   for (int c = 0; c < 3; ++c) {
     const PixelStats a = Stats(by_map, c), b = Stats(constant, c);
     const double expected = albedo * l[c];
-    std::printf("channel %d: map %.5f +- %.5f, constant %.5f +- %.5f, expected %.5f\n", c, a.mean,
-                a.se, b.mean, b.se, expected);
+    test_support::RecordFigure(test_support::FigureKey("channel", c, "map"), a.mean);
+    test_support::RecordFigure(test_support::FigureKey("channel", c, "constant"), b.mean);
+    test_support::RecordFigure(test_support::FigureKey("channel", c, "expected"), expected);
     EXPECT_NEAR(a.mean, expected, 5 * a.se + 5e-3 * expected);
     EXPECT_NEAR(b.mean, expected, 5 * b.se + 5e-3 * expected);
     EXPECT_NEAR(a.mean, b.mean, 5 * std::hypot(a.se, b.se) + 1e-3 * expected);
@@ -526,11 +524,10 @@ TEST(PathTracerLights, BrightSpotMapAgreesWithQuadratureWithAndWithoutLightSampl
   const PixelStats a = Stats(nee, 0), b = Stats(bsdf, 0);
   // Per-sample standard deviations: a pixel averages spp samples.
   const double sd_nee = a.sd * std::sqrt(16.0), sd_bsdf = b.sd * std::sqrt(256.0);
-  std::printf(
-      "bright spot plane: reference %.4f, MIS %.4f +- %.4f, BRDF only %.4f +- %.4f, per-sample "
-      "sd %.3f vs %.3f\n",
-      reference, a.mean, a.se, b.mean, b.se, sd_nee, sd_bsdf);
-  RecordProperty("sd_ratio", std::to_string(sd_bsdf / sd_nee));
+  test_support::RecordFigure("plane_reference", reference);
+  test_support::RecordFigure("plane_mis", a.mean);
+  test_support::RecordFigure("plane_brdf_only", b.mean);
+  test_support::RecordFigure("sd_ratio", sd_bsdf / sd_nee);
   // The quadrature puts about 16 x 220 points (phi x theta) on the 2 x 2 texel spot: 1% slack.
   EXPECT_NEAR(a.mean, reference, 5 * a.se + 0.01 * reference);
   EXPECT_NEAR(b.mean, reference, 5 * b.se + 0.01 * reference);
@@ -590,10 +587,10 @@ QuadLightResult PlaneUnderQuad(float half, int brdf_spp) {
   reflected *= da;
   lambert *= da;
   const double form_factor = 4 * CornerFormFactor(half, half, height);
-  std::printf(
-      "quad half-size %.2f: form factor %.5f; quadrature L F %.5f vs analytic %.5f; Disney "
-      "reflected %.5f (Lambertian rho L F %.5f)\n",
-      half, form_factor, lambert, le * form_factor, reflected, 0.5 * le * form_factor);
+  test_support::RecordFigure(test_support::FigureKey("quad", half, "form_factor"), form_factor);
+  test_support::RecordFigure(test_support::FigureKey("quad", half, "quadrature_over_analytic"),
+                             lambert / (le * form_factor));
+  test_support::RecordFigure(test_support::FigureKey("quad", half, "disney_reflected"), reflected);
   EXPECT_NEAR(lambert, le * form_factor, 1e-3 * le * form_factor);
 
   const int mis_spp = 16;
@@ -605,8 +602,8 @@ QuadLightResult PlaneUnderQuad(float half, int brdf_spp) {
   QuadLightResult r;
   r.sd_mis = a.sd * std::sqrt(static_cast<double>(mis_spp));
   r.sd_brdf = b.sd * std::sqrt(static_cast<double>(brdf_spp));
-  std::printf("  MIS %.5f +- %.5f, BRDF only %.5f +- %.5f, per-sample sd %.4f vs %.4f\n", a.mean,
-              a.se, b.mean, b.se, r.sd_mis, r.sd_brdf);
+  test_support::RecordFigure(test_support::FigureKey("quad", half, "mis"), a.mean);
+  test_support::RecordFigure(test_support::FigureKey("quad", half, "brdf_only"), b.mean);
   // The camera sees the plane within 0.04 of the point the reference integrates for; the
   // irradiance varies by far less than 0.5% there (slack added to 5 standard errors).
   EXPECT_NEAR(a.mean, reflected, 5 * a.se + 5e-3 * reflected);
@@ -621,7 +618,7 @@ TEST(PathTracerLights, PlaneUnderAnEmissiveQuadGetsTheFormFactorIrradiance) {
   PlaneUnderQuad(2, 64);
   // A small quad (form factor 0.06): BRDF sampling rarely hits it, emitter sampling does.
   const QuadLightResult small = PlaneUnderQuad(0.25f, 1024);
-  RecordProperty("small_quad_sd_ratio", std::to_string(small.sd_brdf / small.sd_mis));
+  test_support::RecordFigure("small_quad_sd_ratio", small.sd_brdf / small.sd_mis);
   EXPECT_LT(small.sd_mis, small.sd_brdf / 3);
 }
 
@@ -737,9 +734,9 @@ TEST(PathTracerLights, TexturedEmitterIsSeenAndSampledByItsTexture) {
   uniform.scene.Commit();
   const PixelStats c =
       Stats(RenderImage(uniform.scene, uniform.camera, black, Sun{}, Small(64, 13)), 0);
-  std::printf(
-      "textured lamp: MIS %.5f +- %.5f, BRDF only %.5f +- %.5f; uniform lamp %.5f +- %.5f\n",
-      a.mean, a.se, b.mean, b.se, c.mean, c.se);
+  test_support::RecordFigure("textured_lamp_mis", a.mean);
+  test_support::RecordFigure("textured_lamp_brdf_only", b.mean);
+  test_support::RecordFigure("uniform_lamp", c.mean);
   EXPECT_GT(a.mean, 0.01);
   EXPECT_NEAR(a.mean, b.mean, 5 * std::hypot(a.se, b.se));
   EXPECT_NEAR(a.mean, c.mean, 5 * std::hypot(a.se, c.se) + 5e-3 * c.mean);
@@ -878,12 +875,9 @@ TEST(ThinLens, PlaneOfFocusStaysSharpAndANearerPointBlurs) {
   const double pixel = 2 * 4 * std::tan(15 * kPiD / 180) / 64;
   const double coc = aperture * (4.0 - 2.0) / 2.0 / pixel, side = 0.05 * (4.0 / 2.0) / pixel;
   const double expected_var = side * side / 12 + coc * coc / 4 + 1.0 / 12;
-  std::printf(
-      "thin lens: A var %.3f -> %.3f px^2, centroid shift %.4f px; B var %.3f -> %.3f px^2 "
-      "(expected %.3f, CoC radius %.2f px); B flux %.2f -> %.2f\n",
-      a0.var, a1.var, std::hypot(a1.x - a0.x, a1.y - a0.y), b0.var, b1.var, expected_var, coc,
-      b0.total, b1.total);
-  RecordProperty("blur_variance", std::to_string(b1.var));
+  test_support::RecordFigure("focused_centroid_shift_px", std::hypot(a1.x - a0.x, a1.y - a0.y));
+  test_support::RecordFigure("defocused_expected_variance", expected_var);
+  test_support::RecordFigure("blur_variance", b1.var);
   // Sharp: the same footprint. (The lens sample follows the pixel jitter in each pixel's
   // random sequence, so A's two images agree up to rounding; the bounds allow for noise.)
   EXPECT_NEAR(a1.x, a0.x, 0.05);

@@ -6,6 +6,7 @@
 // the sampler draws, the baker fits back to the parameters it was drawn from.
 #include <gtest/gtest.h>
 
+#include "support/figures.h"
 #include "support/statistics.h"
 
 #include <algorithm>
@@ -190,8 +191,7 @@ ChiSquareResult ChiSquare(const SphereGrid& grid, const std::function<Vec3(Rng&)
 }
 
 void ExpectFits(const std::string& name, const ChiSquareResult& r) {
-  std::printf("[chi2] %-40s chi2 = %10.1f  dof = %4d  p = %.4f  (reject below %.5f)\n",
-              name.c_str(), r.chi2, r.dof, r.p_value, kAlpha);
+  test_support::RecordFigure(test_support::FigureKey("chi2_p", name), r.p_value);
   EXPECT_EQ(r.outside_support, 0u) << name << ": samples where the pdf integrates to ~0";
   EXPECT_GT(r.dof, 50) << name << ": too few cells to test anything";
   EXPECT_GE(r.p_value, kAlpha) << name << ": chi2 " << r.chi2 << " with " << r.dof << " dof";
@@ -546,8 +546,8 @@ TEST(NormalSampling, VmfRoundTripsThroughTheBakerFit) {
     }
     const baker::VmfFit fit = baker::FitVmf(normals);
     const float around = baker::VmfKappaAround(moments, ToBaker(mean));
-    std::printf("[fit] vMF kappa %7.1f: FitVmf %8.2f, VmfKappaAround %8.2f\n", kappa, fit.kappa,
-                around);
+    test_support::RecordFigure(test_support::FigureKey("vmf_kappa", kappa, "fit"), fit.kappa);
+    test_support::RecordFigure(test_support::FigureKey("vmf_kappa", kappa, "around"), around);
     EXPECT_NEAR(fit.kappa, kappa, 0.02f * kappa) << kappa;
     EXPECT_NEAR(around, kappa, 0.02f * kappa) << kappa;
     const Vec3 fitted{fit.mean_direction[0], fit.mean_direction[1], fit.mean_direction[2]};
@@ -580,8 +580,11 @@ TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
     for (int i = 0; i < count; ++i)
       m.Add(ToBaker(SampleEllipse(mean, e.alpha, e.sigma_major, e.sigma_minor, rng.Uniform2())));
     const baker::EllipseFit fit = baker::FitEllipse(m, ToBaker(mean));
-    std::printf("[fit] ellipse (%.2f, %.3f, %.3f) -> (%.3f, %.4f, %.4f)\n", e.alpha, e.sigma_major,
-                e.sigma_minor, fit.alpha, fit.sigma_major, fit.sigma_minor);
+    const std::string ellipse =
+        test_support::FigureKey("ellipse", e.alpha, e.sigma_major, e.sigma_minor);
+    test_support::RecordFigure(ellipse + "_alpha", fit.alpha);
+    test_support::RecordFigure(ellipse + "_sigma_major", fit.sigma_major);
+    test_support::RecordFigure(ellipse + "_sigma_minor", fit.sigma_minor);
     EXPECT_NEAR(fit.sigma_major, e.sigma_major, 0.01f * e.sigma_major);
     EXPECT_NEAR(fit.sigma_minor, e.sigma_minor, 0.01f * e.sigma_minor);
     if (e.sigma_major > 1.2f * e.sigma_minor) {
@@ -595,8 +598,9 @@ TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
   for (int i = 0; i < count; ++i)
     m.Add(ToBaker(SampleEllipse(mean, 0.3f, 0.3f, 0.1f, rng.Uniform2())));
   const baker::EllipseFit wide = baker::FitEllipse(m, ToBaker(mean));
-  std::printf("[fit] ellipse (0.30, 0.300, 0.100) -> (%.3f, %.4f, %.4f)\n", wide.alpha,
-              wide.sigma_major, wide.sigma_minor);
+  test_support::RecordFigure("wide_ellipse_alpha", wide.alpha);
+  test_support::RecordFigure("wide_ellipse_sigma_major", wide.sigma_major);
+  test_support::RecordFigure("wide_ellipse_sigma_minor", wide.sigma_minor);
   EXPECT_NEAR(wide.sigma_major, 0.3f, 0.02f * 0.3f);
   EXPECT_NEAR(wide.sigma_minor, 0.1f, 0.02f * 0.1f);
   EXPECT_LT(AxisAngleDifference(wide.alpha, 0.3f), 0.02);
@@ -630,8 +634,9 @@ TEST(NormalSampling, GaussRoundTripsThroughTheBakerFit) {
       ref += w * cov[e] * cov[e];
     }
     const double rel = std::sqrt(diff / ref);
-    std::printf("[fit] gauss sigma (%.3f, %.3f): relative Frobenius error %.2f%%\n", c.s_major,
-                c.s_minor, 100 * rel);
+    test_support::RecordFigure(
+        test_support::FigureKey("gauss_sigma", c.s_major, c.s_minor, "relative_frobenius_error"),
+        rel);
     EXPECT_LT(rel, 0.04);
     // The fitted deviations along the frame's rotated axes, each within a few %.
     const Frame f = Frame::FromNormal(c.mean);

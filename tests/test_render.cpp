@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/shapes.h"
 #include "svolod/baker/bake.h"
@@ -130,8 +131,8 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
     hits_without += scene.Intersect(bounce).has_value();
   }
   ASSERT_GT(rays, 1000);
-  std::printf("rays leaving the sphere: %d, hit it again %d without leaves_surface, %d with\n",
-              rays, hits_without, hits_with);
+  test_support::RecordFigure("bounce_rays", rays);
+  test_support::RecordFigure("hits_again_without_leaves_surface", hits_without);
   EXPECT_EQ(hits_with, 0);
   // The acne the rule is for: without this, a rule that did nothing would pass.
   EXPECT_GT(hits_without, 0);
@@ -183,9 +184,9 @@ TEST(PathTracer, LittleLightLeaksIntoAClosedSvo) {
   open_scene.Commit();
   s.footprint_lod = false;
   const double lit = MeanValue(RenderImage(open_scene, inside, sky, sun, s, nullptr));
-  ::testing::Test::RecordProperty("closed_mean_radiance", std::to_string(without));
-  ::testing::Test::RecordProperty("closed_mean_radiance_lod", std::to_string(with_lod));
-  ::testing::Test::RecordProperty("open_mean_radiance", std::to_string(lit));
+  test_support::RecordFigure("closed_mean_radiance", without);
+  test_support::RecordFigure("closed_mean_radiance_lod", with_lod);
+  test_support::RecordFigure("open_mean_radiance", lit);
   EXPECT_GT(lit, 4 * without) << "open " << lit << ", closed " << without;
   EXPECT_GT(lit, 0.3);
 }
@@ -357,14 +358,13 @@ TEST(PathTracer, BakedBunnyMatchesTheTriangleBunnyWithinTheNoiseFloor) {
   // (the silhouette's voxel steps).
   const double noise = Rmse(truth, truth2), error = Rmse(truth, lod);
   EXPECT_LT(error, 1.5 * noise + 0.02) << "noise " << noise;
-  RecordProperty("rmse_svo", std::to_string(error));
-  RecordProperty("rmse_noise", std::to_string(noise));
-  std::printf("bunny: rmse svo vs triangles %.4f, triangles vs triangles %.4f\n", error, noise);
+  test_support::RecordFigure("rmse_svo", error);
+  test_support::RecordFigure("rmse_noise", noise);
   // No bias: the SVO reflects as much light as the triangles. Drawing n_shade from the whole
   // normal distribution and dropping the paths whose normal faces away from the viewer made this
   // bunny 0.91% darker (and wide distributions far more); the visible distribution leaves 0.29%
   // (means over the image, deterministic seeds, so the bound sits between the two).
-  std::printf("bunny: mean svo / triangles %.4f\n", MeanValue(lod) / MeanValue(truth));
+  test_support::RecordFigure("mean_svo_over_triangles", MeanValue(lod) / MeanValue(truth));
   EXPECT_NEAR(MeanValue(lod) / MeanValue(truth), 1.0, 0.0075);
 }
 

@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/random_octree.h"
 #include "svolod/format/atomic_file.h"
@@ -261,11 +262,9 @@ TEST(Mapping, OpeningALargeFileTouchesOnlyAFewPages) {
   f.Verify();  // reads everything: now the mapping is resident
   const std::uint64_t on_verify = ResidentBytes(mapped);
   EXPECT_GT(on_verify, size / 2);
-  RecordProperty("resident_after_open", std::to_string(on_open));
-  RecordProperty("resident_after_verify", std::to_string(on_verify));
-  std::printf("file %llu bytes: resident %llu after open, %llu after verify\n",
-              static_cast<unsigned long long>(size), static_cast<unsigned long long>(on_open),
-              static_cast<unsigned long long>(on_verify));
+  test_support::RecordFigure("file_bytes", size);
+  test_support::RecordFigure("resident_after_open", on_open);
+  test_support::RecordFigure("resident_after_verify", on_verify);
 }
 
 // spec.h's named offsets are SPEC.md's: each table row "| offset | type | name |" of the header,

@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/shapes.h"
 #include "svolod/baker/bake.h"
@@ -366,7 +367,7 @@ TEST(Coverage, FirstHitMissesACavityNoAxisSeesAllHitsFindsIt) {
   // The inner box has a quarter of the outer's area: coverage = 0.8 in surface voxels.
   const double coverage = static_cast<double>(first.size()) / static_cast<double>(all.size());
   EXPECT_NEAR(coverage, 0.8, 0.03);
-  RecordProperty("first_hit_coverage", std::to_string(coverage));
+  test_support::RecordFigure("first_hit_coverage", coverage);
 }
 
 }  // namespace

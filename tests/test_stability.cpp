@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "support/cli.h"
+#include "support/figures.h"
 #include "svolod/runtime/normal_divergence.h"
 #include "svolod/tools/shapes.h"
 #include "svolod/tools/stability.h"
@@ -13,11 +14,12 @@
 namespace svolod::tools {
 namespace {
 
-void Print(const StabilityCase& c) {
-  std::printf("%s (%s): %s\n", c.failure_mode.c_str(), c.criterion.c_str(),
-              c.passed ? "passed" : "FAILED");
-  for (const StabilityFigure& f : c.figures) std::printf("  %s = %.4g\n", f.name.c_str(), f.value);
-  if (!c.detail.empty()) std::printf("  %s\n", c.detail.c_str());
+// The case holds its criterion. Its figures become the test's properties; its failure mode,
+// criterion and detail go with a failure.
+void ExpectHolds(const StabilityCase& c) {
+  for (const StabilityFigure& f : c.figures) test_support::RecordFigure(f.name, f.value);
+  if (!c.detail.empty()) ::testing::Test::RecordProperty("detail", c.detail);
+  EXPECT_TRUE(c.passed) << c.failure_mode << " (" << c.criterion << "): " << c.detail;
 }
 
 TEST(NormalDivergence, KnownAnswers) {
@@ -74,8 +76,7 @@ TEST(NormalDivergence, SceneAgainstItselfIsZeroAndAgainstNothingIsOne) {
 TEST(Stability, VmfCannotHoldAnAnisotropicVoxelEllipseAndGaussCan) {
   runtime::Image figure4;
   const StabilityCase c = AnisotropicVoxel(&figure4);
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_GT(c.Figure("jsd_vmf"), 0.05);  // the failure is visible, not noise
   EXPECT_EQ(figure4.rgb.size(), 3u * figure4.width * figure4.height);
 }
@@ -83,16 +84,14 @@ TEST(Stability, VmfCannotHoldAnAnisotropicVoxelEllipseAndGaussCan) {
 TEST(Stability, GroovesHaveALowerNormalDivergenceWithEllipseAndGauss) {
   const test_support::TempDir dir;
   const StabilityCase c = GroovedSurface(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_GT(c.Figure("jsd_vmf"), c.Figure("jsd_floor"));
 }
 
 TEST(Stability, ThinSheetsKeepTheirPixelsWithinABoundedBloat) {
   const test_support::TempDir dir;
   const StabilityCase c = ThinSheets(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_GT(c.Figure("covered_triangles"), 0.05);
   EXPECT_GE(c.Figure("bloat"), 1);  // slabs are conservative: never thinner than the sheet
 }
@@ -100,38 +99,33 @@ TEST(Stability, ThinSheetsKeepTheirPixelsWithinABoundedBloat) {
 TEST(Stability, ClosedSurfacesHaveNoHolesAndLittleLeakWithTwoContourPlanes) {
   const test_support::TempDir dir;
   const StabilityCase c = ClosedSurfaces(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_EQ(c.Figure("holes_no_contours"), 0);  // whole voxels are watertight too
 }
 
 TEST(Stability, AllHitsFindsTheCavityFirstHitLoses) {
   const StabilityCase c = Cavity();
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
 }
 
 TEST(Stability, SlabsOccludeBounceAndShadowRaysAsTheTrianglesDo) {
   const test_support::TempDir dir;
   const StabilityCase c = OverOcclusion(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_GT(c.Figure("bounce_hit_triangles"), 0.02);  // the scene has something to occlude
 }
 
 TEST(Stability, NoNonFinitePixelAndNoFireflyBeyondTheTriangles) {
   const test_support::TempDir dir;
   const StabilityCase c = Fireflies(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
   EXPECT_GT(c.Figure("brightest_triangles"), 0);
 }
 
 TEST(Stability, ExtremesBakeAndRenderFinitePixels) {
   const test_support::TempDir dir;
   const StabilityCase c = Extremes(dir.path());
-  Print(c);
-  EXPECT_TRUE(c.passed);
+  ExpectHolds(c);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/random_octree.h"
 #include "support/shapes.h"
@@ -353,10 +354,10 @@ int CheckFile(const std::filesystem::path& path, const std::string& name, int ra
     }
     c.Check(MakeRay(o, d, tmin, tmax), true, "exact");
   }
-  std::printf(
-      "[traversal] %-28s voxels %6zu  rays %6d  hits %6d  strict mismatches %4d  "
-      "failures %d\n",
-      name.c_str(), c.voxels.size(), c.rays, c.hits, c.strict_mismatches, c.failures);
+  test_support::RecordFigure(test_support::FigureKey(name, "rays"), c.rays);
+  test_support::RecordFigure(test_support::FigureKey(name, "hits"), c.hits);
+  test_support::RecordFigure(test_support::FigureKey(name, "strict_mismatches"),
+                             c.strict_mismatches);
   EXPECT_EQ(c.occlusion_mismatches, 0) << name;
   // The packet calls answer every ray as the single-ray calls do.
   std::vector<std::optional<RayHit>> packet(c.all.size());
