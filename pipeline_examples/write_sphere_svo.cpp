@@ -149,12 +149,12 @@ int main(int argc, char** argv) {
       (level < depth ? inner_normals : normals).push_back(a.normal);
     }
   }
-  fmt::BrdfParams red, blue, both;
+  fmt::DisneyParams red, blue, both;
   red.base_color[0] = 0.8f, red.base_color[1] = 0.1f, red.base_color[2] = 0.1f;
   blue.base_color[0] = 0.1f, blue.base_color[1] = 0.2f, blue.base_color[2] = 0.8f;
   for (int k = 0; k < 3; ++k) both.base_color[k] = 0.5f * (red.base_color[k] + blue.base_color[k]);
   red.roughness = 0.3f;
-  const std::vector<fmt::BrdfParams> brdf = {red, blue, both};
+  const std::vector<fmt::DisneyParams> brdf = {red, blue, both};
 
   fmt::SvoContents contents;
   contents.bbox_min = {-1, -1, -1};

@@ -67,7 +67,7 @@ void ExpectSameRecords(const SvoFile& f, const RandomOctree& t) {
     }
   }
   for (std::size_t b = 0; b < t.brdf.size(); ++b) {
-    const BrdfParams p = *f.Brdf(static_cast<std::uint32_t>(b));
+    const DisneyParams p = *f.Brdf(static_cast<std::uint32_t>(b));
     EXPECT_NEAR(p.base_color[1], t.brdf[b].base_color[1], std::exp2(-11.0f));
     EXPECT_NEAR(p.roughness, t.brdf[b].roughness, std::exp2(-11.0f));
     EXPECT_NEAR(p.clearcoat_gloss, t.brdf[b].clearcoat_gloss, 0.5f / 255 + 1e-6f);

@@ -146,7 +146,7 @@ TEST(BuildSvo, MaterialsAverageAndInnerLevelsAggregate) {
   const BuiltSvo svo = BuildSvo(PlaneSamples(64, 2), TwoMaterials(), nullptr,
                                 PlaneOptions(format::Distribution::kVmf));
   // The root holds both materials in equal measure: red 0.5, roughness (0.5 + 0.1) / 2.
-  const format::BrdfParams& root = svo.brdf[svo.inner_geometry[0].brdf_index];
+  const format::DisneyParams& root = svo.brdf[svo.inner_geometry[0].brdf_index];
   EXPECT_NEAR(root.base_color[0], 0.5f, 0.01f);
   EXPECT_NEAR(root.roughness, 0.3f, 0.01f);
   EXPECT_EQ(svo.clustering.bits, 0);  // no clustering needed
@@ -195,14 +195,14 @@ TEST(ClusterBrdf, FitsTheIndexAndReportsItsError) {
   // 200,000 distinct colours: more than the 65,536 entries a 16-bit index addresses.
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(0, 1);
-  std::vector<format::BrdfParams> sets(200000);
+  std::vector<format::DisneyParams> sets(200000);
   for (auto& s : sets) {
     s.base_color[0] = u(rng), s.base_color[1] = u(rng), s.base_color[2] = u(rng);
     s.roughness = u(rng);
   }
   std::vector<EncodedBrdf> encoded;
   for (const auto& s : sets) encoded.push_back(EncodeBrdfSet(s));
-  std::vector<format::BrdfParams> table;
+  std::vector<format::DisneyParams> table;
   BrdfClusterReport report;
   const auto index = ClusterBrdfSets(encoded, 65536, &table, &report);
   EXPECT_LE(table.size(), 65536u);

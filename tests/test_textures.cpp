@@ -113,15 +113,15 @@ TEST(TexturedTriangles, BaseColourFollowsUvsAndIsLinearizedFromSrgb) {
                {0.75f, 0.25f, kBottomRight}};
   for (const auto& c : cases) {
     const DisneyMaterial got = At(scene, c.u, c.v);
-    const Vec3 want{m.base_color.x * Lin8(c.texel[0]), m.base_color.y * Lin8(c.texel[1]),
-                    m.base_color.z * Lin8(c.texel[2])};
+    const Vec3 want{m.base_color[0] * Lin8(c.texel[0]), m.base_color[1] * Lin8(c.texel[1]),
+                    m.base_color[2] * Lin8(c.texel[2])};
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(got.base_color[k], want[k], 1e-4f) << "uv " << c.u << " " << c.v << " ch " << k;
     EXPECT_EQ(got.roughness, m.roughness);
     EXPECT_EQ(got.metallic, m.metallic);
   }
   // Linearized, not the encoded value: 8-bit 128 (0.502 encoded) is 0.2158 linear.
-  EXPECT_NEAR(At(scene, 0.75f, 0.25f).base_color.x, 0.5f * 0.2158f, 1e-4f);
+  EXPECT_NEAR(At(scene, 0.75f, 0.25f).base_color[0], 0.5f * 0.2158f, 1e-4f);
 }
 
 TEST(TexturedTriangles, RoughnessMetallicAndGltfMetallicRoughnessAreData) {
@@ -145,9 +145,9 @@ TEST(TexturedTriangles, RoughnessMetallicAndGltfMetallicRoughnessAreData) {
     AddTexturedQuad(scene, m, Files("", rough.string(), metal.string()));
     scene.Commit();
     const DisneyMaterial got = At(scene, 0.4f, 0.6f);
-    EXPECT_NEAR(got.roughness, 0.3f, 1e-5f);               // replaces, float file: linear
-    EXPECT_NEAR(got.metallic, 128 / 255.0f, 1e-4f);        // replaces, 8-bit data not linearized
-    EXPECT_NEAR(got.base_color.x, m.base_color.x, 1e-6f);  // untouched
+    EXPECT_NEAR(got.roughness, 0.3f, 1e-5f);                 // replaces, float file: linear
+    EXPECT_NEAR(got.metallic, 128 / 255.0f, 1e-4f);          // replaces, 8-bit data not linearized
+    EXPECT_NEAR(got.base_color[0], m.base_color[0], 1e-6f);  // untouched
   }
   {
     RenderScene scene;
@@ -173,10 +173,10 @@ TEST(TexturedTriangles, WideFootprintAveragesTheTexture) {
   AddTexturedQuad(scene, m, Files(path.string()));
   scene.Commit();
   // Block centres: u = 0.125 is block column 0; v = 0.875 is image row block 0 (top).
-  EXPECT_NEAR(At(scene, 0.125f, 0.875f).base_color.x, 0.0f, 1e-4f);
-  EXPECT_NEAR(At(scene, 0.375f, 0.875f).base_color.x, 1.0f, 1e-4f);
+  EXPECT_NEAR(At(scene, 0.125f, 0.875f).base_color[0], 0.0f, 1e-4f);
+  EXPECT_NEAR(At(scene, 0.375f, 0.875f).base_color[0], 1.0f, 1e-4f);
   // A cone as wide as the quad (2 world units = 1 UV unit) sees the average.
-  EXPECT_NEAR(At(scene, 0.375f, 0.875f, 2.0f).base_color.x, 0.5f, 0.1f);
+  EXPECT_NEAR(At(scene, 0.375f, 0.875f, 2.0f).base_color[0], 0.5f, 0.1f);
 }
 
 TEST(TexturedTriangles, MissingFilesAndAbsentUvsKeepTheConstants) {

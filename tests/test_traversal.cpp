@@ -456,7 +456,7 @@ std::unique_ptr<SvoObject> HandMadeSvo(const std::filesystem::path& dir, const c
                                        const std::vector<format::GeometryRecord>& geometry) {
   const format::Topology topo = format::BuildTopology(codes, depth);
   const std::vector<format::NormalParams> normals(codes.size(), format::NormalParams{});
-  const std::vector<format::BrdfParams> brdf(1);
+  const std::vector<format::DisneyParams> brdf(1);
   format::SvoContents c;
   c.bbox_min = root_min;
   c.bbox_max = bbox_max;

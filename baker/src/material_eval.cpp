@@ -26,11 +26,10 @@ DisneyParams EvaluateMaterial(const Material& material, const Vec2& uv, float fo
       textures->Lookup(t.roughness, uv[0], uv[1], footprint, 1, &p.roughness);
     if (!t.metallic.empty()) textures->Lookup(t.metallic, uv[0], uv[1], footprint, 1, &p.metallic);
   }
-  auto unit = [](float& v) { v = std::clamp(v, 0.0f, 1.0f); };
-  for (float& c : p.base_color) unit(c);
-  for (float* v : {&p.metallic, &p.subsurface, &p.specular, &p.specular_tint, &p.roughness,
-                   &p.anisotropic, &p.sheen, &p.sheen_tint, &p.clearcoat, &p.clearcoat_gloss})
-    unit(*v);
+  for (const format::DisneyScalar& s : format::kDisneyScalars) {
+    float& v = s.of(p);
+    v = std::clamp(v, 0.0f, 1.0f);
+  }
   return p;
 }
 

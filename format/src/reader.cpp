@@ -347,7 +347,7 @@ std::optional<NormalParams> SvoFile::Normal(std::uint64_t node) const noexcept {
   return DecodeNormalParams(header_.distribution, record);
 }
 
-std::optional<BrdfParams> SvoFile::Brdf(std::uint32_t index) const noexcept {
+std::optional<DisneyParams> SvoFile::Brdf(std::uint32_t index) const noexcept {
   if (index >= header_.brdf_entry_count) return std::nullopt;
   return DecodeBrdf(brdf_.data() + kBrdfEntrySize * index);
 }

@@ -21,25 +21,39 @@ GeometryRecord DecodeGeometry(const std::byte* in) {
           LoadU32(in + geometry_offset::kNormal), LoadU16(in + geometry_offset::kBrdfIndex)};
 }
 
-void EncodeBrdf(const BrdfParams& p, std::byte* out) {
-  const float halves[5] = {p.base_color[0], p.base_color[1], p.base_color[2], p.roughness,
-                           p.metallic};
-  for (int i = 0; i < 5; ++i) StoreU16(out + 2 * i, EncodeHalf(halves[i]));
-  const float bytes[5] = {p.subsurface, p.specular, p.sheen, p.clearcoat, p.clearcoat_gloss};
-  for (int i = 0; i < 5; ++i) out[10 + i] = static_cast<std::byte>(EncodeUnorm8(bytes[i]));
+constexpr std::size_t StoredBytes(ParamStorage s) {
+  return s == ParamStorage::kHalf ? 2 : s == ParamStorage::kUnorm8 ? 1 : 0;
+}
+static_assert(
+    [] {
+      std::size_t end = 0;
+      for (const std::size_t k : kStoredScalars) {
+        const DisneyScalar& s = kDisneyScalars[k];
+        if (s.brdf_offset != end) return false;  // packed, in order, no gap
+        end += StoredBytes(s.storage);
+      }
+      return end == kBrdfEntrySize;
+    }(),
+    "kDisneyScalars' offsets must tile the BRDF entry");
+
+void EncodeBrdf(const DisneyParams& p, std::byte* out) {
+  for (const std::size_t k : kStoredScalars) {
+    const DisneyScalar& s = kDisneyScalars[k];
+    if (s.storage == ParamStorage::kHalf)
+      StoreU16(out + s.brdf_offset, EncodeHalf(Scalar(p, s)));
+    else
+      out[s.brdf_offset] = static_cast<std::byte>(EncodeUnorm8(Scalar(p, s)));
+  }
 }
 
-BrdfParams DecodeBrdf(const std::byte* in) {
-  BrdfParams p;
-  for (int i = 0; i < 3; ++i) p.base_color[i] = DecodeHalf(LoadU16(in + 2 * i));
-  p.roughness = DecodeHalf(LoadU16(in + 6));
-  p.metallic = DecodeHalf(LoadU16(in + 8));
-  auto u8 = [&](int i) { return DecodeUnorm8(static_cast<std::uint8_t>(in[10 + i])); };
-  p.subsurface = u8(0);
-  p.specular = u8(1);
-  p.sheen = u8(2);
-  p.clearcoat = u8(3);
-  p.clearcoat_gloss = u8(4);
+DisneyParams DecodeBrdf(const std::byte* in) {
+  DisneyParams p;
+  for (const std::size_t k : kStoredScalars) {
+    const DisneyScalar& s = kDisneyScalars[k];
+    s.of(p) = s.storage == ParamStorage::kHalf
+                  ? DecodeHalf(LoadU16(in + s.brdf_offset))
+                  : DecodeUnorm8(static_cast<std::uint8_t>(in[s.brdf_offset]));
+  }
   return p;
 }
 

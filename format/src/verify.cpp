@@ -34,7 +34,7 @@ std::string CheckNormal(Distribution d, const NormalParams& p) {
   return {};
 }
 
-std::string CheckBrdf(const BrdfParams& p) {
+std::string CheckBrdf(const DisneyParams& p) {
   const float halves[5] = {p.base_color[0], p.base_color[1], p.base_color[2], p.roughness,
                            p.metallic};
   for (float h : halves)

@@ -98,7 +98,7 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
       {SectionKind::kGeometry, EncodeRecords(c.geometry, kGeometryRecordSize, encode_geometry)});
   sections.push_back({SectionKind::kNormals, EncodeRecords(c.normals, normal_size, encode_normal)});
   sections.push_back({SectionKind::kBrdf, EncodeRecords(c.brdf, kBrdfEntrySize,
-                                                        [](const BrdfParams& p, std::byte* out) {
+                                                        [](const DisneyParams& p, std::byte* out) {
                                                           EncodeBrdf(p, out);
                                                         })});
   const bool inner_attributes = !c.inner_geometry.empty() || !c.inner_normals.empty();

@@ -185,7 +185,7 @@ int Run(const char* path) {
           svolod::runtime::DisneyEval(m, frame.ToLocal({0, 0, 1}), frame.ToLocal(to_light));
       const float cosine = svolod::runtime::Dot(n, to_light);
       std::printf("  Disney f cos = %.4f %.4f %.4f (base colour %.3f %.3f %.3f)\n", f.x * cosine,
-                  f.y * cosine, f.z * cosine, m.base_color.x, m.base_color.y, m.base_color.z);
+                  f.y * cosine, f.z * cosine, m.base_color[0], m.base_color[1], m.base_color[2]);
       failures += Check(f.x > 0 && cosine > 0, "the BRDF reflects the light towards the eye");
     }
     // Leaving the surface towards the light with SpawnRay: past the slab, not shadowed by the

@@ -102,11 +102,9 @@ void HashCage(ContentHasher& h, const MeshAsset& asset) {
   for (const auto& k : c.corners) h.Integer(k.v), h.Number(k.sharpness);
   h.Integer(c.materials.size());
   for (const baker::Material& m : c.materials) {
-    const baker::DisneyParams& p = m.params;
-    for (float x :
-         {p.base_color[0], p.base_color[1], p.base_color[2], p.metallic, p.subsurface, p.specular,
-          p.specular_tint, p.roughness, p.anisotropic, p.sheen, p.sheen_tint, p.clearcoat,
-          p.clearcoat_gloss, m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
+    for (const format::DisneyScalar& s : format::kDisneyScalars)
+      h.Number(format::Scalar(m.params, s));
+    for (float x : {m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
       h.Number(x);
     h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
     const baker::MaterialTextures& t = m.textures;

@@ -58,19 +58,8 @@ int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3&
 }
 
 runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission) {
-  const baker::DisneyParams& p = material.params;
   runtime::DisneyMaterial m;
-  m.base_color = {p.base_color[0], p.base_color[1], p.base_color[2]};
-  m.metallic = p.metallic;
-  m.subsurface = p.subsurface;
-  m.specular = p.specular;
-  m.specular_tint = p.specular_tint;
-  m.roughness = p.roughness;
-  m.anisotropic = p.anisotropic;
-  m.sheen = p.sheen;
-  m.sheen_tint = p.sheen_tint;
-  m.clearcoat = p.clearcoat;
-  m.clearcoat_gloss = p.clearcoat_gloss;
+  static_cast<format::DisneyParams&>(m) = material.params;
   m.emission = emission;
   m.alpha_mode = static_cast<runtime::AlphaMode>(material.alpha_mode);
   m.alpha = material.alpha;

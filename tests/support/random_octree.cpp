@@ -77,7 +77,7 @@ RandomOctree MakeRandomOctree(const RandomOctreeOptions& options) {
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   const std::size_t entries = std::max<std::size_t>(1, options.brdf_entries);
   for (std::size_t i = 0; i < entries; ++i) {
-    format::BrdfParams p;
+    format::DisneyParams p;
     for (float& c : p.base_color) c = u(rng);
     p.roughness = u(rng);
     p.metallic = u(rng);

@@ -27,7 +27,7 @@ struct RandomOctree {
   format::Topology topology;
   std::vector<format::GeometryRecord> geometry, inner_geometry;
   std::vector<format::NormalParams> normals, inner_normals;
-  std::vector<format::BrdfParams> brdf;
+  std::vector<format::DisneyParams> brdf;
 
   format::SvoContents contents() const;
 };

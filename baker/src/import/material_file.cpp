@@ -100,14 +100,11 @@ Material MaterialFileReader::ReadMaterial(const json& j, const std::string& wher
     if (!c.is_array() || c.size() != 3) import::Fail(path_, at + "base_color must be [r, g, b]");
     for (std::size_t k = 0; k < 3; ++k) p.base_color[k] = UnitNumber(c[k], at + "base_color");
   }
-  const std::pair<const char*, float*> scalars[] = {
-      {"metallic", &p.metallic},   {"subsurface", &p.subsurface},
-      {"specular", &p.specular},   {"specular_tint", &p.specular_tint},
-      {"roughness", &p.roughness}, {"anisotropic", &p.anisotropic},
-      {"sheen", &p.sheen},         {"sheen_tint", &p.sheen_tint},
-      {"clearcoat", &p.clearcoat}, {"clearcoat_gloss", &p.clearcoat_gloss}};
-  for (const auto& [key, field] : scalars)
-    if (j.contains(key)) *field = UnitNumber(j[key], at + key);
+  for (const format::DisneyScalar& s : format::kDisneyScalars) {
+    if (s.name.starts_with("base_color")) continue;  // the array above
+    const std::string key(s.name);
+    if (j.contains(key)) s.of(p) = UnitNumber(j[key], at + key);
+  }
   if (j.contains("textures")) {
     const json& t = j["textures"];
     if (!t.is_object()) import::Fail(path_, at + "textures must be an object");

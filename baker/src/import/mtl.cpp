@@ -125,7 +125,7 @@ class MtlReader {
     DisneyParams& p = current_.params;
     MaterialTextures& tex = current_.textures;
     if (key == "kd") {
-      Color(rest, key, p.base_color);
+      Color(rest, key, p.base_color.data());
     } else if (key == "ks") {
       float ks[3];
       Color(rest, key, ks);

@@ -18,30 +18,21 @@ namespace svolod::baker {
 
 namespace {
 
-constexpr int kParams = 11;
+constexpr std::size_t kParams = format::kStoredScalars.size();
 constexpr std::uint32_t kSupportFlag = 1u << 31;  // marks a key as a neighbour's support sample
 
 // Sums in float: a node's are built as a tree (a voxel's few samples, then eight children per
 // level), so rounding grows with the depth, not the count; half the memory of doubles, and
 // these are the filter's largest array after the samples.
 void AddParams(const DisneyParams& p, float* sum) {
-  const float v[kParams] = {p.base_color[0], p.base_color[1],   p.base_color[2], p.metallic,
-                            p.subsurface,    p.specular,        p.roughness,     p.sheen,
-                            p.clearcoat,     p.clearcoat_gloss, p.anisotropic};
-  for (int k = 0; k < kParams; ++k) sum[k] += v[k];
+  for (std::size_t k = 0; k < kParams; ++k)
+    sum[k] += format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]);
 }
 
-format::BrdfParams MeanParams(const float* sum, double count) {
-  format::BrdfParams p;
-  auto mean = [&](int k) { return static_cast<float>(sum[k] / count); };
-  for (int c = 0; c < 3; ++c) p.base_color[c] = mean(c);
-  p.metallic = mean(3);
-  p.subsurface = mean(4);
-  p.specular = mean(5);
-  p.roughness = mean(6);
-  p.sheen = mean(7);
-  p.clearcoat = mean(8);
-  p.clearcoat_gloss = mean(9);
+format::DisneyParams MeanParams(const float* sum, double count) {
+  format::DisneyParams p;
+  for (std::size_t k = 0; k < kParams; ++k)
+    format::kDisneyScalars[format::kStoredScalars[k]].of(p) = static_cast<float>(sum[k] / count);
   return p;
 }
 
@@ -56,7 +47,7 @@ struct NodeStats {
   void Add(const NodeStats& o) {
     for (int a = 0; a < 3; ++a) n_geom[a] += o.n_geom[a];
     n_shade.Add(o.n_shade);
-    for (int k = 0; k < kParams; ++k) params[k] += o.params[k];
+    for (std::size_t k = 0; k < kParams; ++k) params[k] += o.params[k];
   }
 };
 
@@ -303,8 +294,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   // Statistics are kept for the levels above the bottom two only: the voxels' parents are made
   // within their own parents' pass, from statistics that never leave the stack. Levels are in
   // index order, so those levels are the first nodes. The voxels' parents are most of the inner
-  // nodes (3/4 on a surface), and their 152-byte statistics would be a large part of the
-  // filter's peak.
+  // nodes (3/4 on a surface), and their statistics (some 150 bytes each) would be a large part of
+  // the filter's peak.
   std::vector<NodeStats> inner_stats;
   std::vector<std::size_t> inner_begin, inner_end;
   std::vector<format::GeometryRecord> records(n_total);

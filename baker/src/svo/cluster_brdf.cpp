@@ -10,23 +10,20 @@ namespace svolod::baker {
 
 namespace {
 
-constexpr int kStored = 10;  // the ten values of format/SPEC.md, BRDF
+// The values of format/SPEC.md's BRDF entry, in the entry's order.
+constexpr std::size_t kStored = format::kStoredScalars.size();
 
-std::array<float, kStored> Values(const format::BrdfParams& p) {
-  return {p.base_color[0], p.base_color[1], p.base_color[2], p.roughness, p.metallic,
-          p.subsurface,    p.specular,      p.sheen,         p.clearcoat, p.clearcoat_gloss};
+std::array<float, kStored> Values(const format::DisneyParams& p) {
+  std::array<float, kStored> v;
+  for (std::size_t k = 0; k < kStored; ++k)
+    v[k] = format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]);
+  return v;
 }
 
-format::BrdfParams FromValues(const std::array<double, kStored>& v) {
-  format::BrdfParams p;
-  for (int c = 0; c < 3; ++c) p.base_color[c] = static_cast<float>(v[c]);
-  p.roughness = static_cast<float>(v[3]);
-  p.metallic = static_cast<float>(v[4]);
-  p.subsurface = static_cast<float>(v[5]);
-  p.specular = static_cast<float>(v[6]);
-  p.sheen = static_cast<float>(v[7]);
-  p.clearcoat = static_cast<float>(v[8]);
-  p.clearcoat_gloss = static_cast<float>(v[9]);
+format::DisneyParams FromValues(const std::array<double, kStored>& v) {
+  format::DisneyParams p;
+  for (std::size_t k = 0; k < kStored; ++k)
+    format::kDisneyScalars[format::kStoredScalars[k]].of(p) = static_cast<float>(v[k]);
   return p;
 }
 
@@ -38,7 +35,7 @@ std::array<float, kStored> DecodedValues(const EncodedBrdf& set) {
 // (deterministic); each group's entry is the mean of its members.
 template <typename KeyOf>
 std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key_of,
-                                 std::vector<format::BrdfParams>* table) {
+                                 std::vector<format::DisneyParams>* table) {
   std::unordered_map<std::string, std::uint32_t> index;
   std::vector<std::uint32_t> group(sets.size());
   std::vector<std::array<double, kStored>> sums;
@@ -52,7 +49,7 @@ std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key
       counts.push_back(0);
     }
     group[i] = it->second;
-    for (int k = 0; k < kStored; ++k) sums[it->second][k] += v[k];
+    for (std::size_t k = 0; k < kStored; ++k) sums[it->second][k] += v[k];
     counts[it->second] += 1;
   }
   table->clear();
@@ -65,7 +62,7 @@ std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key
 
 }  // namespace
 
-EncodedBrdf EncodeBrdfSet(const format::BrdfParams& p) {
+EncodedBrdf EncodeBrdfSet(const format::DisneyParams& p) {
   EncodedBrdf set;
   format::EncodeBrdf(p, set.data());
   return set;
@@ -73,13 +70,13 @@ EncodedBrdf EncodeBrdfSet(const format::BrdfParams& p) {
 
 std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
                                            std::size_t max_entries,
-                                           std::vector<format::BrdfParams>* table,
+                                           std::vector<format::DisneyParams>* table,
                                            BrdfClusterReport* report) {
   // First the file's own precision: sets that encode to the same 15 bytes are one entry.
   auto encoded = [](const EncodedBrdf& set, const std::array<float, kStored>&) {
     return std::string(reinterpret_cast<const char*>(set.data()), set.size());
   };
-  std::vector<format::BrdfParams> candidate;
+  std::vector<format::DisneyParams> candidate;
   *report = {};
   auto grouped = Group(sets, encoded, &candidate);
   report->distinct_sets = candidate.size();
@@ -103,7 +100,7 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
   double sum_sq = 0;
   for (std::size_t i = 0; i < sets.size(); ++i) {
     const auto a = DecodedValues(sets[i]), b = Values((*table)[grouped[i]]);
-    for (int k = 0; k < kStored; ++k) {
+    for (std::size_t k = 0; k < kStored; ++k) {
       const double e = std::abs(double{a[k]} - b[k]);
       sum_sq += e * e;
       report->max_error = std::max(report->max_error, e);

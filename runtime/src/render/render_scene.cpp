@@ -667,7 +667,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
       DisneyMaterial& m = h.material;
       float rgb[3];
       if (impl_->textures.Lookup(ids.base_color, s, r, width, 3, rgb, /*srgb_to_linear=*/true))
-        m.base_color = {m.base_color.x * rgb[0], m.base_color.y * rgb[1], m.base_color.z * rgb[2]};
+        for (int c = 0; c < 3; ++c) m.base_color[c] *= rgb[c];
       if (impl_->textures.Lookup(ids.metallic_roughness, s, r, width, 3, rgb, false)) {
         m.roughness *= rgb[1];
         m.metallic *= rgb[2];
@@ -680,7 +680,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
       if (impl_->textures.Lookup(ids.emission, s, r, 0, 3, rgb, /*srgb_to_linear=*/true))
         m.emission = {m.emission.x * rgb[0], m.emission.y * rgb[1], m.emission.z * rgb[2]};
       auto unit = [](float x) { return std::clamp(x, 0.0f, 1.0f); };
-      m.base_color = {unit(m.base_color.x), unit(m.base_color.y), unit(m.base_color.z)};
+      for (float& c : m.base_color) c = unit(c);
       m.roughness = unit(m.roughness);
       m.metallic = unit(m.metallic);
     }

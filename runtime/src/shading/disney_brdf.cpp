@@ -32,7 +32,7 @@ struct Prepared {
 
 Prepared Prepare(const DisneyMaterial& m) {
   Prepared p;
-  p.cdlin = m.base_color;
+  p.cdlin = {m.base_color[0], m.base_color[1], m.base_color[2]};
   // disney.brdf's luminance approximation, used only to isolate hue and saturation.
   const float cdlum = 0.3f * p.cdlin.x + 0.6f * p.cdlin.y + 0.1f * p.cdlin.z;
   const Vec3 ctint = cdlum > 0.0f ? p.cdlin / cdlum : Vec3{1, 1, 1};
@@ -163,19 +163,9 @@ std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float
   return s;
 }
 
-DisneyMaterial MaterialFromBrdf(const format::BrdfParams& b) {
+DisneyMaterial MaterialFromBrdf(const format::DisneyParams& b) {
   DisneyMaterial m;
-  m.base_color = {b.base_color[0], b.base_color[1], b.base_color[2]};
-  m.metallic = b.metallic;
-  m.subsurface = b.subsurface;
-  m.specular = b.specular;
-  m.roughness = b.roughness;
-  m.sheen = b.sheen;
-  m.clearcoat = b.clearcoat;
-  m.clearcoat_gloss = b.clearcoat_gloss;
-  m.anisotropic = format::kDefaultAnisotropic;
-  m.specular_tint = format::kDefaultSpecularTint;
-  m.sheen_tint = format::kDefaultSheenTint;
+  static_cast<format::DisneyParams&>(m) = b;
   return m;
 }
 

@@ -51,7 +51,7 @@ struct BuiltSvo {
   format::Topology topology;
   std::vector<format::GeometryRecord> geometry, inner_geometry;
   std::vector<format::NormalParams> normals, inner_normals;
-  std::vector<format::BrdfParams> brdf;
+  std::vector<format::DisneyParams> brdf;
   BrdfClusterReport clustering;
   std::uint64_t samples = 0;
 
@@ -64,17 +64,17 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
                   TextureCache* textures, const SvoBuildOptions& options);
 
 // A parameter set as the file stores it (format/SPEC.md, BRDF): 15 bytes rather than the 40 of
-// BrdfParams. The filter holds one per node at its peak (4.8M nodes at vres 1024 on the
+// DisneyParams. The filter holds one per node at its peak (4.8M nodes at vres 1024 on the
 // displaced cage: 110 MB less), and sets alike in the file are alike here.
 using EncodedBrdf = std::array<std::byte, format::kBrdfEntrySize>;
-EncodedBrdf EncodeBrdfSet(const format::BrdfParams& params);
+EncodedBrdf EncodeBrdfSet(const format::DisneyParams& params);
 
 // The 16-bit index caps the table (format/SPEC.md, BRDF): merges parameter sets on a grid that
 // coarsens one bit at a time until at most max_entries cells are occupied; each entry is the mean
 // of its members. node_sets: one set per node; returns the index of each node's entry.
 std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& node_sets,
                                            std::size_t max_entries,
-                                           std::vector<format::BrdfParams>* table,
+                                           std::vector<format::DisneyParams>* table,
                                            BrdfClusterReport* report);
 
 }  // namespace svolod::baker

@@ -5,22 +5,12 @@
 #include <cstdint>
 #include <string>
 
+#include "svolod/format/disney_params.h"
+
 namespace svolod::baker {
 
-// All eleven Disney parameters, linear. The file format stores ten of them (format/SPEC.md).
-struct DisneyParams {
-  float base_color[3] = {0.8f, 0.8f, 0.8f};
-  float metallic = 0;
-  float subsurface = 0;
-  float specular = 0.5f;
-  float specular_tint = 0;
-  float roughness = 0.5f;
-  float anisotropic = 0;
-  float sheen = 0;
-  float sheen_tint = 0.5f;
-  float clearcoat = 0;
-  float clearcoat_gloss = 1;
-};
+// All eleven Disney parameters (format/disney_params.h, one definition for every stage).
+using format::DisneyParams;
 
 // Texture references of a material; empty paths mean "none". Paths are absolute or relative to
 // the working directory (importers resolve them against the asset's directory).

@@ -77,7 +77,7 @@ class SvoFile {
   // Return nullopt for an index without a record.
   std::optional<GeometryRecord> Geometry(std::uint64_t node) const noexcept;
   std::optional<NormalParams> Normal(std::uint64_t node) const noexcept;
-  std::optional<BrdfParams> Brdf(std::uint32_t index) const noexcept;
+  std::optional<DisneyParams> Brdf(std::uint32_t index) const noexcept;
   // The bytes Normal() decodes (nullptr where it returns nullopt): for a renderer that
   // prefetches a hit's record before it shades.
   const std::byte* NormalRecord(std::uint64_t node) const noexcept;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "svolod/format/disney_params.h"
 #include "svolod/format/spec.h"
 
 namespace svolod::format {
@@ -22,24 +23,10 @@ struct GeometryRecord {
 void EncodeGeometry(const GeometryRecord& g, std::byte* out);
 GeometryRecord DecodeGeometry(const std::byte* in);
 
-// The ten stored Disney BRDF values (SPEC.md, BRDF), decoded to floats.
-struct BrdfParams {
-  float base_color[3] = {0.8f, 0.8f, 0.8f};
-  float roughness = 0.5f;
-  float metallic = 0;
-  float subsurface = 0;
-  float specular = 0.5f;
-  float sheen = 0;
-  float clearcoat = 0;
-  float clearcoat_gloss = 1;
-};
-// Not stored; a renderer uses these Disney defaults (SPEC.md explains why).
-inline constexpr float kDefaultAnisotropic = 0.0f;
-inline constexpr float kDefaultSpecularTint = 0.0f;
-inline constexpr float kDefaultSheenTint = 0.5f;
-
-void EncodeBrdf(const BrdfParams& p, std::byte* out);
-BrdfParams DecodeBrdf(const std::byte* in);
+// A BRDF entry (SPEC.md, BRDF): the stored scalars of kDisneyScalars at their offsets. Decoded,
+// the three not stored take DisneyParams' defaults.
+void EncodeBrdf(const DisneyParams& p, std::byte* out);
+DisneyParams DecodeBrdf(const std::byte* in);
 
 // A normal distribution's parameters; how many are used and what they mean depends on the file's
 // Distribution: vMF {kappa}, ellipse {alpha, sigma_major, sigma_minor}, Gauss {xx,xy,xz,yy,yz,zz}.

@@ -47,32 +47,22 @@ enum class AlphaMode : std::uint8_t {
   kBlend,   // stochastic transparency: a ray hits with probability alpha
 };
 
-// The ten parameters of Burley 2012; all in [0, 1], base_color linear RGB. `emission` is not a
-// BRDF parameter: the radiance the surface emits (linear RGB, >= 0), the same in every direction
-// and on both sides (a two-sided diffuse emitter, like the path tracer's two-sided shading). The
-// BRDF functions below ignore it; RenderScene makes emissive triangles lights. Neither is the
-// coverage (alpha_mode, alpha, alpha_cutoff), which decides whether a ray meets the surface.
-struct DisneyMaterial {
-  Vec3 base_color{0.8f, 0.8f, 0.8f};
-  float metallic = 0;
-  float subsurface = 0;
-  float specular = 0.5f;
-  float specular_tint = 0;
-  float roughness = 0.5f;
-  float anisotropic = 0;
-  float sheen = 0;
-  float sheen_tint = 0.5f;
-  float clearcoat = 0;
-  float clearcoat_gloss = 1;
+// The parameters of Burley 2012 (format/disney_params.h), and what a surface has besides.
+// `emission` is not a BRDF parameter: the radiance the surface emits (linear RGB, >= 0), the same
+// in every direction and on both sides (a two-sided diffuse emitter, like the path tracer's
+// two-sided shading). The BRDF functions below ignore it; RenderScene makes emissive triangles
+// lights. Neither is the coverage (alpha_mode, alpha, alpha_cutoff), which decides whether a ray
+// meets the surface.
+struct DisneyMaterial : format::DisneyParams {
   Vec3 emission{0, 0, 0};
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha = 1;
   float alpha_cutoff = 0.5f;
 };
 
-// The material of an SVO hit (SvoObject::ShadingAt's filtered parameters): the ten stored
-// parameters, the three the file does not store at the format's defaults (format/SPEC.md).
-DisneyMaterial MaterialFromBrdf(const format::BrdfParams& b);
+// A material of these parameters, nothing emitted, opaque: an SVO hit's (SvoObject::ShadingAt's
+// filtered parameters; the three the file does not store are at their defaults).
+DisneyMaterial MaterialFromBrdf(const format::DisneyParams& b);
 
 // Texture files that modulate a DisneyMaterial on textured triangles (RenderScene::AddTriangles
 // with corner UVs), with the baker's conventions (baker/include/svolod/baker/material.h): empty

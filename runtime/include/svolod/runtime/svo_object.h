@@ -91,7 +91,7 @@ class SvoObject {
   // What shading needs at a hit node: the filtered Disney parameters (format/SPEC.md, BRDF; the
   // three unstored ones take their defaults) and the normal distribution's parameters.
   struct Shading {
-    format::BrdfParams brdf;
+    format::DisneyParams brdf;
     format::Distribution distribution;
     std::array<float, 6> normal_params;
   };
