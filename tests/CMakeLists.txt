@@ -61,7 +61,8 @@ if(NOT SVOLOD_FORMAT_ONLY)
   svolod_add_test(test_lod_selection scene svolod::scene)
   svolod_add_test(test_scene scene svolod::scene nlohmann_json::nlohmann_json
     OpenImageIO::OpenImageIO)
-  svolod_add_test(test_example_city scene svolod::scene nlohmann_json::nlohmann_json)
+  svolod_add_test(test_example_city scene svolod::scene svolod::example_city
+    nlohmann_json::nlohmann_json)
   target_compile_definitions(test_scene PRIVATE
     SVOLOD_SHARED_DATA="${SVOLOD_SHARED_DATA}" SVOLOD_BIN="$<TARGET_FILE:svolod>")
   add_dependencies(test_scene svolod)

@@ -1,9 +1,9 @@
-// The built-in example city (scene/include/svolod/scene/example_city.h): the scene file follows
+// The built-in example city (svolod/example_city/example_city.h): the scene file follows
 // scene/SCHEMA.md, every asset imports and tessellates to a heavy scene (>= 5 million triangles
 // at the stated subdivision levels), the hierarchy is deep and instanced, the camera sees the
 // displaced monument up close while the bounce wall stays off-screen, and writing is
 // deterministic and idempotent.
-#include "svolod/scene/example_city.h"
+#include "svolod/example_city/example_city.h"
 
 #include <gtest/gtest.h>
 
@@ -29,6 +29,9 @@ namespace svolod::scene {
 namespace {
 
 namespace fs = std::filesystem;
+using example_city::ExampleCityOptions;
+using example_city::ExampleCityReport;
+using example_city::WriteExampleCity;
 using nlohmann::json;
 using test_support::TempDir;
 

@@ -40,7 +40,7 @@ add_executable(svolod
   src/svo_report.cpp)
 find_package(OpenImageIOFixed REQUIRED)
 find_package(TBB REQUIRED)
-target_link_libraries(svolod PRIVATE svolod::executable_memory svolod::evaluation svolod::format svolod::baker svolod::runtime svolod::scene svolod::farm CLI11::CLI11 TBB::tbb
+target_link_libraries(svolod PRIVATE svolod::executable_memory svolod::evaluation svolod::format svolod::baker svolod::runtime svolod::scene svolod::example_city svolod::farm CLI11::CLI11 TBB::tbb
   OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 target_compile_definitions(svolod PRIVATE SVOLOD_VERSION="${PROJECT_VERSION}")

@@ -8,14 +8,14 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "svolod/format/error.h"
-#include "svolod/scene/example_city.h"
+#include "svolod/example_city/example_city.h"
 
 namespace svolod::tools {
 
 Command RegisterExampleCity(CLI::App& app) {
   struct Options {
     std::string dir, preset;
-    scene::ExampleCityOptions city;
+    example_city::ExampleCityOptions city;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("example-city", "Write the built-in procedural city scene");
@@ -39,7 +39,7 @@ Command RegisterExampleCity(CLI::App& app) {
               o->city.tiles_x = o->city.tiles_z = o->preset == "huge" ? 3 : 1;
             }
             try {
-              const scene::ExampleCityReport r = scene::WriteExampleCity(o->dir, o->city);
+              const example_city::ExampleCityReport r = example_city::WriteExampleCity(o->dir, o->city);
               std::printf("wrote %s: %zu nodes, %zu instances, %zu mesh files (%zu changed)\n",
                           r.scene_file.c_str(), r.nodes, r.instances, r.mesh_files,
                           r.files_written);

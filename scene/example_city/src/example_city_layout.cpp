@@ -13,7 +13,7 @@
 
 #include "example_city_internal.h"
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 namespace {
 
 constexpr double kBlockX = 40, kBlockZ = 56;  // block size, sidewalks included
@@ -386,4 +386,4 @@ City BuildCity(int blocks_x, int blocks_z, std::uint64_t seed) {
   return Planner(blocks_x, blocks_z, seed).Run();
 }
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail

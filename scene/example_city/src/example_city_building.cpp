@@ -10,7 +10,7 @@
 
 #include "example_city_internal.h"
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 namespace {
 
 constexpr Vec3 kSideNormal[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
@@ -291,4 +291,4 @@ Cage MakeBuilding(std::uint64_t seed, const BuildingStyle& style) {
   return cage;
 }
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail

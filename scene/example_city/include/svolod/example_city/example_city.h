@@ -10,8 +10,8 @@
 //        -> streets (ground, markings), monument (a displaced rock up close)
 //
 // Usage:
-//   svolod::scene::ExampleCityOptions options;  // 4 x 6 blocks, seed 1
-//   auto report = svolod::scene::WriteExampleCity("out/city", options);
+//   svolod::example_city::ExampleCityOptions options;  // 4 x 6 blocks, seed 1
+//   auto report = svolod::example_city::WriteExampleCity("out/city", options);
 //   // then: svolod render out/city/city.json
 #pragma once
 
@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <filesystem>
 
-namespace svolod::scene {
+namespace svolod::example_city {
 
 struct ExampleCityOptions {
   int blocks_x = 4, blocks_z = 6;  // city blocks along x and along the main street (z), >= 1
@@ -49,4 +49,4 @@ struct ExampleCityReport {
 ExampleCityReport WriteExampleCity(const std::filesystem::path& dir,
                                    const ExampleCityOptions& options);
 
-}  // namespace svolod::scene
+}  // namespace svolod::example_city

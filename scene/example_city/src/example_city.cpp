@@ -1,6 +1,6 @@
 // WriteExampleCity: the city of example_city_layout.cpp as a scene file (scene/SCHEMA.md), its
 // Disney materials, camera and lights, and the idempotent writing of every file.
-#include "svolod/scene/example_city.h"
+#include "svolod/example_city/example_city.h"
 
 #include <algorithm>
 #include <fstream>
@@ -14,7 +14,7 @@
 #include "svolod/format/atomic_file.h"
 #include "svolod/format/error.h"
 
-namespace svolod::scene {
+namespace svolod::example_city {
 namespace {
 
 namespace fs = std::filesystem;
@@ -95,7 +95,7 @@ Json MaterialsJson() {
   return list;
 }
 
-Json MeshJson(const city::MeshAsset& mesh) {
+Json MeshJson(const detail::MeshAsset& mesh) {
   static const std::set<std::string> known = [] {
     std::set<std::string> names;
     for (const MaterialSpec& m : kMaterials) names.insert(m.name);
@@ -121,18 +121,18 @@ Json MeshJson(const city::MeshAsset& mesh) {
   return j;
 }
 
-Json NodeJson(const city::Node& node, std::size_t& nodes, std::size_t& instances) {
+Json NodeJson(const detail::Node& node, std::size_t& nodes, std::size_t& instances) {
   ++nodes;
   Json j;
   j["name"] = node.name;
   if (!node.mesh.empty()) j["mesh"] = node.mesh, ++instances;
-  if (node.translate != city::Vec3{0, 0, 0})
+  if (node.translate != detail::Vec3{0, 0, 0})
     j["translate"] = Array3(node.translate[0], node.translate[1], node.translate[2]);
   if (node.yaw_degrees != 0) j["rotate"] = Json::array({0, 1, 0, node.yaw_degrees});
   if (node.lambda >= 0) j["lambda"] = node.lambda;
   if (!node.children.empty()) {
     Json children = Json::array();
-    for (const city::Node& child : node.children)
+    for (const detail::Node& child : node.children)
       children.push_back(NodeJson(child, nodes, instances));
     j["children"] = std::move(children);
   }
@@ -164,13 +164,13 @@ ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions
     throw std::invalid_argument("example city: width and height must be positive");
   if (options.tiles_x < 1 || options.tiles_z < 1 || options.tiles_x > 64 || options.tiles_z > 64)
     throw std::invalid_argument("example city: tiles_x and tiles_z must be in [1, 64]");
-  city::City city = city::BuildCity(options.blocks_x, options.blocks_z, options.seed);
+  detail::City city = detail::BuildCity(options.blocks_x, options.blocks_z, options.seed);
   if (options.tiles_x * options.tiles_z > 1) {
-    city::Node tiles;
+    detail::Node tiles;
     tiles.name = "city";
     for (int tz = 0; tz < options.tiles_z; ++tz)
       for (int tx = 0; tx < options.tiles_x; ++tx) {
-        city::Node tile = city.root;
+        detail::Node tile = city.root;
         tile.name = "tile_" + std::to_string(tx) + "_" + std::to_string(tz);
         // The first tile in the middle of the row across the street, the rest up the street.
         tile.translate = {(tx - options.tiles_x / 2) * city.ground_size[0], 0,
@@ -200,7 +200,7 @@ ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions
   scene["lod"] = {{"lambda", 1}, {"vmax", 256}, {"offscreen_multiplier", 4}};
   scene["materials"] = MaterialsJson();
   Json meshes = Json::array();
-  for (const city::MeshAsset& mesh : city.meshes) meshes.push_back(MeshJson(mesh));
+  for (const detail::MeshAsset& mesh : city.meshes) meshes.push_back(MeshJson(mesh));
   scene["meshes"] = std::move(meshes);
   scene["nodes"] = Json::array({NodeJson(city.root, report.nodes, report.instances)});
   const std::string text = scene.dump(1) + "\n";
@@ -222,7 +222,7 @@ ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions
       fs::create_directories(dir / sub, error);
       if (error) throw format::IoError((dir / sub).string() + ": " + error.message());
     }
-    for (const city::OutputFile& file : city.files) {
+    for (const detail::OutputFile& file : city.files) {
       report.files_written += write(dir / file.path, file.bytes);
       if (fs::path(file.path).extension() == ".obj") ++report.mesh_files;
     }
@@ -240,4 +240,4 @@ ExampleCityReport WriteExampleCity(const fs::path& dir, const ExampleCityOptions
   return report;
 }
 
-}  // namespace svolod::scene
+}  // namespace svolod::example_city

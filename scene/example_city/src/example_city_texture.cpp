@@ -11,7 +11,7 @@
 #include "example_city_internal.h"
 #include "svolod/format/error.h"
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 namespace {
 
 // The lattice value at (x, y) of an octave with `period` cells per tile, wrapped so that the
@@ -72,4 +72,4 @@ std::vector<std::byte> MakeHeightMapPng(std::uint64_t seed, int size) {
   return result;
 }
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail

@@ -8,7 +8,7 @@
 
 #include "example_city_internal.h"
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 
 std::uint64_t HashSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
   // Each word goes through a splitmix64 round, so nearby inputs (block 1 vs 2) decorrelate.
@@ -276,4 +276,4 @@ std::vector<std::uint32_t> AddLatticeSurface(
   return vertex;
 }
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail

@@ -6,7 +6,7 @@
 
 #include "example_city_internal.h"
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 
 Cage MakeCar(CarKind kind) {
   // Dimensions (m) and the cabin's cells along the 8 cells of the body's length.
@@ -184,4 +184,4 @@ Cage MakePlinth() {
   return cage;
 }
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace svolod::scene::city {
+namespace svolod::example_city::detail {
 
 // splitmix64 (Steele et al. 2014): tiny, fixed and identical on every standard library, unlike
 // the std:: distributions, so a seed gives the same city everywhere.
@@ -207,4 +207,4 @@ City BuildCity(int blocks_x, int blocks_z, std::uint64_t seed);
 // A tileable fractal value-noise height map, `size` x `size`, 16-bit single-channel PNG bytes.
 std::vector<std::byte> MakeHeightMapPng(std::uint64_t seed, int size);
 
-}  // namespace svolod::scene::city
+}  // namespace svolod::example_city::detail
