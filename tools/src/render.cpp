@@ -65,6 +65,43 @@ struct Options {
   int threads = 0;
 };
 
+// The LOD selection's figures of a scene render (its stats JSON's "lod"): kept typed and
+// serialized once by LodJson. Mesh inputs fill groups (their .svo files) alone.
+struct LodReport {
+  bool scene = false;  // a scene file: everything below, not only groups
+  std::size_t groups = 0, groups_kept_as_triangles = 0;
+  std::uint64_t triangles_replaced = 0, triangles_rendered = 0, instances = 0;
+  double lambda = 0, vmax = 0, offscreen_multiplier = 0, max_svo_fraction = 0;
+  std::string cache_dir;
+  std::size_t cache_hits = 0, cache_misses = 0, bakes_skipped = 0;
+  double select_s = 0, bake_s = 0, tessellate_s = 0, build_s = 0;
+  json group_list = json::array();
+};
+
+json LodJson(const LodReport& r) {
+  if (!r.scene) return {{"groups", r.groups}, {"triangles_replaced", r.triangles_replaced}};
+  return {{"groups", r.groups},
+          {"groups_kept_as_triangles", r.groups_kept_as_triangles},
+          {"triangles_replaced", r.triangles_replaced},
+          {"triangles_rendered", r.triangles_rendered},
+          {"instances", r.instances},
+          {"lambda", r.lambda},
+          {"vmax", r.vmax},
+          {"offscreen_multiplier", r.offscreen_multiplier},
+          {"max_svo_fraction", r.max_svo_fraction},
+          {"cache",
+           {{"dir", r.cache_dir},
+            {"hits", r.cache_hits},
+            {"misses", r.cache_misses},
+            {"bakes_skipped", r.bakes_skipped}}},
+          {"time",
+           {{"select_s", r.select_s},
+            {"bake_s", r.bake_s},
+            {"tessellate_s", r.tessellate_s},
+            {"build_s", r.build_s}}},
+          {"group_list", r.group_list}};
+}
+
 // What either kind of input leaves for rendering.
 struct Loaded {
   std::unique_ptr<runtime::RenderScene> scene;
@@ -72,7 +109,7 @@ struct Loaded {
   std::optional<scene::EnvironmentSpec> environment;
   std::optional<runtime::Sun> sun;
   std::vector<std::string> warnings;
-  json lod = {{"groups", 0}, {"triangles_replaced", 0}};
+  LodReport lod;
   double bake_s = 0;
   std::vector<int> subdiv_levels;  // mesh inputs: the level each was tessellated to
   json camera_source = "framed";   // where the camera came from, for the stats JSON
@@ -198,28 +235,27 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
   const auto svos = static_cast<std::size_t>(
       std::count_if(p.groups.begin(), p.groups.end(),
                     [](const scene::GroupReport& g) { return !g.kept_as_triangles; }));
-  out.lod = {{"groups", svos},
-             {"groups_kept_as_triangles", p.groups.size() - svos},
-             {"triangles_replaced", p.triangles_replaced},
-             {"triangles_rendered", p.triangles},
-             {"instances", p.instances},
-             {"lambda", prepare.lod.lambda},
-             {"vmax", prepare.lod.vmax},
-             {"offscreen_multiplier", prepare.lod.offscreen_multiplier},
-             {"max_svo_fraction", prepare.max_svo_fraction},
-             {"cache",
-              {{"dir", (o.view.cache.empty() ? scene::DefaultCacheDir()
-                                             : std::filesystem::path(o.view.cache))
-                           .string()},
-               {"hits", p.cache_hits},
-               {"misses", p.cache_misses},
-               {"bakes_skipped", p.bakes_skipped}}},
-             {"time",
-              {{"select_s", p.select_s},
-               {"bake_s", p.bake_s},
-               {"tessellate_s", p.tessellate_s},
-               {"build_s", p.build_s}}},
-             {"group_list", GroupsJson(p)}};
+  out.lod = {.scene = true,
+             .groups = svos,
+             .groups_kept_as_triangles = p.groups.size() - svos,
+             .triangles_replaced = p.triangles_replaced,
+             .triangles_rendered = p.triangles,
+             .instances = p.instances,
+             .lambda = prepare.lod.lambda,
+             .vmax = prepare.lod.vmax,
+             .offscreen_multiplier = prepare.lod.offscreen_multiplier,
+             .max_svo_fraction = prepare.max_svo_fraction,
+             .cache_dir = (o.view.cache.empty() ? scene::DefaultCacheDir()
+                                                : std::filesystem::path(o.view.cache))
+                              .string(),
+             .cache_hits = p.cache_hits,
+             .cache_misses = p.cache_misses,
+             .bakes_skipped = p.bakes_skipped,
+             .select_s = p.select_s,
+             .bake_s = p.bake_s,
+             .tessellate_s = p.tessellate_s,
+             .build_s = p.build_s,
+             .group_list = GroupsJson(p)};
   return out;
 }
 
@@ -432,7 +468,7 @@ Command RegisterRender(CLI::App& app) {
                             *loaded.scene, inputs);
             loaded.scene->Commit();
             loaded.warnings = std::move(inputs.warnings);
-            loaded.lod["groups"] = inputs.svos;
+            loaded.lod.groups = inputs.svos;
             loaded.subdiv_levels = std::move(inputs.subdiv_levels);
           }
           if (!o->normal_divergence.empty())
@@ -521,7 +557,7 @@ Command RegisterRender(CLI::App& app) {
               {"material_bytes", memory.material_bytes},
               {"peak_rss_bytes", baker::PeakRssBytes()},
               {"predicted", loaded.predicted}}},
-            {"lod", loaded.lod},
+            {"lod", LodJson(loaded.lod)},
             {"mesh_subdiv_levels", loaded.subdiv_levels},
             {"camera",
              {{"source", loaded.camera_source},
@@ -557,12 +593,11 @@ Command RegisterRender(CLI::App& app) {
               "lod: lambda %g, %zu group(s) replace %llu triangles (%llu rendered as "
               "triangles); %zu baked, %zu from the cache, %zu not baked (no memory to save), "
               "bake %.2f s\n",
-              loaded.lod["lambda"].get<double>(), loaded.lod["groups"].get<std::size_t>(),
-              loaded.lod["triangles_replaced"].get<unsigned long long>(),
-              loaded.lod["triangles_rendered"].get<unsigned long long>(),
-              loaded.lod["cache"]["misses"].get<std::size_t>(),
-              loaded.lod["cache"]["hits"].get<std::size_t>(),
-              loaded.lod["cache"]["bakes_skipped"].get<std::size_t>(), loaded.bake_s);
+              loaded.lod.lambda, loaded.lod.groups,
+              static_cast<unsigned long long>(loaded.lod.triangles_replaced),
+              static_cast<unsigned long long>(loaded.lod.triangles_rendered),
+              loaded.lod.cache_misses, loaded.lod.cache_hits, loaded.lod.bakes_skipped,
+              loaded.bake_s);
         std::printf("memory: geometry %.1f MiB (triangles %.1f, SVOs %.1f), materials %.2f MiB\n",
                     static_cast<double>(memory.triangle_bytes + memory.svo_bytes) / 1048576.0,
                     static_cast<double>(memory.triangle_bytes) / 1048576.0,
