@@ -174,7 +174,7 @@ int Run(const char* path) {
                 h.n_geom[2]);
     failures += Check(h.t > 0 && h.t < 2 * size, "the hit lies in front of the eye, on the SVO");
     // Shading: the voxel's filtered Disney parameters, lit by a light towards the eye and up.
-    const auto shading = svo->ShadingAt(h.node);
+    const auto shading = svo->ShadingAt(h);
     failures += Check(shading.has_value(), "the hit node has shading");
     const Vec3 n{h.n_geom[0], h.n_geom[1], h.n_geom[2]};
     const Vec3 to_light = svolod::runtime::Normalize(Vec3{0.3f, 1, 1});

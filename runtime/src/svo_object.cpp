@@ -546,8 +546,9 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // slab test.
     if (const std::byte* n = m.file.NormalRecord(best.node)) __builtin_prefetch(n);
     const std::byte* g = m.GeometryRecord(best.node);
-    const std::uint16_t index = g ? format::LoadU16(g + format::geometry_offset::kBrdfIndex) : 0;
-    if (m.brdf && index < m.brdf_count) __builtin_prefetch(m.brdf + format::kBrdfEntrySize * index);
+    best.brdf_index = g ? format::LoadU16(g + format::geometry_offset::kBrdfIndex) : 0;
+    if (m.brdf && best.brdf_index < m.brdf_count)
+      __builtin_prefetch(m.brdf + format::kBrdfEntrySize * best.brdf_index);
   }
   return best;
 }
@@ -556,13 +557,12 @@ bool SvoObject::has_inner_attributes() const {
   return impl_->file.header().has_inner_attributes();
 }
 
-std::optional<SvoObject::Shading> SvoObject::ShadingAt(std::uint64_t node) const {
+std::optional<SvoObject::Shading> SvoObject::ShadingAt(const RayHit& hit) const {
   const format::SvoFile& f = impl_->file;
-  const auto g = f.Geometry(node);
-  const auto n = f.Normal(node);
-  if (!g || !n) return std::nullopt;
+  const auto n = f.Normal(hit.node);
+  if (!n) return std::nullopt;
   // An out-of-range index in an unverified file falls back to the first entry.
-  auto b = f.Brdf(g->brdf_index);
+  auto b = f.Brdf(hit.brdf_index);
   if (!b) b = f.Brdf(0);
   if (!b) return std::nullopt;
   Shading s;

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -51,11 +50,15 @@ enum class GeometryKind : std::uint8_t {
 };
 
 // The intersect context carries the ray cone into the user-geometry callbacks (Embree's way of
-// passing per-ray data: a context struct that starts with RTCIntersectContext).
+// passing per-ray data: a context struct that starts with RTCIntersectContext), and the SVO hit
+// back out of them: the callback writes it where it commits a hit, so the last one written is
+// the closest SVO hit, which is the ray's hit when Embree's geomID names an SVO. RenderScene
+// traces single rays (rtcIntersect1), so the callbacks see one ray at a time.
 struct ConeContext {
   RTCIntersectContext context;
   float width, spread;
   bool leaves_surface;
+  RayHit svo_hit;
 
   explicit ConeContext(const SceneRay& ray)
       : width(ray.width), spread(ray.spread), leaves_surface(ray.leaves_surface) {
@@ -188,17 +191,16 @@ void CoverageFilter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
-// Node index: primID holds the low 32 bits, u the bits of (high 8 bits | level << 24); v holds
-// the exit offset (object units).
+// What Embree keeps of an SVO hit: which geometry and instance, and n_geom (object space). The
+// rest stays in the context (ConeContext::svo_hit).
 void StoreSvoHit(RTCHitN* hit, unsigned n, unsigned i, const RayHit& h, unsigned geom_id,
                  unsigned inst_id) {
   RTCHitN_Ng_x(hit, n, i) = h.n_geom[0];
   RTCHitN_Ng_y(hit, n, i) = h.n_geom[1];
   RTCHitN_Ng_z(hit, n, i) = h.n_geom[2];
-  const auto high = static_cast<std::uint32_t>((h.node >> 32) & 0xFFu) | (h.level << 24);
-  RTCHitN_u(hit, n, i) = std::bit_cast<float>(high);
-  RTCHitN_v(hit, n, i) = h.exit_offset;
-  RTCHitN_primID(hit, n, i) = static_cast<std::uint32_t>(h.node);
+  RTCHitN_u(hit, n, i) = 0;
+  RTCHitN_v(hit, n, i) = 0;
+  RTCHitN_primID(hit, n, i) = 0;
   RTCHitN_geomID(hit, n, i) = geom_id;
   RTCHitN_instID(hit, n, i, 0) = inst_id;
 }
@@ -232,7 +234,7 @@ void SvoBounds(const RTCBoundsFunctionArguments* args) {
 
 void SvoIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* svo = static_cast<const SvoObject*>(args->geometryUserPtr);
-  const auto* cone = reinterpret_cast<const ConeContext*>(args->context);
+  auto* cone = reinterpret_cast<ConeContext*>(args->context);
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
@@ -241,6 +243,7 @@ void SvoIntersect(const RTCIntersectFunctionNArguments* args) {
     if (!h) continue;
     RTCRayN_tfar(ray, args->N, i) = h->t;
     StoreSvoHit(hit, args->N, i, *h, args->geomID, args->context->instID[0]);
+    cone->svo_hit = *h;
   }
 }
 
@@ -607,18 +610,16 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   const unsigned top_id = instanced ? rh.hit.instID[0] : rh.hit.geomID;
   if (impl_->geometry_kind[top_id] == GeometryKind::kSvoInstance) {
     const SvoInstance& inst = impl_->svos[static_cast<std::size_t>(impl_->geometry_index[top_id])];
-    const auto high = std::bit_cast<std::uint32_t>(rh.hit.u);
-    const std::uint64_t node = (std::uint64_t{high & 0xFFu} << 32) | rh.hit.primID;
-    const auto shading = inst.svo->ShadingAt(node);
+    const RayHit& svo_hit = cone.svo_hit;
+    const auto shading = inst.svo->ShadingAt(svo_hit);
     h.svo = true;
     h.svo_index = impl_->geometry_index[top_id];
     h.n_geom_object = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
     h.to_world = inst.identity ? nullptr : &inst.to_world;
     h.n_geom = inst.identity ? h.n_geom_object : inst.to_world.Normal(h.n_geom_object);
     h.n_shade = h.n_geom;
-    const std::uint32_t level = high >> 24;
-    h.node_size = inst.scale * inst.svo->root_size() / static_cast<float>(1u << level);
-    h.exit_offset = inst.scale * rh.hit.v;
+    h.node_size = inst.scale * inst.svo->root_size() / static_cast<float>(1u << svo_hit.level);
+    h.exit_offset = inst.scale * svo_hit.exit_offset;
     if (shading) {
       h.material = MaterialFromBrdf(shading->brdf);
       h.distribution = shading->distribution;

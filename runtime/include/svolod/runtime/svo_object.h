@@ -53,6 +53,7 @@ struct RayHit {
   float node_size = 0;            // its cube's edge length (object units)
   float exit_offset = 0;          // along n_geom, from the hit point to the slab's far plane
   std::array<float, 3> n_geom{};  // the node's mean geometric normal
+  std::uint16_t brdf_index = 0;   // its BRDF entry (Intersect's hits; Occluded's leave it 0)
 };
 
 class SvoObject {
@@ -95,7 +96,9 @@ class SvoObject {
     format::Distribution distribution;
     std::array<float, 6> normal_params;
   };
-  std::optional<Shading> ShadingAt(std::uint64_t node) const;
+  // At an Intersect hit: its node's normal record and its BRDF entry (the index the slab test
+  // read, so the geometry record is not decoded again).
+  std::optional<Shading> ShadingAt(const RayHit& hit) const;
   bool has_inner_attributes() const;
 
  private:
