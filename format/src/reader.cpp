@@ -33,6 +33,11 @@ bool MulNoOverflow(std::uint64_t a, std::uint64_t b, std::uint64_t* out) {
   return !__builtin_mul_overflow(a, b, out);
 }
 
+// Where the section table of section_count entries ends.
+std::uint64_t SectionTableEnd(std::uint32_t section_count) {
+  return kHeaderSize + std::uint64_t{section_count} * kSectionEntrySize;
+}
+
 }  // namespace
 
 SvoFile::SvoFile(SvoFile&& o) noexcept {
@@ -129,17 +134,34 @@ SvoFile SvoFile::FromBytes(std::span<const std::byte> bytes, std::string name) {
   return file;
 }
 
+// A short entry point over named phases. Each phase relies on what the ones before it checked:
+// the magic before anything, the version before any field a newer version may have moved, the
+// sizes before any read past the header, the checksum before any field is trusted.
 void SvoFile::Parse() {
+  CheckMagic();
+  CheckVersion();
+  const std::uint32_t section_count = CheckSizes();
+  CheckHeaderChecksum(section_count);
+  ParseHeaderFields();
+  ReadSectionTable(section_count);
+  MapSections();
+  ParseLevels();
+}
+
+// Magic first: a file that is not ours gets "not an .svo file", not "truncated".
+void SvoFile::CheckMagic() const {
   const std::byte* h = bytes_.data();
   const std::uint64_t size = bytes_.size();
-  // 1. Magic first: a file that is not ours gets "not an .svo file", not "truncated".
   const std::size_t magic_checked = std::min<std::size_t>(size, kMagic.size());
   if (size == 0) Fail("empty file, not an .svo file");
   if (std::memcmp(h, kMagic.data(), magic_checked) != 0) Fail("not an .svo file (bad magic)");
   if (size < kHeaderSize)
     Fail("truncated: " + std::to_string(size) + " bytes, shorter than the 128-byte header");
+}
 
-  // 2. Version before anything else that a newer version may have changed.
+// Version before anything else that a newer version may have changed.
+void SvoFile::CheckVersion() {
+  const std::byte* h = bytes_.data();
   header_.version_major = LoadU16(h + header_offset::kVersionMajor);
   header_.version_minor = LoadU16(h + header_offset::kVersionMinor);
   if (header_.version_major != kVersionMajor) {
@@ -150,8 +172,12 @@ void SvoFile::Parse() {
            "); upgrade svolod to read it");
     Fail("format version " + theirs + " is not supported (this reader reads " + ours + ")");
   }
+}
 
-  // 3. Sizes.
+// The header's size, the file's, and the section table inside it.
+std::uint32_t SvoFile::CheckSizes() {
+  const std::byte* h = bytes_.data();
+  const std::uint64_t size = bytes_.size();
   const std::uint32_t header_size = LoadU32(h + header_offset::kHeaderSize);
   if (header_size != kHeaderSize) Fail("bad header size " + std::to_string(header_size));
   header_.file_size = LoadU64(h + header_offset::kFileSize);
@@ -167,15 +193,24 @@ void SvoFile::Parse() {
     Fail("bad section table offset");
   if (section_count == 0 || section_count > kMaxSections)
     Fail("bad section count " + std::to_string(section_count));
-  const std::uint64_t table_end = kHeaderSize + std::uint64_t{section_count} * kSectionEntrySize;
+  const std::uint64_t table_end = SectionTableEnd(section_count);
   if (table_end > size) Fail("truncated inside the section table");
+  return section_count;
+}
 
-  // 4. Header checksum: every later field is covered.
+// Header checksum: every later field is covered.
+void SvoFile::CheckHeaderChecksum(std::uint32_t section_count) const {
+  const std::byte* h = bytes_.data();
+  const std::uint64_t table_end = SectionTableEnd(section_count);
   const std::span<const std::byte> table(h + kHeaderSize, table_end - kHeaderSize);
   if (!ChecksumMatches(HeaderChecksum(h, table), LoadU64(h + header_offset::kHeaderChecksum)))
     Fail("header checksum mismatch (the header or section table is corrupted)");
+}
 
-  // 5. Header fields.
+// The header's fields, each in its range.
+void SvoFile::ParseHeaderFields() {
+  const std::byte* h = bytes_.data();
+  const std::uint64_t size = bytes_.size();
   header_.flags = LoadU32(h + header_offset::kFlags);
   const std::uint32_t unknown = header_.flags & kRequiredFlagMask & ~kKnownRequiredFlags;
   if (unknown) {
@@ -212,8 +247,13 @@ void SvoFile::Parse() {
   const std::uint64_t n = header_.inner_node_count, v = header_.voxel_count;
   // Every node costs at least 4 bytes in the file, so no valid count exceeds its size.
   if (n > size || v > size) Fail("node counts exceed the file size");
+}
 
-  // 6. Sections.
+// The section table: every entry aligned, in order, inside the file, each kind once.
+void SvoFile::ReadSectionTable(std::uint32_t section_count) {
+  const std::byte* h = bytes_.data();
+  const std::uint64_t size = bytes_.size();
+  const std::uint64_t table_end = SectionTableEnd(section_count);
   std::uint64_t previous_end = table_end;
   for (std::uint32_t i = 0; i < section_count; ++i) {
     const std::byte* e = h + kHeaderSize + std::uint64_t{i} * kSectionEntrySize;
@@ -232,6 +272,11 @@ void SvoFile::Parse() {
     previous_end = s.offset + s.size;
     sections_.push_back(s);
   }
+}
+
+// Each section the header announces, at the size its count and record size give.
+void SvoFile::MapSections() {
+  const std::uint64_t n = header_.inner_node_count, v = header_.voxel_count;
   const std::size_t normal_size = DistributionRecordSize(header_.distribution);
   const bool inner = header_.has_inner_attributes();
   struct Expected {
@@ -265,8 +310,12 @@ void SvoFile::Parse() {
     if (x.target) *x.target = SectionBytes(*s);
   }
   if (const SectionInfo* m = FindSection(SectionKind::kMetadata)) metadata_ = SectionBytes(*m);
+}
 
-  // 7. LEVELS: small, read now and checksummed, since every index check depends on it.
+// LEVELS: small, read now and checksummed, since every index check depends on it.
+void SvoFile::ParseLevels() {
+  const std::uint64_t size = bytes_.size();
+  const std::uint64_t n = header_.inner_node_count, v = header_.voxel_count;
   const SectionInfo* levels = FindSection(SectionKind::kLevels);
   const auto level_bytes = SectionBytes(*levels);
   if (!ChecksumMatches(Checksum(level_bytes), levels->checksum))

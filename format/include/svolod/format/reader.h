@@ -100,6 +100,14 @@ class SvoFile {
  private:
   SvoFile() = default;
   void Parse();
+  void CheckMagic() const;
+  void CheckVersion();
+  std::uint32_t CheckSizes();
+  void CheckHeaderChecksum(std::uint32_t section_count) const;
+  void ParseHeaderFields();
+  void ReadSectionTable(std::uint32_t section_count);
+  void MapSections();
+  void ParseLevels();
   [[noreturn]] void Fail(const std::string& problem) const;
   std::uint64_t FirstChild(std::uint64_t node) const noexcept;
 
