@@ -146,208 +146,279 @@ format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
 
 namespace {
 
-template <class Key>
-BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
-                      const std::vector<Material>& materials, TextureCache* textures,
-                      const SvoBuildOptions& options) {
-  BuiltSvo out;
-  out.options = options;
-  out.samples = samples.size();
-  const std::uint32_t depth = options.depth;
-  const std::uint32_t vres = 1u << depth;
-  const double voxel = static_cast<double>(options.root_size) / vres;
-
-  // 1. Bin: Morton code of each sample's voxel; sorting (code, index) pairs is deterministic
-  //    whatever the thread count, since the keys are unique.
-  if (samples.size() >= kSupportFlag)
-    throw std::invalid_argument("BuildSvo: more than 2^31 samples; bake in tiles");
-  auto cell_of = [&](const SurfaceSample& x, std::uint32_t cell[3], double frac[3]) {
+// The finest level's grid over the root cube.
+struct VoxelGrid {
+  Vec3 root_min;
+  std::uint32_t vres;
+  double voxel;
+  // The voxel a sample falls in (clamped to the grid), and where in it, in voxels.
+  void Locate(const SurfaceSample& x, std::uint32_t cell[3], double frac[3]) const {
     for (int a = 0; a < 3; ++a) {
-      const double t = (x.p[a] - options.root_min[a]) / voxel;
+      const double t = (x.p[a] - root_min[a]) / voxel;
       const double c = std::clamp(std::floor(t), 0.0, static_cast<double>(vres - 1));
       cell[a] = static_cast<std::uint32_t>(c);
       frac[a] = t - c;
     }
-  };
+  }
+};
+
+// Whether sorted key i starts a voxel's run.
+template <class Key>
+bool StartsVoxel(const std::vector<typename Key::Type>& keys, std::size_t i) {
+  return i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1]);
+}
+
+// 1. Bin: the Morton code of each sample's voxel with the sample's index, sorted. Sorting
+//    (code, index) pairs is deterministic whatever the thread count, since the keys are unique.
+template <class Key>
+std::vector<typename Key::Type> BinSamples(const std::vector<SurfaceSample>& samples,
+                                           const VoxelGrid& grid) {
+  if (samples.size() >= kSupportFlag)
+    throw std::invalid_argument("BuildSvo: more than 2^31 samples; bake in tiles");
   std::vector<typename Key::Type> keys(samples.size());
-  auto own_keys = [&] {  // keys[i] for sample i, in the first samples.size() entries
-    oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
-      std::uint32_t cell[3];
-      double frac[3];
-      cell_of(samples[i], cell, frac);
-      keys[i] =
-          Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
-    });
-  };
-  own_keys();
+  oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
+    std::uint32_t cell[3];
+    double frac[3];
+    grid.Locate(samples[i], cell, frac);
+    keys[i] =
+        Key::Make(format::MortonEncode(cell[0], cell[1], cell[2]), static_cast<std::uint32_t>(i));
+  });
   oneapi::tbb::parallel_sort(keys.begin(), keys.end());
-  // Whether sorted key i starts a voxel's run (the keys as they are when it is called).
-  auto starts_voxel = [&keys](std::size_t i) {
-    return i == 0 || Key::Code(keys[i]) != Key::Code(keys[i - 1]);
-  };
-  std::vector<std::uint64_t> codes;
-  for (std::size_t i = 0; i < keys.size(); ++i)
-    if (starts_voxel(i)) codes.push_back(Key::Code(keys[i]));
+  return keys;
+}
 
-  // Support samples: a sample within `band` of a face, edge or corner of its voxel also bounds
-  // the slab of the neighbour across it. Without them each slab ends where its own samples end,
-  // short of the voxel's boundary, and rays slip between neighbouring slabs; and a voxel the
-  // surface only clips at a corner, which no ray hit, would be missing: a hole. Such a
-  // neighbour is created when the sample's tangent plane passes through it. Support samples
-  // shape contour planes only, and a voxel's statistics unless it has no samples of its own.
-  // (The light leaking of Section 5.1; tests/test_sample.cpp measures it.)
-  const double band = options.contours ? options.slab_dilation * options.sample_spacing / voxel : 0;
-  if (band > 0) {
-    // Two passes, so that the keys grow once to their exact size: per sample, the mask of the
-    // neighbours (bit (dz+1)*9 + (dy+1)*3 + dx+1) it supports; then each block of samples writes
-    // its keys at its offset. Per-thread vectors grown by doubling and then merged held up to
-    // three copies of the support keys at the filter's peak (armadillo at vres 256: 7 per sample).
-    const SortedCodes occupied(codes, 3 * depth);
-    std::vector<std::uint32_t> masks(samples.size());
-    oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
+// Support samples: a sample within `band` voxels of a face, edge or corner of its voxel also
+// bounds the slab of the neighbour across it. Without them each slab ends where its own samples
+// end, short of the voxel's boundary, and rays slip between neighbouring slabs; and a voxel the
+// surface only clips at a corner, which no ray hit, would be missing: a hole. Such a neighbour is
+// created when the sample's tangent plane passes through it. Support samples shape contour
+// planes only, and a voxel's statistics unless it has no samples of its own. (The light leaking
+// of Section 5.1; tests/test_sample.cpp measures it.) Appends their keys, flagged, to the sorted
+// own keys and keeps the whole sorted.
+template <class Key>
+void AddSupportKeys(const std::vector<SurfaceSample>& samples, const VoxelGrid& grid, double band,
+                    std::uint32_t depth, std::vector<typename Key::Type>& keys) {
+  const std::uint32_t vres = grid.vres;
+  std::vector<std::uint64_t> codes;  // the voxels of the samples' own keys
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (StartsVoxel<Key>(keys, i)) codes.push_back(Key::Code(keys[i]));
+  // Two passes, so that the keys grow once to their exact size: per sample, the mask of the
+  // neighbours (bit (dz+1)*9 + (dy+1)*3 + dx+1) it supports; then each block of samples writes
+  // its keys at its offset. Per-thread vectors grown by doubling and then merged held up to
+  // three copies of the support keys at the filter's peak (armadillo at vres 256: 7 per sample).
+  const SortedCodes occupied(codes, 3 * depth);
+  std::vector<std::uint32_t> masks(samples.size());
+  oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {
+    std::uint32_t cell[3];
+    double frac[3];
+    grid.Locate(samples[i], cell, frac);
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = (frac[a] < band && cell[a] > 0) ? -1 : 0;
+      hi[a] = (frac[a] > 1 - band && cell[a] + 1 < vres) ? 1 : 0;
+    }
+    std::uint32_t mask = 0;
+    for (int dz = lo[2]; dz <= hi[2]; ++dz)
+      for (int dy = lo[1]; dy <= hi[1]; ++dy)
+        for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const std::uint32_t nb[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
+          if (TangentPlaneCrossesCell(samples[i], nb, grid.root_min, grid.voxel) ||
+              occupied.Contains(format::MortonEncode(nb[0], nb[1], nb[2])))
+            mask |= 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1));
+        }
+    masks[i] = mask;
+  });
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t blocks = (samples.size() + kBlock - 1) / kBlock;
+  std::vector<std::size_t> block_first(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t count = 0;
+    for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i)
+      count += static_cast<std::size_t>(std::popcount(masks[i]));
+    block_first[b + 1] = block_first[b] + count;
+  }
+  // The own keys stay sorted, the support keys are sorted on their own and merged in: sorting
+  // all of them again was the filter's largest phase after the statistics. The grown array
+  // holds the own keys twice for a moment, before the statistics' arrays exist.
+  const std::size_t n = keys.size();
+  {
+    std::vector<typename Key::Type> grown(n + block_first[blocks]);
+    std::copy(keys.begin(), keys.end(), grown.begin());
+    keys.swap(grown);
+  }
+  oneapi::tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t next = n + block_first[b];
+    for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i) {
+      if (!masks[i]) continue;
       std::uint32_t cell[3];
       double frac[3];
-      cell_of(samples[i], cell, frac);
-      int lo[3], hi[3];
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = (frac[a] < band && cell[a] > 0) ? -1 : 0;
-        hi[a] = (frac[a] > 1 - band && cell[a] + 1 < vres) ? 1 : 0;
+      grid.Locate(samples[i], cell, frac);
+      for (std::uint32_t m = masks[i]; m; m &= m - 1) {
+        const int bit = std::countr_zero(m);
+        const std::uint32_t nb[3] = {cell[0] + (bit % 3) - 1, cell[1] + (bit / 3 % 3) - 1,
+                                     cell[2] + (bit / 9) - 1};
+        keys[next++] = Key::Make(format::MortonEncode(nb[0], nb[1], nb[2]),
+                                 static_cast<std::uint32_t>(i) | kSupportFlag);
       }
-      std::uint32_t mask = 0;
-      for (int dz = lo[2]; dz <= hi[2]; ++dz)
-        for (int dy = lo[1]; dy <= hi[1]; ++dy)
-          for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-            if (dx == 0 && dy == 0 && dz == 0) continue;
-            const std::uint32_t nb[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
-            if (TangentPlaneCrossesCell(samples[i], nb, options.root_min, voxel) ||
-                occupied.Contains(format::MortonEncode(nb[0], nb[1], nb[2])))
-              mask |= 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1));
-          }
-      masks[i] = mask;
-    });
-    constexpr std::size_t kBlock = 4096;
-    const std::size_t blocks = (samples.size() + kBlock - 1) / kBlock;
-    std::vector<std::size_t> block_first(blocks + 1, 0);
-    for (std::size_t b = 0; b < blocks; ++b) {
-      std::size_t count = 0;
-      for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i)
-        count += static_cast<std::size_t>(std::popcount(masks[i]));
-      block_first[b + 1] = block_first[b] + count;
     }
-    // The own keys stay sorted, the support keys are sorted on their own and merged in: sorting
-    // all of them again was the filter's largest phase after the statistics. The grown array
-    // holds the own keys twice for a moment, before the statistics' arrays exist.
-    const std::size_t n = keys.size();
-    {
-      std::vector<typename Key::Type> grown(n + block_first[blocks]);
-      std::copy(keys.begin(), keys.end(), grown.begin());
-      keys.swap(grown);
-    }
-    oneapi::tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-      std::size_t next = n + block_first[b];
-      for (std::size_t i = b * kBlock; i < std::min(samples.size(), (b + 1) * kBlock); ++i) {
-        if (!masks[i]) continue;
-        std::uint32_t cell[3];
-        double frac[3];
-        cell_of(samples[i], cell, frac);
-        for (std::uint32_t m = masks[i]; m; m &= m - 1) {
-          const int bit = std::countr_zero(m);
-          const std::uint32_t nb[3] = {cell[0] + (bit % 3) - 1, cell[1] + (bit / 3 % 3) - 1,
-                                       cell[2] + (bit / 9) - 1};
-          keys[next++] = Key::Make(format::MortonEncode(nb[0], nb[1], nb[2]),
-                                   static_cast<std::uint32_t>(i) | kSupportFlag);
-        }
-      }
-    });
-    std::vector<std::uint32_t>().swap(masks);
-    oneapi::tbb::parallel_sort(keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
-    std::inplace_merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
-  }
-  // The voxels, each with its run of keys. Sized exactly (a count first): grown by doubling,
-  // these two arrays of millions of entries would carry up to their own size in slack to the
-  // peak.
-  std::size_t n_voxels = 0;
-  for (std::size_t i = 0; i < keys.size(); ++i) n_voxels += starts_voxel(i);
-  std::vector<std::uint64_t>().swap(codes);
-  codes.reserve(n_voxels);
-  std::vector<std::size_t> leaf_begin;
-  leaf_begin.reserve(n_voxels + 1);
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (starts_voxel(i)) {
-      codes.push_back(Key::Code(keys[i]));
-      leaf_begin.push_back(i);
-    }
-  }
-  leaf_begin.push_back(keys.size());
-  out.topology = format::BuildTopology(codes, depth);
-  std::vector<std::uint64_t>().swap(codes);  // the topology holds every node's cell
-  const format::Topology& topo = out.topology;
-  const std::uint64_t n_inner = topo.inner_node_count();
-  const std::uint64_t n_total = n_inner + n_voxels;
+  });
+  std::vector<std::uint32_t>().swap(masks);
+  oneapi::tbb::parallel_sort(keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
+  std::inplace_merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(n), keys.end());
+}
 
-  // 2-3. Statistics and attributes. Each node's samples are one contiguous run of the sorted keys
-  //    (children are contiguous and in Morton order), so a node's run spans its first child's to
-  //    its last child's. Leaf statistics are made where they are used, once per leaf, and added
-  //    to their parent: only inner nodes keep theirs, and the leaves are most of the nodes. A
-  //    parent adds its children from the last to the first.
-  const std::vector<std::uint64_t> first_child = format::FirstChildIndices(topo.child_masks);
-  // Statistics are kept for the levels above the bottom two only: the voxels' parents are made
-  // within their own parents' pass, from statistics that never leave the stack. Levels are in
-  // index order, so those levels are the first nodes. The voxels' parents are most of the inner
-  // nodes (3/4 on a surface), and their statistics (some 150 bytes each) would be a large part of
-  // the filter's peak.
-  std::vector<NodeStats> inner_stats;
-  std::vector<std::size_t> inner_begin, inner_end;
-  std::vector<format::GeometryRecord> records(n_total);
-  // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
-  // output's NormalParams once the samples and statistics are gone, so that the filter's peak
-  // holds 4 B a node for vMF instead of 24.
-  const std::size_t fit_size = format::DistributionParamCount(options.distribution);
-  std::vector<float> fits(n_total * fit_size);
-  std::vector<EncodedBrdf> node_sets(n_total);
-  std::vector<std::uint64_t> level_begin(depth + 2, 0);
-  for (std::uint32_t level = 0; level <= depth; ++level)
-    level_begin[level + 1] = level_begin[level] + topo.level_counts[level];
+// The voxels, each with the start of its run of keys (and one past the last run). Sized exactly
+// (a count first): grown by doubling, these two arrays of millions of entries would carry up to
+// their own size in slack to the peak.
+template <class Key>
+void VoxelRuns(const std::vector<typename Key::Type>& keys, std::vector<std::uint64_t>* codes,
+               std::vector<std::size_t>* leaf_begin) {
+  std::size_t n_voxels = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i) n_voxels += StartsVoxel<Key>(keys, i);
+  codes->reserve(n_voxels);
+  leaf_begin->reserve(n_voxels + 1);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (StartsVoxel<Key>(keys, i)) {
+      codes->push_back(Key::Code(keys[i]));
+      leaf_begin->push_back(i);
+    }
+  }
+  leaf_begin->push_back(keys.size());
+}
+
+// 2-3. Statistics and attributes (Sections 5.1-5.3). Each node's samples are one contiguous run
+//    of the sorted keys (children are contiguous and in Morton order), so a node's run spans its
+//    first child's to its last child's. Leaf statistics are made where they are used, once per
+//    leaf, and added to their parent: only inner nodes keep theirs, and the leaves are most of
+//    the nodes. A parent adds its children from the last to the first. Statistics are kept for
+//    the levels above the bottom two only: the voxels' parents are made within their own
+//    parents' pass, from statistics that never leave the stack. Levels are in index order, so
+//    those levels are the first nodes. The voxels' parents are most of the inner nodes (3/4 on a
+//    surface), and their statistics (some 150 bytes each) would be a large part of the filter's
+//    peak. Writes each node's geometry record (all but its BRDF index), its normal
+//    distribution's parameters and its encoded BRDF set.
+template <class Key>
+class NodeFilter {
+ public:
+  struct Outputs {
+    std::vector<format::GeometryRecord>& records;
+    std::vector<float>& fits;  // fit_size a node
+    std::size_t fit_size;
+    std::vector<EncodedBrdf>& node_sets;
+  };
+  NodeFilter(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
+             TextureCache* textures, const SvoBuildOptions& options,
+             const std::vector<typename Key::Type>& keys,
+             const std::vector<std::size_t>& leaf_begin, const format::Topology& topo,
+             const Outputs& outputs)
+      : samples_(samples),
+        materials_(materials),
+        textures_(textures),
+        options_(options),
+        keys_(keys),
+        leaf_begin_(leaf_begin),
+        topo_(topo),
+        records_(outputs.records),
+        fits_(outputs.fits),
+        fit_size_(outputs.fit_size),
+        node_sets_(outputs.node_sets),
+        depth_(options.depth),
+        n_inner_(topo.inner_node_count()),
+        n_voxels_(leaf_begin.size() - 1),
+        first_child_(format::FirstChildIndices(topo.child_masks)),
+        level_begin_(depth_ + 2, 0) {
+    for (std::uint32_t level = 0; level <= depth_; ++level)
+      level_begin_[level + 1] = level_begin_[level] + topo.level_counts[level];
+  }
+
+  void Run() {
+    if (n_inner_ == 0) {  // depth 0: the root is the only voxel
+      for (std::size_t v = 0; v < n_voxels_; ++v)
+        Attributes(v, depth_, LeafStats(v), leaf_begin_[v], leaf_begin_[v + 1]);
+    } else if (depth_ == 1) {
+      (void)VoxelsParent(0);
+    } else {
+      // Levels 0 .. depth - 2 keep statistics; the first of them to be made is depth - 2, each
+      // node from its children's sums, which VoxelsParent makes.
+      const std::uint64_t kept = level_begin_[depth_ - 1];
+      inner_stats_.resize(kept);
+      inner_begin_.resize(kept);
+      inner_end_.resize(kept);
+      for (std::uint32_t level = depth_ - 1; level-- > 0;) {
+        oneapi::tbb::parallel_for(
+            level_begin_[level], level_begin_[level + 1], [&](std::uint64_t i) {
+              const std::uint64_t first = first_child_[i];
+              const auto count = static_cast<std::uint64_t>(std::popcount(topo_.child_masks[i]));
+              NodeStats sum;
+              if (level + 2 == depth_) {
+                std::size_t begin = 0;
+                for (std::uint64_t c = count; c-- > 0;) {
+                  const Summed child = VoxelsParent(first + c);
+                  sum.Add(child.stats);
+                  if (c + 1 == count) inner_end_[i] = child.end;
+                  begin = child.begin;
+                }
+                inner_begin_[i] = begin;
+              } else {
+                for (std::uint64_t c = count; c-- > 0;) sum.Add(inner_stats_[first + c]);
+                inner_begin_[i] = inner_begin_[first];
+                inner_end_[i] = inner_end_[first + count - 1];
+              }
+              inner_stats_[i] = sum;
+              Attributes(i, level, inner_stats_[i], inner_begin_[i], inner_end_[i]);
+            });
+      }
+    }
+    std::vector<NodeStats>().swap(inner_stats_);  // spent; the output arrays come next
+  }
+
+ private:
+  // A node's statistics with its key range.
+  struct Summed {
+    NodeStats stats;
+    std::size_t begin, end;
+  };
 
   // The attributes of node i at its level's cell size from its statistics and its samples'
   // keys [begin, end).
-  auto attributes = [&](std::uint64_t i, std::uint32_t level, const NodeStats& s, std::size_t begin,
-                        std::size_t end) {
-    const double size = static_cast<double>(options.root_size) / (1u << level);
+  void Attributes(std::uint64_t i, std::uint32_t level, const NodeStats& s, std::size_t begin,
+                  std::size_t end) {
+    const double size = static_cast<double>(options_.root_size) / (1u << level);
     const auto r = format::VoxelHalfDiagonal(static_cast<float>(size));
     // The mean geometric normal as the file will decode it: planes and frames use that one.
     const std::uint32_t code = format::EncodeOctahedral(MeanDirection(s));
     const format::Vec3f n = format::DecodeOctahedral(code);
     const Normal3 mu = {n.x, n.y, n.z};
-    format::GeometryRecord& g = records[i];
+    format::GeometryRecord& g = records_[i];
     g.normal = code;
-    if (options.contours) {
+    if (options_.contours) {
       // Section 5.1: the tightest slab along n_geom bounding every sample, widened by each
       // sample's own patch (half a ray spacing, tilted by its angle to n_geom).
       std::uint32_t cell[3];
-      format::MortonDecode(topo.cells[i], &cell[0], &cell[1], &cell[2]);
+      format::MortonDecode(topo_.cells[i], &cell[0], &cell[1], &cell[2]);
       double centre[3];
-      for (int a = 0; a < 3; ++a) centre[a] = options.root_min[a] + (cell[a] + 0.5) * size;
+      for (int a = 0; a < 3; ++a) centre[a] = options_.root_min[a] + (cell[a] + 0.5) * size;
       double lo = 1e300, hi = -1e300, sum = 0;
       for (std::size_t k = begin; k < end; ++k) {
-        const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
+        const SurfaceSample& x = samples_[Key::Index(keys_[k]) & ~kSupportFlag];
         double d = 0, cos_theta = 0;
         for (int a = 0; a < 3; ++a) {
           d += mu[a] * (x.p[a] - centre[a]);
           cos_theta += mu[a] * x.n_geom[a];
         }
         const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
-        const double margin = 0.5 * options.sample_spacing * sin_theta;
+        const double margin = 0.5 * options_.sample_spacing * sin_theta;
         lo = std::min(lo, d - margin);
         hi = std::max(hi, d + margin);
         sum += d;
       }
-      if (options.single_plane && end > begin) lo = hi = sum / static_cast<double>(end - begin);
+      if (options_.single_plane && end > begin) lo = hi = sum / static_cast<double>(end - begin);
       g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
       g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
     }
     format::NormalParams p{};
-    switch (options.distribution) {
+    switch (options_.distribution) {
       case format::Distribution::kVmf:
         p[0] = VmfKappaAround(s.n_shade, mu);
         break;
@@ -362,83 +433,67 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
         break;
       }
     }
-    std::copy(p.begin(), p.begin() + fit_size, fits.begin() + i * fit_size);
-    node_sets[i] = EncodeBrdfSet(MeanParams(s.params, s.count()));
-  };
+    std::copy(p.begin(), p.begin() + fit_size_, fits_.begin() + i * fit_size_);
+    node_sets_[i] = EncodeBrdfSet(MeanParams(s.params, s.count()));
+  }
+
   // A voxel's statistics from its samples in key order; support samples (sorted after its own)
   // count only when it has none.
-  auto leaf_stats = [&](std::size_t v) {
+  NodeStats LeafStats(std::size_t v) const {
     NodeStats s;
-    const bool support_only = Key::Index(keys[leaf_begin[v]]) & kSupportFlag;
-    for (std::size_t k = leaf_begin[v]; k < leaf_begin[v + 1]; ++k) {
-      if ((Key::Index(keys[k]) & kSupportFlag) && !support_only) break;
-      const SurfaceSample& x = samples[Key::Index(keys[k]) & ~kSupportFlag];
+    const bool support_only = Key::Index(keys_[leaf_begin_[v]]) & kSupportFlag;
+    for (std::size_t k = leaf_begin_[v]; k < leaf_begin_[v + 1]; ++k) {
+      if ((Key::Index(keys_[k]) & kSupportFlag) && !support_only) break;
+      const SurfaceSample& x = samples_[Key::Index(keys_[k]) & ~kSupportFlag];
       for (int a = 0; a < 3; ++a) s.n_geom[a] += x.n_geom[a];
       s.n_shade.Add(x.n_shade);
-      const Material& m = materials[std::min<std::size_t>(x.material, materials.size() - 1)];
-      AddParams(EvaluateMaterial(m, x.uv, x.uv_footprint, textures), s.params);
+      const Material& m = materials_[std::min<std::size_t>(x.material, materials_.size() - 1)];
+      AddParams(EvaluateMaterial(m, x.uv, x.uv_footprint, textures_), s.params);
     }
     return s;
-  };
+  }
+
   // The voxels of level-(depth - 1) node i, its attributes, and its statistics and key range.
-  struct Summed {
-    NodeStats stats;
-    std::size_t begin, end;
-  };
-  auto voxels_parent = [&](std::uint64_t i) {
-    const std::uint64_t first = first_child[i] - n_inner;  // as voxel indices
-    const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
-    Summed summed{{}, leaf_begin[first], leaf_begin[first + count]};
+  Summed VoxelsParent(std::uint64_t i) {
+    const std::uint64_t first = first_child_[i] - n_inner_;  // as voxel indices
+    const auto count = static_cast<std::uint64_t>(std::popcount(topo_.child_masks[i]));
+    Summed summed{{}, leaf_begin_[first], leaf_begin_[first + count]};
     for (std::uint64_t c = count; c-- > 0;) {
       const std::size_t v = first + c;
-      const NodeStats s = leaf_stats(v);
-      attributes(n_inner + v, depth, s, leaf_begin[v], leaf_begin[v + 1]);
+      const NodeStats s = LeafStats(v);
+      Attributes(n_inner_ + v, depth_, s, leaf_begin_[v], leaf_begin_[v + 1]);
       summed.stats.Add(s);
     }
-    attributes(i, depth - 1, summed.stats, summed.begin, summed.end);
+    Attributes(i, depth_ - 1, summed.stats, summed.begin, summed.end);
     return summed;
-  };
-  if (n_inner == 0) {  // depth 0: the root is the only voxel
-    for (std::size_t v = 0; v < n_voxels; ++v)
-      attributes(v, depth, leaf_stats(v), leaf_begin[v], leaf_begin[v + 1]);
-  } else if (depth == 1) {
-    (void)voxels_parent(0);
-  } else {
-    // Levels 0 .. depth - 2 keep statistics; the first of them to be made is depth - 2, each
-    // node from its children's sums, which voxels_parent makes.
-    const std::uint64_t kept = level_begin[depth - 1];
-    inner_stats.resize(kept);
-    inner_begin.resize(kept);
-    inner_end.resize(kept);
-    for (std::uint32_t level = depth - 1; level-- > 0;) {
-      oneapi::tbb::parallel_for(level_begin[level], level_begin[level + 1], [&](std::uint64_t i) {
-        const std::uint64_t first = first_child[i];
-        const auto count = static_cast<std::uint64_t>(std::popcount(topo.child_masks[i]));
-        NodeStats sum;
-        if (level + 2 == depth) {
-          std::size_t begin = 0;
-          for (std::uint64_t c = count; c-- > 0;) {
-            const Summed child = voxels_parent(first + c);
-            sum.Add(child.stats);
-            if (c + 1 == count) inner_end[i] = child.end;
-            begin = child.begin;
-          }
-          inner_begin[i] = begin;
-        } else {
-          for (std::uint64_t c = count; c-- > 0;) sum.Add(inner_stats[first + c]);
-          inner_begin[i] = inner_begin[first];
-          inner_end[i] = inner_end[first + count - 1];
-        }
-        inner_stats[i] = sum;
-        attributes(i, level, inner_stats[i], inner_begin[i], inner_end[i]);
-      });
-    }
   }
-  // The keys and statistics are spent; the output arrays come next.
-  std::vector<typename Key::Type>().swap(keys);
-  std::vector<NodeStats>().swap(inner_stats);
 
-  // 4. The clustered BRDF table (Section 6).
+  const std::vector<SurfaceSample>& samples_;
+  const std::vector<Material>& materials_;
+  TextureCache* textures_;
+  const SvoBuildOptions& options_;
+  const std::vector<typename Key::Type>& keys_;
+  const std::vector<std::size_t>& leaf_begin_;
+  const format::Topology& topo_;
+  std::vector<format::GeometryRecord>& records_;
+  std::vector<float>& fits_;
+  std::size_t fit_size_;
+  std::vector<EncodedBrdf>& node_sets_;
+  std::uint32_t depth_;
+  std::uint64_t n_inner_;
+  std::size_t n_voxels_;
+  std::vector<std::uint64_t> first_child_;
+  std::vector<std::uint64_t> level_begin_;
+  std::vector<NodeStats> inner_stats_;
+  std::vector<std::size_t> inner_begin_, inner_end_;
+};
+
+// 4. The clustered BRDF table (Section 6), each record's index into it, and the records and
+//    normal parameters as the file holds them: the inner nodes', then the voxels'.
+void ClusterAndStore(const std::vector<EncodedBrdf>& node_sets, const std::vector<float>& fits,
+                     std::size_t fit_size, std::uint64_t n_inner,
+                     std::vector<format::GeometryRecord>& records, BuiltSvo& out) {
+  const std::uint64_t n_total = records.size();
   const std::vector<std::uint16_t> entry =
       ClusterBrdfSets(node_sets, format::kMaxBrdfEntries, &out.brdf, &out.clustering);
   for (std::uint64_t i = 0; i < n_total; ++i) records[i].brdf_index = entry[i];
@@ -452,6 +507,46 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   };
   out.inner_normals = expand(0, n_inner);
   out.normals = expand(n_inner, n_total);
+}
+
+template <class Key>
+BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
+                      const std::vector<Material>& materials, TextureCache* textures,
+                      const SvoBuildOptions& options) {
+  BuiltSvo out;
+  out.options = options;
+  out.samples = samples.size();
+  const std::uint32_t depth = options.depth;
+  const std::uint32_t vres = 1u << depth;
+  const double voxel = static_cast<double>(options.root_size) / vres;
+
+  const VoxelGrid grid{options.root_min, vres, voxel};
+  std::vector<typename Key::Type> keys = BinSamples<Key>(samples, grid);
+  const double band = options.contours ? options.slab_dilation * options.sample_spacing / voxel : 0;
+  if (band > 0) AddSupportKeys<Key>(samples, grid, band, depth, keys);
+  std::vector<std::uint64_t> codes;
+  std::vector<std::size_t> leaf_begin;
+  VoxelRuns<Key>(keys, &codes, &leaf_begin);
+  const std::size_t n_voxels = codes.size();
+  out.topology = format::BuildTopology(codes, depth);
+  std::vector<std::uint64_t>().swap(codes);  // the topology holds every node's cell
+  const format::Topology& topo = out.topology;
+  const std::uint64_t n_inner = topo.inner_node_count();
+  const std::uint64_t n_total = n_inner + n_voxels;
+
+  std::vector<format::GeometryRecord> records(n_total);
+  // Only the parameters the distribution has (vMF 1, ellipse 3, Gauss 6), expanded into the
+  // output's NormalParams once the samples and statistics are gone, so that the filter's peak
+  // holds 4 B a node for vMF instead of 24.
+  const std::size_t fit_size = format::DistributionParamCount(options.distribution);
+  std::vector<float> fits(n_total * fit_size);
+  std::vector<EncodedBrdf> node_sets(n_total);
+  NodeFilter<Key>(samples, materials, textures, options, keys, leaf_begin, topo,
+                  {records, fits, fit_size, node_sets})
+      .Run();
+  std::vector<typename Key::Type>().swap(keys);  // spent
+
+  ClusterAndStore(node_sets, fits, fit_size, n_inner, records, out);
   return out;
 }
 
