@@ -12,11 +12,10 @@ namespace svolod::baker {
 // Between the stages of a bake, and between the BVH parts of one sampling stage. Each stage's
 // TBB threads allocate from their own malloc arenas, and glibc keeps what a stage frees
 // resident in them, so without this the peak of a bake was the sum of its stages' peaks rather
-// than the largest (bench_bake: armadillo at vres 256, 1.43x the memory budget before; a 1.1M-
-// triangle scan at vres 64 in five BVH parts grew by a part's BVH with each part).
+// than the largest, and a sampling stage in BVH parts grew by a part's BVH with each part.
 // Not while a KeepFreedMemory lives (memory_budget.h), within a stage either: a scene's group
-// bakes are small, and its peak held (the example city's cold lazy bake 435-439 MiB against
-// 431-433 MiB with every trim).
+// bakes are small, so keeping their freed pages for the next group costs the peak little and
+// saves the page faults of taking them back.
 extern std::atomic<int> keep_freed_memory;
 
 inline void ReleaseFreedMemory() {

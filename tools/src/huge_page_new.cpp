@@ -5,7 +5,7 @@
 // ships THP in "madvise" mode, where only advised memory gets huge pages, and glibc advises its
 // own blocks only when GLIBC_TUNABLES=glibc.malloc.hugetlb=1 is set before the process starts,
 // which a farm job cannot be relied on to do. This does the same for operator new's large
-// blocks. bench_bake measures it: bunny at vres 1024, 25.2 s against 17.4 s with huge pages.
+// blocks (bench_bake measures what it saves).
 //
 // Linked into executables only (never into a library a renderer embeds: replacing operator new
 // is the program's choice). libstdc++'s array, nothrow and sized forms all forward here, and

@@ -3,9 +3,8 @@
 // (up to 32 MiB) each time it frees a mapped block, so a bake's later large arrays come from the
 // malloc arenas instead, and freed memory at the top of a TBB thread's arena stays resident:
 // malloc_trim does not shrink those arenas' tops, and they trim themselves only past a threshold
-// raised alongside. Arrays a stage freed then stood under the next stage's peak (bench_bake,
-// armadillo at vres 64: 1.00x the memory budget, 0.86x with the threshold fixed; at vres 256 13 MB
-// of the sampling stage's chunks were still resident when the filter started).
+// raised alongside. Arrays a stage freed then stood under the next stage's peak: the sampling
+// stage's chunks were still resident when the filter started (bench_bake's memory budgets).
 //
 // Linked into executables only, as huge_page_new.cpp: a process's malloc policy is the program's
 // choice, not an embedded library's. A fixed threshold costs a fresh mapping per large block,

@@ -67,14 +67,13 @@ void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
   // sampled surface. Compact leaves (indices into the shared vertices, below) and the lowest
   // build quality, whatever the size: a bake casts about one ray per triangle, or fewer, so the
   // BVH's build and memory count more than its ray speed. Embree takes a geometry's quality
-  // only under a scene of low quality (a two-level BVH), and low selects its Morton builder:
-  // against the medium quality build, 2-3x faster to build for every bench_bake case, with rays
-  // up to 7% slower.
+  // only under a scene of low quality (a two-level BVH), and low selects its Morton builder,
+  // much faster to build than the medium quality one for a few percent of ray speed.
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
   RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
   // The mesh's own arrays, shared rather than copied (a copy was a fifth of the sampling stage's
-  // peak at vres 1024: 17.8M triangles and 8.9M vertices, 320 MB), and with the compact flag
+  // peak on a dense mesh), and with the compact flag
   // Embree's leaves index into them too. The mesh outlives the scene (SampleSixAxes holds both).
   // Embree reads a vertex buffer's last element with a 16-byte load: vertices are shared only
   // where the vector's capacity covers the 4 bytes past its end (BakeTriangleMesh reserves

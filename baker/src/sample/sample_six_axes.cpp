@@ -398,13 +398,11 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   // that thread's current chunk. Chunks are large (operator new gives such blocks huge pages,
   // tools/src/huge_page_new.cpp) and never reallocated, so a row's span stays valid. Storing
   // the samples was most of this stage's cost beyond Embree's: with a vector per row, every
-  // sample went to freshly faulted 4 KiB pages (at vres 1024 on the bunny, 12.9M samples, a
-  // second of a 3.3 s stage; shading them is 0.4 s). The loop body must not start TBB work of
-  // its own: a thread waiting on it could take another row, which would reuse the scratch.
-  // Full chunks unless the stage's rays (a first-hit stage makes at most a sample each) would
-  // not fill two: huge pages are what make large stages fast to fill (bunny at vres 256, 1.3M
-  // rays: sampling 1.65x raw Embree with them, 2.0x with 4 MiB chunks on 4 KiB pages). Each
-  // thread's SampleChunks is a copy of this one.
+  // sample went to freshly faulted 4 KiB pages, which cost more than shading the samples. The
+  // loop body must not start TBB work of its own: a thread waiting on it could take another
+  // row, which would reuse the scratch. Full chunks unless the stage's rays (a first-hit stage
+  // makes at most a sample each) would not fill two: huge pages are what make large stages fast
+  // to fill. Each thread's SampleChunks is a copy of this one.
   SampleChunks empty_chunks;
   empty_chunks.chunk_samples =
       ray_count >= 2 * SampleChunks::kChunkSamples
@@ -521,8 +519,8 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
       std::vector<SurfaceSample>().swap(by_last_row[next_free]->samples);
       freed = true;
     }
-    // Returned as it goes, or the gathered copy grows over chunks that are free but resident
-    // (armadillo at vres 256: both copies of its 26 MB of samples, 1.08x the memory budget).
+    // Returned as it goes, or the gathered copy grows over chunks that are free but resident,
+    // and both copies of the samples stand at the peak.
     if (freed) ReleaseFreedMemory();
   }
   return result;

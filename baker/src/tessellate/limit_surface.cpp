@@ -78,8 +78,8 @@ std::vector<Vec3> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3>
 
 // Level L > 0: each base face's limit surface (Bfr), evaluated on a uniform grid of 2^L segments
 // per edge, which is the vertex set of L uniform refinements. Faces run in parallel with memory
-// that scales with the output: Far's uniform refinement kept every level's full topology
-// (4.9 GB for the bunny at level 4, 17.8M triangles) and ran on one thread.
+// that scales with the output: Far's uniform refinement kept every level's full topology, several
+// times the output's size, and ran on one thread.
 // Points on base vertices and edges are shared between the faces around them (as in OpenSubdiv's
 // Bfr tutorial 2.2): a base vertex keeps its index, the 2^L - 1 points of base edge e get
 // indices V + e (2^L - 1) + j counted from the edge's lower-numbered vertex, and interior points

@@ -11,7 +11,7 @@ std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
   // weights each face by its area. It is taken in double (the edges of a tiny micro-triangle
   // far from the origin are exact differences there), then summed in the float result itself:
   // a vertex sums its few faces, and a double array beside it was a quarter of a level-0 bake's
-  // peak (a 1.1M-triangle scan: 13 MB more while the cage and the mesh were both held).
+  // peak, held while the cage and the mesh both were.
   std::vector<Vec3> normals(positions.size(), Vec3{0, 0, 0});
   for (const auto& t : triangles) {
     const Vec3& a = positions[t[0]];

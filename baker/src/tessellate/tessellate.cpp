@@ -89,8 +89,8 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
   // cage's edges are already shorter than the micro-edges the bake asks for (a dense scan, or a
   // coarse cage at a low vres), so its limit surface lies a fraction of an edge from it, below
   // what the voxels resolve; an explicit 0 means "my triangles". No refiner is built and the
-  // normals are area-weighted: Far's limit normals of a 5.5M-triangle scan took 6-8 s, and
-  // non-manifold parts are harmless when nothing is subdivided.
+  // normals are area-weighted: Far's limit normals of a dense scan cost several times the rest
+  // of the bake, and non-manifold parts are harmless when nothing is subdivided.
   if (level == 0) {
     rep.scheme = "none";
     return finish(TriangulateCage(cage));

@@ -64,8 +64,8 @@ BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<M
                   TextureCache* textures, const SvoBuildOptions& options);
 
 // A parameter set as the file stores it (format/SPEC.md, BRDF): 15 bytes rather than the 40 of
-// DisneyParams. The filter holds one per node at its peak (4.8M nodes at vres 1024 on the
-// displaced cage: 110 MB less), and sets alike in the file are alike here.
+// DisneyParams. The filter holds one per node at its peak, and sets alike in the file are alike
+// here.
 using EncodedBrdf = std::array<std::byte, format::kBrdfEntrySize>;
 EncodedBrdf EncodeBrdfSet(const format::DisneyParams& params);
 
