@@ -146,6 +146,238 @@ SceneRay PinholeRays::Through(float x, float y) const {
   return ray;
 }
 
+namespace {
+
+// The unidirectional path tracer of RenderImage, the per-render constants beside its phases: the
+// camera ray, the emission a path finds, next-event estimation of each light, and the BRDF's
+// bounce. The random numbers are drawn in one fixed order per path (jitter, lens, then per
+// vertex: the SVO normal, the environment, the emitter, the BRDF, roulette), so that a pixel's
+// image is the same for any thread count.
+class PathIntegrator {
+ public:
+  PathIntegrator(const RenderScene& scene, const Camera& camera, const Environment& environment,
+                 const Sun& sun, const RenderSettings& settings)
+      : scene_(scene),
+        camera_(camera),
+        environment_(environment),
+        sun_(sun),
+        settings_(settings),
+        pinhole_(camera, settings.width, settings.height),
+        epsilon_(1e-5f * std::max(Length(scene.bounds_max() - scene.bounds_min()), 1e-3f)),
+        sun_dir_(Dot(sun.irradiance, sun.irradiance) > 0 ? Normalize(sun.towards_sun)
+                                                         : Vec3{0, 0, 0}),
+        has_env_(!environment.IsBlack()),
+        sample_env_(has_env_ && settings.light_sampling),
+        sample_emitters_(scene.emitter_count() > 0 && settings.light_sampling),
+        lens_radius_(std::max(0.0f, camera.aperture_radius)),
+        focus_distance_(camera.focus_distance > 0 ? camera.focus_distance
+                                                  : Length(camera.target - camera.eye)) {}
+
+  // The radiance of one sample of pixel (px, py); ray_count counts the rays it casts.
+  Vec3 Trace(int px, int py, int sample, std::uint64_t& ray_count) const {
+    Pcg32 rng(settings_.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sample),
+              static_cast<std::uint64_t>(py) * static_cast<std::uint64_t>(settings_.width) +
+                  static_cast<std::uint64_t>(px));
+    SceneRay ray = CameraRay(px, py, rng);
+    Vec3 radiance{0, 0, 0}, throughput{1, 1, 1};
+    float previous_pdf = 0;  // 0: the previous vertex was the camera (no MIS)
+    for (int bounce = 0; bounce <= settings_.max_bounces; ++bounce) {
+      ++ray_count;
+      const auto hit = scene_.Intersect(ray);
+      if (!hit) {
+        AddEnvironmentFound(ray, previous_pdf, throughput, radiance);
+        break;
+      }
+      AddEmissionFound(*hit, ray, previous_pdf, throughput, radiance);
+      const std::optional<Vertex> v = ShadingVertex(*hit, ray, rng);
+      if (!v) break;
+      AddDirectLight(*v, rng, throughput, radiance, ray_count);
+      if (bounce == settings_.max_bounces) break;
+      if (!Bounce(*v, bounce, rng, ray, throughput, previous_pdf)) break;
+    }
+    return radiance;
+  }
+
+ private:
+  // A path vertex as shading sees it: two-sided, so the normals face the incoming ray.
+  struct Vertex {
+    const SceneHit& hit;
+    Vec3 n_geom;
+    Frame frame;
+    Vec3 wo;                // towards the previous vertex, in the shading frame
+    SceneRay leaving;       // a ray leaving the surface (SpawnRay), without a direction yet
+    float footprint;        // the cone's width here
+    float incoming_spread;  // the cone's spread on arrival
+  };
+
+  // The primary ray through a jittered point of the pixel; with a lens, from a point on the lens
+  // towards where the pinhole ray meets the plane of focus (PBR 4th ed. Section 5.2.3): every
+  // lens point sees that point of the plane in the same pixel, so the plane is sharp.
+  SceneRay CameraRay(int px, int py, Pcg32& rng) const {
+    const Vec2 jitter = rng.Uniform2();
+    SceneRay ray =
+        pinhole_.Through(static_cast<float>(px) + jitter.x, static_cast<float>(py) + jitter.y);
+    if (lens_radius_ > 0) {
+      const Vec2 lens = SampleUniformDiskConcentric(rng.Uniform2());
+      const Vec3 focus =
+          camera_.eye + ray.direction * (focus_distance_ / Dot(ray.direction, pinhole_.forward));
+      ray.origin = camera_.eye + (pinhole_.right * lens.x + pinhole_.up * lens.y) * lens_radius_;
+      ray.direction = Normalize(focus - ray.origin);
+    }
+    if (!settings_.footprint_lod) ray.spread = 0;
+    return ray;
+  }
+
+  // The light the path carries from the environment a ray escapes to (throughput times its
+  // radiance, in that order), weighted against the light sampling that could have drawn its
+  // direction. Each Add* adds its terms to radiance as the products they are, so that the sums
+  // round the same whatever the phases.
+  void AddEnvironmentFound(const SceneRay& ray, float previous_pdf, Vec3 throughput,
+                           Vec3& radiance) const {
+    if (!has_env_) return;
+    const float w = previous_pdf > 0 && sample_env_
+                        ? PowerHeuristic(previous_pdf, environment_.Pdf(ray.direction))
+                        : 1;
+    radiance += throughput * environment_.Le(ray.direction) * w;
+  }
+
+  // An emitter found by the camera (no MIS) or by BRDF sampling: weighted against the emitter
+  // sampling, whose density converts from area to solid angle by t^2 / |cos| at the emitter
+  // (dw = |cos| dA / t^2).
+  void AddEmissionFound(const SceneHit& hit, const SceneRay& ray, float previous_pdf,
+                        Vec3 throughput, Vec3& radiance) const {
+    const Vec3 le = hit.material.emission;
+    if (!(MaxComponent(le) > 0)) return;
+    float w = 1;
+    const float pdf_area = sample_emitters_ ? scene_.EmitterPdfArea(hit) : 0;
+    const float cos_light = std::abs(Dot(hit.n_geom, ray.direction));
+    if (previous_pdf > 0 && pdf_area > 0 && cos_light > 0)
+      w = PowerHeuristic(previous_pdf, pdf_area * hit.t * hit.t / cos_light);
+    radiance += throughput * le * w;
+  }
+
+  // The shading frame at a hit (at SVO hits a normal drawn from the voxel's distribution), or
+  // none when the shading normal faces away from the viewer: no response.
+  std::optional<Vertex> ShadingVertex(const SceneHit& hit, const SceneRay& ray, Pcg32& rng) const {
+    Vec3 n_geom = hit.n_geom;
+    const bool flipped = Dot(n_geom, ray.direction) > 0;
+    if (flipped) n_geom = -n_geom;
+    Vec3 n_shade = hit.svo ? SampleVisibleSvoNormal(hit, -ray.direction, n_geom, rng) : hit.n_shade;
+    if (Dot(n_shade, n_geom) < 0) n_shade = -n_shade;
+    const Frame frame = Frame::FromNormal(n_shade);
+    const Vec3 wo = frame.ToLocal(-ray.direction);
+    if (wo.z <= 0) return std::nullopt;
+    return Vertex{hit,
+                  n_geom,
+                  frame,
+                  wo,
+                  SpawnRay(hit, n_geom, flipped, epsilon_),
+                  ray.width + hit.t * ray.spread,
+                  ray.spread};
+  }
+
+  bool Shadowed(const Vertex& v, Vec3 wi, float tmax, std::uint64_t& ray_count) const {
+    SceneRay s = v.leaving;
+    s.direction = wi;
+    s.tmax = tmax;
+    s.width = v.footprint;
+    s.spread = settings_.footprint_lod ? kShadowRaySpread : 0;
+    ++ray_count;
+    return scene_.Occluded(s);
+  }
+
+  // Next-event estimation: the sun (a delta light), the environment (its own sampling, MIS with
+  // the BRDF's) and a point on the emissive triangles (MIS likewise).
+  void AddDirectLight(const Vertex& v, Pcg32& rng, Vec3 throughput, Vec3& radiance,
+                      std::uint64_t& ray_count) const {
+    const DisneyMaterial& m = v.hit.material;
+    if (Dot(sun_dir_, v.n_geom) > 0) {
+      const Vec3 wi = v.frame.ToLocal(sun_dir_);
+      if (wi.z > 0) {
+        const Vec3 f = DisneyEval(m, v.wo, wi);
+        if (MaxComponent(f) > 0 && !Shadowed(v, sun_dir_, 1e30f, ray_count))
+          radiance += throughput * f * sun_.irradiance * wi.z;
+      }
+    }
+    if (sample_env_) {
+      const EnvironmentSample ls = environment_.Sample(rng.Uniform2());
+      const Vec3 wi_world = ls.direction;
+      const Vec3 wi = v.frame.ToLocal(wi_world);
+      if (ls.pdf > 0 && wi.z > 0 && Dot(wi_world, v.n_geom) > 0) {
+        const Vec3 f = DisneyEval(m, v.wo, wi);
+        const float light_pdf = ls.pdf;
+        const float bsdf_pdf = DisneyPdf(m, v.wo, wi);
+        if (MaxComponent(f) > 0 && !Shadowed(v, wi_world, 1e30f, ray_count))
+          radiance += throughput * f * environment_.Le(wi_world) *
+                      (wi.z * PowerHeuristic(light_pdf, bsdf_pdf) / light_pdf);
+      }
+    }
+    if (sample_emitters_) {
+      const float u_choice = rng.Uniform();
+      const auto ls = scene_.SampleEmitter(u_choice, rng.Uniform2());
+      const Vec3 to_light = ls ? ls->p - v.leaving.origin : Vec3{0, 0, 0};
+      const float distance = Length(to_light);
+      if (ls && distance > 0) {
+        const Vec3 wi_world = to_light / distance;
+        const Vec3 wi = v.frame.ToLocal(wi_world);
+        const float cos_light = std::abs(Dot(ls->n, wi_world));
+        if (wi.z > 0 && cos_light > 0 && Dot(wi_world, v.n_geom) > 0) {
+          const Vec3 f = DisneyEval(m, v.wo, wi);
+          // The area density as a solid-angle density at the shading point.
+          const float light_pdf = ls->pdf_area * distance * distance / cos_light;
+          const float bsdf_pdf = DisneyPdf(m, v.wo, wi);
+          // The shadow ray stops short of the emitter so that it does not hit the emitter.
+          const float tmax = distance - std::max(epsilon_, 1e-4f * distance);
+          if (MaxComponent(f) > 0 && tmax > 0 && !Shadowed(v, wi_world, tmax, ray_count))
+            radiance += throughput * f * ls->emission *
+                        (wi.z * PowerHeuristic(light_pdf, bsdf_pdf) / light_pdf);
+        }
+      }
+    }
+  }
+
+  // The BRDF's sample for the next segment, with Russian roulette from roulette_start; false
+  // ends the path. The bounce ray's cone starts at the footprint here and widens with the lobe:
+  // glossy lobes by their roughness, diffuse ones widely.
+  bool Bounce(const Vertex& v, int bounce, Pcg32& rng, SceneRay& ray, Vec3& throughput,
+              float& previous_pdf) const {
+    const DisneyMaterial& m = v.hit.material;
+    const auto s = SampleDisney(m, v.wo, rng.Uniform(), rng.Uniform2());
+    if (!s || !(s->pdf > 0)) return false;
+    const Vec3 wi_world = v.frame.ToWorld(s->wi);
+    if (Dot(wi_world, v.n_geom) <= 0) return false;  // below the geometric surface
+    throughput *= s->f * (s->wi.z / s->pdf);
+    previous_pdf = s->pdf;
+    if (bounce >= settings_.roulette_start) {
+      const float q = std::max(0.05f, 1 - MaxComponent(throughput));
+      if (rng.Uniform() < q) return false;
+      throughput *= 1 / (1 - q);
+    }
+    ray = v.leaving;
+    ray.direction = wi_world;
+    ray.width = settings_.footprint_lod ? v.footprint : 0;
+    ray.spread = settings_.footprint_lod
+                     ? v.incoming_spread +
+                           kDiffuseBounceSpread *
+                               (s->lobe == DisneyLobe::kDiffuse ? 1.0f : m.roughness * m.roughness)
+                     : 0;
+    return true;
+  }
+
+  const RenderScene& scene_;
+  const Camera& camera_;
+  const Environment& environment_;
+  const Sun& sun_;
+  const RenderSettings& settings_;
+  const PinholeRays pinhole_;
+  const float epsilon_;
+  const Vec3 sun_dir_;
+  const bool has_env_, sample_env_, sample_emitters_;
+  const float lens_radius_, focus_distance_;
+};
+
+}  // namespace
+
 Image RenderImage(const RenderScene& scene, const Camera& camera, const Environment& environment,
                   const Sun& sun, const RenderSettings& settings, RenderStats* stats,
                   const std::function<void(double)>& progress) {
@@ -154,18 +386,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
   image.width = settings.width;
   image.height = settings.height;
   image.rgb.assign(static_cast<std::size_t>(settings.width) * settings.height * 3, 0.0f);
-
-  const PinholeRays pinhole(camera, settings.width, settings.height);
-  const float extent = Length(scene.bounds_max() - scene.bounds_min());
-  const float epsilon = 1e-5f * std::max(extent, 1e-3f);
-  const Vec3 sun_dir =
-      Dot(sun.irradiance, sun.irradiance) > 0 ? Normalize(sun.towards_sun) : Vec3{0, 0, 0};
-  const bool has_env = !environment.IsBlack();
-  const bool sample_env = has_env && settings.light_sampling;
-  const bool sample_emitters = scene.emitter_count() > 0 && settings.light_sampling;
-  const float lens_radius = std::max(0.0f, camera.aperture_radius);
-  const float focus_distance =
-      camera.focus_distance > 0 ? camera.focus_distance : Length(camera.target - camera.eye);
+  const PathIntegrator integrator(scene, camera, environment, sun, settings);
 
   constexpr int kTile = 16;
   const int tiles_x = (settings.width + kTile - 1) / kTile;
@@ -173,148 +394,6 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
   std::atomic<std::uint64_t> rays{0};
   std::atomic<int> tiles_done{0};
   std::mutex progress_mutex;
-
-  auto trace = [&](int px, int py, int sample, std::uint64_t& ray_count) -> Vec3 {
-    Pcg32 rng(settings.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sample),
-              static_cast<std::uint64_t>(py) * static_cast<std::uint64_t>(settings.width) +
-                  static_cast<std::uint64_t>(px));
-    const Vec2 jitter = rng.Uniform2();
-    SceneRay ray =
-        pinhole.Through(static_cast<float>(px) + jitter.x, static_cast<float>(py) + jitter.y);
-    if (lens_radius > 0) {
-      // Thin lens: from a point on the lens towards where the pinhole ray meets the plane of
-      // focus (PBR 4th ed. Section 5.2.3). Every lens point sees that point of the plane in
-      // the same pixel, so the plane is sharp.
-      const Vec2 lens = SampleUniformDiskConcentric(rng.Uniform2());
-      const Vec3 focus =
-          camera.eye + ray.direction * (focus_distance / Dot(ray.direction, pinhole.forward));
-      ray.origin = camera.eye + (pinhole.right * lens.x + pinhole.up * lens.y) * lens_radius;
-      ray.direction = Normalize(focus - ray.origin);
-    }
-    if (!settings.footprint_lod) ray.spread = 0;
-    Vec3 radiance{0, 0, 0}, throughput{1, 1, 1};
-    float previous_pdf = 0;  // 0: the previous vertex was the camera (no MIS)
-    for (int bounce = 0; bounce <= settings.max_bounces; ++bounce) {
-      ++ray_count;
-      const auto hit = scene.Intersect(ray);
-      if (!hit) {
-        if (has_env) {
-          // Weighted against the light sampling that could have drawn this direction.
-          const float w = previous_pdf > 0 && sample_env
-                              ? PowerHeuristic(previous_pdf, environment.Pdf(ray.direction))
-                              : 1;
-          radiance += throughput * environment.Le(ray.direction) * w;
-        }
-        break;
-      }
-      if (const Vec3 le = hit->material.emission; MaxComponent(le) > 0) {
-        // An emitter found by the camera (no MIS) or by BRDF sampling: weighted against the
-        // emitter sampling, whose density converts from area to solid angle by t^2 / |cos|
-        // at the emitter (dw = |cos| dA / t^2).
-        float w = 1;
-        const float pdf_area = sample_emitters ? scene.EmitterPdfArea(*hit) : 0;
-        const float cos_light = std::abs(Dot(hit->n_geom, ray.direction));
-        if (previous_pdf > 0 && pdf_area > 0 && cos_light > 0)
-          w = PowerHeuristic(previous_pdf, pdf_area * hit->t * hit->t / cos_light);
-        radiance += throughput * le * w;
-      }
-      // Two-sided surfaces: face the normals towards the incoming ray.
-      Vec3 n_geom = hit->n_geom;
-      const bool flipped = Dot(n_geom, ray.direction) > 0;
-      if (flipped) n_geom = -n_geom;
-      Vec3 n_shade =
-          hit->svo ? SampleVisibleSvoNormal(*hit, -ray.direction, n_geom, rng) : hit->n_shade;
-      if (Dot(n_shade, n_geom) < 0) n_shade = -n_shade;
-      const Frame frame = Frame::FromNormal(n_shade);
-      const Vec3 wo = frame.ToLocal(-ray.direction);
-      if (wo.z <= 0) break;  // a shading normal that faces away from the viewer: no response
-      const DisneyMaterial& m = hit->material;
-
-      const SceneRay leaving = SpawnRay(*hit, n_geom, flipped, epsilon);
-      const float footprint = ray.width + hit->t * ray.spread;
-
-      auto shadow = [&](Vec3 wi, float tmax = 1e30f) {
-        SceneRay s = leaving;
-        s.direction = wi;
-        s.tmax = tmax;
-        s.width = footprint;
-        s.spread = settings.footprint_lod ? kShadowRaySpread : 0;
-        ++ray_count;
-        return scene.Occluded(s);
-      };
-      // Next-event estimation: the sun (a delta light), the environment (its own sampling, MIS
-      // with the BRDF's) and a point on the emissive triangles (MIS likewise).
-      if (Dot(sun_dir, n_geom) > 0) {
-        const Vec3 wi = frame.ToLocal(sun_dir);
-        if (wi.z > 0) {
-          const Vec3 f = DisneyEval(m, wo, wi);
-          if (MaxComponent(f) > 0 && !shadow(sun_dir))
-            radiance += throughput * f * sun.irradiance * wi.z;
-        }
-      }
-      if (sample_env) {
-        const EnvironmentSample ls = environment.Sample(rng.Uniform2());
-        const Vec3 wi_world = ls.direction;
-        const Vec3 wi = frame.ToLocal(wi_world);
-        if (ls.pdf > 0 && wi.z > 0 && Dot(wi_world, n_geom) > 0) {
-          const Vec3 f = DisneyEval(m, wo, wi);
-          const float light_pdf = ls.pdf;
-          const float bsdf_pdf = DisneyPdf(m, wo, wi);
-          if (MaxComponent(f) > 0 && !shadow(wi_world))
-            radiance += throughput * f * environment.Le(wi_world) *
-                        (wi.z * PowerHeuristic(light_pdf, bsdf_pdf) / light_pdf);
-        }
-      }
-      if (sample_emitters) {
-        const float u_choice = rng.Uniform();
-        const auto ls = scene.SampleEmitter(u_choice, rng.Uniform2());
-        const Vec3 to_light = ls ? ls->p - leaving.origin : Vec3{0, 0, 0};
-        const float distance = Length(to_light);
-        if (ls && distance > 0) {
-          const Vec3 wi_world = to_light / distance;
-          const Vec3 wi = frame.ToLocal(wi_world);
-          const float cos_light = std::abs(Dot(ls->n, wi_world));
-          if (wi.z > 0 && cos_light > 0 && Dot(wi_world, n_geom) > 0) {
-            const Vec3 f = DisneyEval(m, wo, wi);
-            // The area density as a solid-angle density at the shading point.
-            const float light_pdf = ls->pdf_area * distance * distance / cos_light;
-            const float bsdf_pdf = DisneyPdf(m, wo, wi);
-            // The shadow ray stops short of the emitter so that it does not hit the emitter.
-            const float tmax = distance - std::max(epsilon, 1e-4f * distance);
-            if (MaxComponent(f) > 0 && tmax > 0 && !shadow(wi_world, tmax))
-              radiance += throughput * f * ls->emission *
-                          (wi.z * PowerHeuristic(light_pdf, bsdf_pdf) / light_pdf);
-          }
-        }
-      }
-      if (bounce == settings.max_bounces) break;
-
-      const auto s = SampleDisney(m, wo, rng.Uniform(), rng.Uniform2());
-      if (!s || !(s->pdf > 0)) break;
-      const Vec3 wi_world = frame.ToWorld(s->wi);
-      if (Dot(wi_world, n_geom) <= 0) break;  // below the geometric surface
-      throughput *= s->f * (s->wi.z / s->pdf);
-      previous_pdf = s->pdf;
-      if (bounce >= settings.roulette_start) {
-        const float q = std::max(0.05f, 1 - MaxComponent(throughput));
-        if (rng.Uniform() < q) break;
-        throughput *= 1 / (1 - q);
-      }
-      // The bounce ray's cone starts at the footprint here and widens with the lobe: glossy
-      // lobes by their roughness, diffuse ones (lobe 0) widely.
-      const float spread = ray.spread;
-      ray = leaving;
-      ray.direction = wi_world;
-      ray.width = settings.footprint_lod ? footprint : 0;
-      ray.spread =
-          settings.footprint_lod
-              ? spread + kDiffuseBounceSpread *
-                             (s->lobe == DisneyLobe::kDiffuse ? 1.0f : m.roughness * m.roughness)
-              : 0;
-    }
-    return radiance;
-  };
-
   oneapi::tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile) {
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     std::uint64_t ray_count = 0;
@@ -322,7 +401,7 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
       for (int x = x0; x < std::min(x0 + kTile, settings.width); ++x) {
         Vec3 sum{0, 0, 0};
         for (int s = 0; s < settings.spp; ++s) {
-          const Vec3 l = trace(x, y, s, ray_count);
+          const Vec3 l = integrator.Trace(x, y, s, ray_count);
           if (std::isfinite(l.x) && std::isfinite(l.y) && std::isfinite(l.z)) sum += l;
         }
         float* out = &image.rgb[3 * (static_cast<std::size_t>(y) * settings.width + x)];
