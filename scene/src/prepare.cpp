@@ -86,38 +86,15 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
   return rm;
 }
 
-PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
-                           const std::function<void(const char*, double)>& progress,
-                           const BakePlan* given_plan) {
-  auto report = [&](const char* stage, double f) {
-    if (progress) progress(stage, f);
-  };
-  PreparedScene out;
-  out.warnings = scene.warnings;
-  auto start = Clock::now();
+namespace {
 
-  // Flatten, select (Section 4) and address each group.
-  std::optional<BakePlan> own_plan;
-  if (!given_plan) own_plan = PlanGroupBakes(scene, options);
-  const BakePlan& plan = given_plan ? *given_plan : *own_plan;
-  const std::vector<Instance>& instances = plan.instances;
-  const LodSelection& selection = plan.selection;
-  out.instances = instances.size();
-  const LodView view = MakeLodView(options.camera, options.width, options.height);
-  out.select_s = Since(start);
-
-  // Bake the groups lazily through the cache, in parallel.
-  start = Clock::now();
-  baker::TextureCache textures;
-  const std::filesystem::path cache_dir =
-      options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
-  std::optional<BakeCache> cache;
-  if (!plan.groups.empty()) cache.emplace(cache_dir);
+// Each group's file in the cache, or its refusal there. Looked up in parallel: a first hit
+// verifies its file, and a warm scene of thousands of groups spent seconds here on one core.
+// Returns each group's refusal, the baker's from the cache ("" for none).
+std::vector<std::string> LookUpGroups(const BakePlan& plan, BakeCache& cache, PreparedScene& out) {
   out.groups.resize(plan.groups.size());
-  // Looked up in parallel: a first hit verifies its file, and a warm scene of thousands of groups
-  // spent seconds here on one core.
+  std::vector<std::string> refusals(plan.groups.size());
   std::vector<std::string> corrupt(plan.groups.size());
-  std::vector<std::string> refusals(plan.groups.size());  // the baker's, now or from the cache
   oneapi::tbb::parallel_for(std::size_t{0}, plan.groups.size(), [&](std::size_t g) {
     const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
@@ -128,19 +105,28 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     r.offscreen = group.offscreen, r.forced = group.forced;
     r.triangles_replaced = group.triangles_replaced;
     r.key = group.key;
-    if (const auto hit = cache->Find(r.key, &corrupt[g])) {
+    if (const auto hit = cache.Find(r.key, &corrupt[g])) {
       r.file = *hit;
       r.cache_hit = true;
-    } else if (const auto refusal = cache->FindRefusal(r.key)) {
+    } else if (const auto refusal = cache.FindRefusal(r.key)) {
       r.bake_failed = true;
       refusals[g] = *refusal;
     }
   });
   for (const std::string& w : corrupt)
     if (!w.empty()) out.warnings.push_back(w);
-  std::vector<std::size_t> misses;
-  for (std::size_t g = 0; g < out.groups.size(); ++g)
-    if (!out.groups[g].cache_hit && !out.groups[g].bake_failed) misses.push_back(g);
+  return refusals;
+}
+
+// The groups the cache does not hold, baked in parallel and stored. A (mesh, level) that several
+// groups bake is tessellated once for all of them, up front: a scene of many copies of one
+// object otherwise tessellates it once per group. A group the baker refuses (no extent, nothing
+// any axis sees) must not fail the render: it stays triangles, with the reason in refusals.
+void BakeMisses(const Scene& scene, const BakePlan& plan, const std::vector<std::size_t>& misses,
+                const PrepareOptions& options, BakeCache& cache, baker::TextureCache& textures,
+                const std::function<void(const char*, double)>& report, PreparedScene& out,
+                std::vector<std::string>& refusals) {
+  const std::vector<Instance>& instances = plan.instances;
   std::mutex warnings_mutex;
   auto tessellate = [&](std::pair<int, int> mesh_level) {
     std::string warning;
@@ -153,8 +139,6 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     }
     return mesh;
   };
-  // A (mesh, level) that several groups bake is tessellated once for all of them, up front: a
-  // scene of many copies of one object otherwise tessellates it once per group.
   std::map<std::pair<int, int>, std::size_t> groups_using;
   for (std::size_t g : misses) {
     std::set<std::pair<int, int>> used;
@@ -208,38 +192,39 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
       return;
     }
     if (result.outcome == GroupBakeOutcome::kRefused) {
-      // A group that cannot be baked (no extent, nothing any axis sees) must not fail the
-      // render: it stays triangles, with the reason in the log.
-      cache->StoreRefusal(r.key, result.message);
+      cache.StoreRefusal(r.key, result.message);
       refusals[g] = result.message;
       r.bake_failed = true;
       return;
     }
-    r.file = cache->Store(r.key, result.bytes);
+    r.file = cache.Store(r.key, result.bytes);
     r.bake_s = Since(bake_start);
     report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
   });
   shared.clear();
   std::vector<baker::TriangleMesh>().swap(shared_meshes);
-  out.bakes_skipped = static_cast<std::size_t>(std::count_if(
-      out.groups.begin(), out.groups.end(), [](const GroupReport& r) { return r.bake_skipped; }));
-  out.cache_misses = misses.size() - out.bakes_skipped;
-  out.cache_hits = out.groups.size() - misses.size();
-  out.bake_s = Since(start);
-  // A few refusals each say why; thousands (far thin poles of a huge scene) are counted.
+}
+
+// A few refusals each say why; thousands (far thin poles of a huge scene) are counted.
+void WarnRefusals(const std::vector<std::string>& refusals, std::vector<std::string>& warnings) {
   constexpr std::size_t kRefusalsListed = 3;
   std::size_t refused = 0;
   for (const std::string& message : refusals) {
     if (message.empty()) continue;
-    if (++refused <= kRefusalsListed) out.warnings.push_back(message + "; rendered as triangles");
+    if (++refused <= kRefusalsListed) warnings.push_back(message + "; rendered as triangles");
   }
   if (refused > kRefusalsListed)
-    out.warnings.push_back("... and " + std::to_string(refused - kRefusalsListed) +
-                           " more groups the baker refused, rendered as triangles");
+    warnings.push_back("... and " + std::to_string(refused - kRefusalsListed) +
+                       " more groups the baker refused, rendered as triangles");
+}
 
-  // Beyond the paper: an SVO must save memory to replace triangles (PrepareOptions::
-  // max_svo_fraction; a low-poly object seen large bakes to about as many bytes of voxels as it
-  // has of triangles). Such groups, unless forced by "always", render as triangles after all.
+// The items that render as triangles: those the selection left, and the groups' where the SVO
+// failed, was skipped, or saves too little memory. Beyond the paper: an SVO must save memory to
+// replace triangles (PrepareOptions::max_svo_fraction; a low-poly object seen large bakes to
+// about as many bytes of voxels as it has of triangles). Such groups, unless forced by
+// "always", render as triangles after all.
+std::vector<int> TriangleItems(const LodSelection& selection, const PrepareOptions& options,
+                               PreparedScene& out) {
   std::vector<int> triangle_items = selection.triangle_items;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
     GroupReport& r = out.groups[g];
@@ -254,68 +239,87 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     }
   }
 
-  // What is left renders as triangles, each (mesh, level) tessellated once.
-  start = Clock::now();
-  std::vector<int> triangle_levels(instances.size(), 0);
+  return triangle_items;
+}
+
+// The items that render as triangles, by (mesh, level) slot: each slot tessellated once, in
+// parallel, at the level the view asks of its first item (TriangleLevel).
+struct TriangleSlots {
+  std::vector<int> levels;  // per instance (items only)
   std::map<std::pair<int, int>, std::size_t> slot_of;
-  std::vector<std::pair<int, int>> slots;
-  for (int item : triangle_items) {
+  std::vector<std::pair<int, int>> slots;   // (mesh, level)
+  std::vector<baker::TriangleMesh> meshes;  // per slot
+};
+TriangleSlots TessellateTriangleItems(const Scene& scene, const std::vector<Instance>& instances,
+                                      const std::vector<int>& items, const LodView& view,
+                                      baker::TextureCache& textures,
+                                      const std::function<void(const char*, double)>& report,
+                                      PreparedScene& out) {
+  TriangleSlots t;
+  t.levels.assign(instances.size(), 0);
+  for (int item : items) {
     const Instance& inst = instances[static_cast<std::size_t>(item)];
     const int level = TriangleLevel(scene.meshes[static_cast<std::size_t>(inst.mesh)], inst, view);
-    triangle_levels[static_cast<std::size_t>(item)] = level;
-    if (slot_of.try_emplace({inst.mesh, level}, slots.size()).second)
-      slots.push_back({inst.mesh, level});
+    t.levels[static_cast<std::size_t>(item)] = level;
+    if (t.slot_of.try_emplace({inst.mesh, level}, t.slots.size()).second)
+      t.slots.push_back({inst.mesh, level});
   }
-  std::vector<baker::TriangleMesh> meshes(slots.size());
-  std::vector<std::string> tess_warnings(slots.size());
+  t.meshes.resize(t.slots.size());
+  std::vector<std::string> tess_warnings(t.slots.size());
   std::atomic<std::size_t> tessellated{0};
-  oneapi::tbb::parallel_for(std::size_t{0}, slots.size(), [&](std::size_t s) {
-    meshes[s] = TessellateAsset(scene.meshes[static_cast<std::size_t>(slots[s].first)],
-                                slots[s].second, textures, &tess_warnings[s]);
-    report("tessellate", static_cast<double>(++tessellated) / static_cast<double>(slots.size()));
+  oneapi::tbb::parallel_for(std::size_t{0}, t.slots.size(), [&](std::size_t s) {
+    t.meshes[s] = TessellateAsset(scene.meshes[static_cast<std::size_t>(t.slots[s].first)],
+                                  t.slots[s].second, textures, &tess_warnings[s]);
+    report("tessellate", static_cast<double>(++tessellated) / static_cast<double>(t.slots.size()));
   });
   for (const std::string& w : tess_warnings)
     if (!w.empty()) out.warnings.push_back(w);
-  out.tessellate_s = Since(start);
+  return t;
+}
 
-  start = Clock::now();
-  out.render = std::make_unique<runtime::RenderScene>();
+// The triangle items into the render scene. A slot that 2 or more instances use goes in once,
+// in object space, and is instanced (one BVH); single-use slots, and slots that emit (light
+// sampling needs world-space emitter triangles), are copied to world space. Frees the slots'
+// meshes as it goes.
+void AddTriangleItems(const Scene& scene, const std::vector<Instance>& instances,
+                      const std::vector<int>& items, TriangleSlots& t, PreparedScene& out) {
   // Runtime copies of each slot's arrays, made once and shared by its instances.
-  std::vector<RuntimeMesh> runtime_meshes(slots.size());
-  for (std::size_t s = 0; s < slots.size(); ++s)
-    runtime_meshes[s] =
-        ToRuntimeMesh(meshes[s], scene.meshes[static_cast<std::size_t>(slots[s].first)].emission);
-  // A slot that 2 or more instances use goes in once, in object space, and is instanced (one
-  // BVH); single-use slots, and slots that emit (light sampling needs world-space emitter
-  // triangles), are copied to world space.
-  std::vector<int> slot_uses(slots.size(), 0);
-  for (int item : triangle_items) {
+  std::vector<RuntimeMesh> runtime_meshes(t.slots.size());
+  for (std::size_t s = 0; s < t.slots.size(); ++s)
+    runtime_meshes[s] = ToRuntimeMesh(
+        t.meshes[s], scene.meshes[static_cast<std::size_t>(t.slots[s].first)].emission);
+  std::vector<int> slot_uses(t.slots.size(), 0);
+  for (int item : items) {
     const Instance& inst = instances[static_cast<std::size_t>(item)];
-    ++slot_uses[slot_of.at({inst.mesh, triangle_levels[static_cast<std::size_t>(item)]})];
+    ++slot_uses[t.slot_of.at({inst.mesh, t.levels[static_cast<std::size_t>(item)]})];
   }
-  std::vector<int> shared_mesh(slots.size(), -1);
-  for (std::size_t s = 0; s < slots.size(); ++s) {
+  std::vector<int> shared_mesh(t.slots.size(), -1);
+  for (std::size_t s = 0; s < t.slots.size(); ++s) {
     if (slot_uses[s] < 2) continue;
-    if (scene.meshes[static_cast<std::size_t>(slots[s].first)].emissive()) continue;
+    if (scene.meshes[static_cast<std::size_t>(t.slots[s].first)].emissive()) continue;
     const RuntimeMesh& rm = runtime_meshes[s];
-    shared_mesh[s] = out.render->AddTriangleMesh(rm.positions, rm.normals, meshes[s].triangles,
-                                                 meshes[s].triangle_materials, rm.materials,
+    shared_mesh[s] = out.render->AddTriangleMesh(rm.positions, rm.normals, t.meshes[s].triangles,
+                                                 t.meshes[s].triangle_materials, rm.materials,
                                                  rm.corner_uvs, rm.textures);
   }
-  for (int item : triangle_items) {
+  for (int item : items) {
     const Instance& inst = instances[static_cast<std::size_t>(item)];
-    const std::size_t s = slot_of.at({inst.mesh, triangle_levels[static_cast<std::size_t>(item)]});
+    const std::size_t s = t.slot_of.at({inst.mesh, t.levels[static_cast<std::size_t>(item)]});
     const RuntimeMesh& rm = runtime_meshes[s];
     if (shared_mesh[s] >= 0)
       out.render->AddTriangleInstance(shared_mesh[s], inst.to_world);
     else
-      out.render->AddTriangles(rm.positions, rm.normals, meshes[s].triangles,
-                               meshes[s].triangle_materials, rm.materials, inst.to_world,
+      out.render->AddTriangles(rm.positions, rm.normals, t.meshes[s].triangles,
+                               t.meshes[s].triangle_materials, rm.materials, inst.to_world,
                                rm.corner_uvs, rm.textures);
-    out.triangles += meshes[s].triangles.size();
+    out.triangles += t.meshes[s].triangles.size();
   }
-  meshes.clear();
+  t.meshes.clear();
   runtime_meshes.clear();
+}
+
+// The groups that render as their SVOs, each file mapped.
+void AddSvos(PreparedScene& out) {
   int svo_index = 0;
   for (GroupReport& r : out.groups) {
     if (r.kept_as_triangles) continue;
@@ -323,6 +327,60 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
     r.svo_index = svo_index++;
     out.triangles_replaced += r.triangles_replaced;
   }
+}
+
+}  // namespace
+
+PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
+                           const std::function<void(const char*, double)>& progress,
+                           const BakePlan* given_plan) {
+  const std::function<void(const char*, double)> report = [&](const char* stage, double f) {
+    if (progress) progress(stage, f);
+  };
+  PreparedScene out;
+  out.warnings = scene.warnings;
+  auto start = Clock::now();
+
+  // Flatten, select (Section 4) and address each group.
+  std::optional<BakePlan> own_plan;
+  if (!given_plan) own_plan = PlanGroupBakes(scene, options);
+  const BakePlan& plan = given_plan ? *given_plan : *own_plan;
+  out.instances = plan.instances.size();
+  const LodView view = MakeLodView(options.camera, options.width, options.height);
+  out.select_s = Since(start);
+
+  // Bake the groups lazily through the cache, in parallel.
+  start = Clock::now();
+  baker::TextureCache textures;
+  std::optional<BakeCache> cache;
+  if (!plan.groups.empty())
+    cache.emplace(options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir);
+  std::vector<std::string> refusals;
+  std::vector<std::size_t> misses;
+  if (cache) {
+    refusals = LookUpGroups(plan, *cache, out);
+    for (std::size_t g = 0; g < out.groups.size(); ++g)
+      if (!out.groups[g].cache_hit && !out.groups[g].bake_failed) misses.push_back(g);
+    BakeMisses(scene, plan, misses, options, *cache, textures, report, out, refusals);
+  }
+  out.bakes_skipped = static_cast<std::size_t>(std::count_if(
+      out.groups.begin(), out.groups.end(), [](const GroupReport& r) { return r.bake_skipped; }));
+  out.cache_misses = misses.size() - out.bakes_skipped;
+  out.cache_hits = out.groups.size() - misses.size();
+  out.bake_s = Since(start);
+  WarnRefusals(refusals, out.warnings);
+  const std::vector<int> triangle_items = TriangleItems(plan.selection, options, out);
+
+  // What is left renders as triangles, each (mesh, level) tessellated once.
+  start = Clock::now();
+  TriangleSlots slots =
+      TessellateTriangleItems(scene, plan.instances, triangle_items, view, textures, report, out);
+  out.tessellate_s = Since(start);
+
+  start = Clock::now();
+  out.render = std::make_unique<runtime::RenderScene>();
+  AddTriangleItems(scene, plan.instances, triangle_items, slots, out);
+  AddSvos(out);
   out.render->Commit();
   out.build_s = Since(start);
   return out;
