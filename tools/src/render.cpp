@@ -276,6 +276,199 @@ runtime::NormalDivergence MeasureDivergence(const Options& o, const runtime::Ren
                                           o.divergence_rays, settings.seed);
 }
 
+// The command line as render reads it, once checked.
+struct RenderArguments {
+  bool is_scene = false;        // one scene file, not meshes and .svo files
+  int subdiv_level = -1;        // mesh inputs: --subdiv, -1 auto
+  std::vector<float> env, sun;  // --env-color r,g,b and --sun dx,dy,dz,r,g,b, or empty
+};
+
+// The first problem of the arguments, as one line, or "" when none: values out of range, options
+// that contradict each other or the kind of input. Sizes the machine cannot afford are refused at
+// once, not after minutes or never: the image (its linear and sRGB copies), and sample counts no
+// render finishes.
+std::string ArgumentProblem(const Options& o, const runtime::RenderSettings& settings,
+                            RenderArguments* args) {
+  if (settings.width <= 0 || settings.height <= 0 || settings.spp <= 0 ||
+      settings.max_bounces < 0) {
+    return "--width, --height and --spp must be positive, --bounces >= 0";
+  }
+  if (settings.spp > kMaxSpp || settings.max_bounces > kMaxBounces) {
+    return "--spp must be at most " + std::to_string(kMaxSpp) + " and --bounces at most " +
+           std::to_string(kMaxBounces);
+  }
+  if (const double image_bytes = kImageBytesPerPixel * settings.width * settings.height;
+      image_bytes > static_cast<double>(baker::AvailableMemoryBytes())) {
+    return "a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+           " image needs " + baker::FormatBytes(static_cast<std::uint64_t>(image_bytes)) +
+           ", more than this process may use (" +
+           baker::FormatBytes(baker::AvailableMemoryBytes()) + ")";
+  }
+  if (const std::string problem = SceneViewProblem(o.view); !problem.empty()) {
+    return problem;
+  }
+  const auto env = o.env_color.empty() ? std::optional<std::vector<float>>(std::vector<float>{})
+                                       : ParseFloats(o.env_color, 3);
+  const auto sun = o.sun.empty() ? std::optional<std::vector<float>>(std::vector<float>{})
+                                 : ParseFloats(o.sun, 6);
+  if (!env || !sun) {
+    return "--env-color needs r,g,b; --sun dx,dy,dz,r,g,b";
+  }
+  // The values the scene loader refuses, refused here too.
+  const auto finite_non_negative = [](const std::vector<float>& v, std::size_t from) {
+    return std::all_of(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(),
+                       [](float x) { return x >= 0 && std::isfinite(x); });
+  };
+  const bool sun_direction_ok =
+      sun->empty() ||
+      (std::isfinite((*sun)[0]) && std::isfinite((*sun)[1]) && std::isfinite((*sun)[2]) &&
+       (*sun)[0] * (*sun)[0] + (*sun)[1] * (*sun)[1] + (*sun)[2] * (*sun)[2] > 0);
+  if (!finite_non_negative(*env, 0) || !sun_direction_ok ||
+      !finite_non_negative(*sun, std::min<std::size_t>(3, sun->size())) ||
+      !(o.env_intensity >= 0 && std::isfinite(o.env_intensity)) || !std::isfinite(o.env_rotation)) {
+    return "--env-color and --env-intensity must be finite and >= 0, --sun's direction finite "
+           "and not zero and its irradiance finite and >= 0, --env-rotation finite";
+  }
+  if (!o.env_map.empty() && !o.env_color.empty()) {
+    return "give --env or --env-color, not both";
+  }
+  const bool is_scene = args->is_scene = std::any_of(
+      o.inputs.begin(), o.inputs.end(), [](const std::string& i) { return scene::IsSceneFile(i); });
+  if (is_scene && o.inputs.size() != 1) {
+    return "a scene file (.json, .gltf, .glb) must be the only input";
+  }
+  args->subdiv_level = *ParseSubdivLevel(o.subdiv);  // checked by CLI11
+  if (!o.normal_divergence_map.empty() && o.normal_divergence.empty()) {
+    return "--normal-divergence-map needs --normal-divergence REFERENCE";
+  }
+  if (!is_scene && !o.view.camera_node.empty()) {
+    return "--camera-node needs a glTF scene input";
+  }
+  if (is_scene && o.subdiv != "auto") {
+    return "--subdiv is for mesh inputs; a scene's meshes say their own \"subdiv\"";
+  }
+  if (!o.memory_budget.empty() && !ParseBytes(o.memory_budget)) {
+    return "--memory-budget must be a positive number of bytes (4G, 512M, ...), not '" +
+           o.memory_budget + "'";
+  }
+  if (!is_scene && (o.view.lambda || o.view.vmax || o.view.offscreen_multiplier ||
+                    !o.view.cache.empty() || !o.memory_budget.empty())) {
+    return "--lambda, --vmax, --offscreen-multiplier, --cache and --memory-budget need a scene "
+           "input";
+  }
+  args->env = *env;
+  args->sun = *sun;
+  return "";
+}
+
+// The first output that cannot be written, or "" when none: never one of the inputs, never a
+// device node or a directory, an image format OpenImageIO writes. Checked before the work.
+std::string OutputsProblem(const Options& o) {
+  std::filesystem::path png = o.output;
+  png.replace_extension(".png");
+  if (png == std::filesystem::path(o.output)) png.clear();  // -o x.png: one file
+  std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
+  inputs.push_back(o.env_map);
+  inputs.push_back(o.normal_divergence);
+  const std::vector<std::filesystem::path> outputs = {o.output, png, o.stats_json, o.show_groups,
+                                                      o.normal_divergence_map};
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].empty()) continue;
+    std::vector<std::filesystem::path> others(outputs.begin(), outputs.begin() + i);
+    std::string problem = OutputProblem(outputs[i], inputs, others);
+    if (problem.empty() && i != 2 && !HasImageWriter(outputs[i]))
+      problem = outputs[i].string() + ": no image writer for this extension (.exr, .png, ...)";
+    if (!problem.empty()) {
+      return problem;
+    }
+  }
+  return "";
+}
+
+// Mesh and .svo inputs as triangles and SVOs, each mesh tessellated for the camera, which frames
+// them unless --camera places it.
+Loaded LoadMeshInputs(const Options& o, const runtime::RenderSettings& settings, int subdiv_level,
+                      runtime::Camera& camera) {
+  Loaded loaded;
+  loaded.scene = std::make_unique<runtime::RenderScene>();
+  SceneInputStats inputs;
+  ReadInputs read = ReadRenderInputs(o.inputs, *loaded.scene, inputs);
+  camera = ChooseCamera(o.view, std::nullopt, read.bounds_min, read.bounds_max);
+  if (!o.view.camera.empty()) loaded.camera_source = "--camera";
+  CheckCamera(camera, o.view.camera.empty() ? "the framed camera" : "--camera");
+  AddRenderMeshes(read, camera, settings.width, settings.height, subdiv_level, *loaded.scene,
+                  inputs);
+  loaded.scene->Commit();
+  loaded.warnings = std::move(inputs.warnings);
+  loaded.lod.groups = inputs.svos;
+  loaded.subdiv_levels = std::move(inputs.subdiv_levels);
+  return loaded;
+}
+
+// Lights: the command line's over the scene's. Throws std::runtime_error for a map that cannot be
+// read.
+runtime::Environment ChooseEnvironment(const Options& o, const std::vector<float>& env_color,
+                                       const std::optional<scene::EnvironmentSpec>& own) {
+  const QuietStderr quiet;  // libpng's own lines; the exception's message says it
+  if (!o.env_map.empty())
+    return runtime::Environment::FromFile(o.env_map, o.env_intensity, o.env_rotation);
+  if (!env_color.empty())
+    return runtime::Environment::Constant({env_color[0], env_color[1], env_color[2]});
+  if (own && !own->map.empty())
+    return runtime::Environment::FromFile(own->map, own->intensity, own->rotation_degrees);
+  if (own) return runtime::Environment::Constant(own->color);
+  return {};
+}
+
+runtime::Sun ChooseSun(const std::vector<float>& sun, const std::optional<runtime::Sun>& own) {
+  if (!sun.empty()) return {{sun[0], sun[1], sun[2]}, {sun[3], sun[4], sun[5]}};
+  return own ? *own : runtime::Sun{};
+}
+
+// The stats JSON (--stats-json): rays, times, memory, the LOD selection, the camera and the image.
+json StatsJson(const Options& o, const runtime::RenderSettings& settings, const Loaded& loaded,
+               const runtime::Camera& camera, const runtime::Image& image,
+               const runtime::RenderStats& stats,
+               const std::optional<runtime::NormalDivergence>& divergence,
+               const std::filesystem::path& png, double load_s, double total_s) {
+  const runtime::SceneMemory memory = loaded.scene->memory();
+  json report = {
+      {"rays", stats.rays},
+      {"time",
+       {{"load_s", load_s - loaded.bake_s},
+        {"bake_s", loaded.bake_s},
+        {"render_s", stats.render_s},
+        {"first_pixel_s", load_s},  // load, selection, bakes and BVH: all before it
+        {"total_s", total_s}}},
+      {"memory",
+       {{"triangle_bytes", memory.triangle_bytes},
+        {"svo_bytes", memory.svo_bytes},
+        {"material_bytes", memory.material_bytes},
+        {"peak_rss_bytes", baker::PeakRssBytes()},
+        {"predicted", loaded.predicted}}},
+      {"lod", LodJson(loaded.lod)},
+      {"mesh_subdiv_levels", loaded.subdiv_levels},
+      {"camera",
+       {{"source", loaded.camera_source},
+        {"eye", {camera.eye.x, camera.eye.y, camera.eye.z}},
+        {"target", {camera.target.x, camera.target.y, camera.target.z}},
+        {"up", {camera.up.x, camera.up.y, camera.up.z}},
+        {"vertical_fov_degrees", camera.vertical_fov_degrees}}},
+      {"image",
+       {{"exr", o.output},
+        {"png", png.string()},
+        {"width", image.width},
+        {"height", image.height},
+        {"spp", settings.spp}}},
+  };
+  if (divergence)
+    report["normal_divergence"] = {
+        {"reference", o.normal_divergence}, {"rays_per_pixel", o.divergence_rays},
+        {"mean_jsd", divergence->mean_jsd}, {"mean_jsd_floor", divergence->mean_jsd_floor},
+        {"pixels", divergence->pixels},     {"map", o.normal_divergence_map}};
+  return report;
+}
+
 }  // namespace
 
 Command RegisterRender(CLI::App& app) {
@@ -333,123 +526,17 @@ Command RegisterRender(CLI::App& app) {
         settings.footprint_lod = !o->no_lod;
         settings.width = o->view.width;
         settings.height = o->view.height;
-        if (settings.width <= 0 || settings.height <= 0 || settings.spp <= 0 ||
-            settings.max_bounces < 0) {
-          PrintError("--width, --height and --spp must be positive, --bounces >= 0");
-          return kExitBadInput;
-        }
-        // Sizes the machine cannot afford are refused at once, not after minutes or never: the
-        // image (its linear and sRGB copies), and sample counts no render finishes.
-        if (settings.spp > kMaxSpp || settings.max_bounces > kMaxBounces) {
-          PrintError(("--spp must be at most " + std::to_string(kMaxSpp) +
-                      " and --bounces at most " + std::to_string(kMaxBounces))
-                         .c_str());
-          return kExitBadInput;
-        }
-        if (const double image_bytes = kImageBytesPerPixel * settings.width * settings.height;
-            image_bytes > static_cast<double>(baker::AvailableMemoryBytes())) {
-          PrintError(("a " + std::to_string(settings.width) + "x" +
-                      std::to_string(settings.height) + " image needs " +
-                      baker::FormatBytes(static_cast<std::uint64_t>(image_bytes)) +
-                      ", more than this process may use (" +
-                      baker::FormatBytes(baker::AvailableMemoryBytes()) + ")")
-                         .c_str());
-          return kExitBadInput;
-        }
-        if (const std::string problem = SceneViewProblem(o->view); !problem.empty()) {
+        RenderArguments args;
+        std::string problem = ArgumentProblem(*o, settings, &args);
+        if (problem.empty()) problem = OutputsProblem(*o);
+        if (!problem.empty()) {
           PrintError(problem.c_str());
           return kExitBadInput;
         }
-        const auto env = o->env_color.empty()
-                             ? std::optional<std::vector<float>>(std::vector<float>{})
-                             : ParseFloats(o->env_color, 3);
-        const auto sun = o->sun.empty() ? std::optional<std::vector<float>>(std::vector<float>{})
-                                        : ParseFloats(o->sun, 6);
-        if (!env || !sun) {
-          PrintError("--env-color needs r,g,b; --sun dx,dy,dz,r,g,b");
-          return kExitBadInput;
-        }
-        // The values the scene loader refuses, refused here too.
-        const auto finite_non_negative = [](const std::vector<float>& v, std::size_t from) {
-          return std::all_of(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(),
-                             [](float x) { return x >= 0 && std::isfinite(x); });
-        };
-        const bool sun_direction_ok =
-            sun->empty() ||
-            (std::isfinite((*sun)[0]) && std::isfinite((*sun)[1]) && std::isfinite((*sun)[2]) &&
-             (*sun)[0] * (*sun)[0] + (*sun)[1] * (*sun)[1] + (*sun)[2] * (*sun)[2] > 0);
-        if (!finite_non_negative(*env, 0) || !sun_direction_ok ||
-            !finite_non_negative(*sun, std::min<std::size_t>(3, sun->size())) ||
-            !(o->env_intensity >= 0 && std::isfinite(o->env_intensity)) ||
-            !std::isfinite(o->env_rotation)) {
-          PrintError(
-              "--env-color and --env-intensity must be finite and >= 0, --sun's direction finite "
-              "and not zero and its irradiance finite and >= 0, --env-rotation finite");
-          return kExitBadInput;
-        }
-        if (!o->env_map.empty() && !o->env_color.empty()) {
-          PrintError("give --env or --env-color, not both");
-          return kExitBadInput;
-        }
-        const bool is_scene =
-            std::any_of(o->inputs.begin(), o->inputs.end(),
-                        [](const std::string& i) { return scene::IsSceneFile(i); });
-        if (is_scene && o->inputs.size() != 1) {
-          PrintError("a scene file (.json, .gltf, .glb) must be the only input");
-          return kExitBadInput;
-        }
-        const std::optional<int> parsed_subdiv = ParseSubdivLevel(o->subdiv);  // checked by CLI11
-        const int subdiv_level = *parsed_subdiv;
-        if (!o->normal_divergence_map.empty() && o->normal_divergence.empty()) {
-          PrintError("--normal-divergence-map needs --normal-divergence REFERENCE");
-          return kExitBadInput;
-        }
-        if (!is_scene && !o->view.camera_node.empty()) {
-          PrintError("--camera-node needs a glTF scene input");
-          return kExitBadInput;
-        }
-        if (is_scene && o->subdiv != "auto") {
-          PrintError("--subdiv is for mesh inputs; a scene's meshes say their own \"subdiv\"");
-          return kExitBadInput;
-        }
-        if (!o->memory_budget.empty() && !ParseBytes(o->memory_budget)) {
-          PrintError(("--memory-budget must be a positive number of bytes (4G, 512M, ...), not '" +
-                      o->memory_budget + "'")
-                         .c_str());
-          return kExitBadInput;
-        }
-        if (!is_scene && (o->view.lambda || o->view.vmax || o->view.offscreen_multiplier ||
-                          !o->view.cache.empty() || !o->memory_budget.empty())) {
-          PrintError(
-              "--lambda, --vmax, --offscreen-multiplier, --cache and --memory-budget need a scene "
-              "input");
-          return kExitBadInput;
-        }
-
-        // Every output checked before the work: never one of the inputs, never a device node or
-        // a directory, an image format OpenImageIO writes.
-        {
-          std::filesystem::path png = o->output;
-          png.replace_extension(".png");
-          if (png == std::filesystem::path(o->output)) png.clear();  // -o x.png: one file
-          std::vector<std::filesystem::path> inputs(o->inputs.begin(), o->inputs.end());
-          inputs.push_back(o->env_map);
-          inputs.push_back(o->normal_divergence);
-          const std::vector<std::filesystem::path> outputs = {
-              o->output, png, o->stats_json, o->show_groups, o->normal_divergence_map};
-          for (std::size_t i = 0; i < outputs.size(); ++i) {
-            if (outputs[i].empty()) continue;
-            std::vector<std::filesystem::path> others(outputs.begin(), outputs.begin() + i);
-            std::string problem = OutputProblem(outputs[i], inputs, others);
-            if (problem.empty() && i != 2 && !HasImageWriter(outputs[i]))
-              problem =
-                  outputs[i].string() + ": no image writer for this extension (.exr, .png, ...)";
-            if (!problem.empty()) {
-              PrintError(problem.c_str());
-              return kExitBadInput;
-            }
-          }
-        }
+        const bool is_scene = args.is_scene;
+        const int subdiv_level = args.subdiv_level;
+        const std::vector<float>& env = args.env;
+        const std::vector<float>& sun = args.sun;
         Loaded loaded;
         std::optional<runtime::NormalDivergence> divergence;
         runtime::Camera camera;
@@ -458,18 +545,7 @@ Command RegisterRender(CLI::App& app) {
           if (is_scene) {
             loaded = LoadSceneInput(*o, settings, camera, bar);
           } else {
-            loaded.scene = std::make_unique<runtime::RenderScene>();
-            SceneInputStats inputs;
-            ReadInputs read = ReadRenderInputs(o->inputs, *loaded.scene, inputs);
-            camera = ChooseCamera(o->view, std::nullopt, read.bounds_min, read.bounds_max);
-            if (!o->view.camera.empty()) loaded.camera_source = "--camera";
-            CheckCamera(camera, o->view.camera.empty() ? "the framed camera" : "--camera");
-            AddRenderMeshes(read, camera, settings.width, settings.height, subdiv_level,
-                            *loaded.scene, inputs);
-            loaded.scene->Commit();
-            loaded.warnings = std::move(inputs.warnings);
-            loaded.lod.groups = inputs.svos;
-            loaded.subdiv_levels = std::move(inputs.subdiv_levels);
+            loaded = LoadMeshInputs(*o, settings, subdiv_level, camera);
           }
           if (!o->normal_divergence.empty())
             divergence = MeasureDivergence(*o, *loaded.scene, camera, settings);
@@ -487,31 +563,14 @@ Command RegisterRender(CLI::App& app) {
         for (const std::string& w : loaded.warnings)
           std::fprintf(stderr, "svolod: warning: %s\n", w.c_str());
 
-        // Lights: the command line over the scene's.
         runtime::Environment environment;
         try {
-          const QuietStderr quiet;  // libpng's own lines; the exception's message says it
-          if (!o->env_map.empty())
-            environment =
-                runtime::Environment::FromFile(o->env_map, o->env_intensity, o->env_rotation);
-          else if (!env->empty())
-            environment = runtime::Environment::Constant({(*env)[0], (*env)[1], (*env)[2]});
-          else if (loaded.environment && !loaded.environment->map.empty())
-            environment = runtime::Environment::FromFile(loaded.environment->map,
-                                                         loaded.environment->intensity,
-                                                         loaded.environment->rotation_degrees);
-          else if (loaded.environment)
-            environment = runtime::Environment::Constant(loaded.environment->color);
+          environment = ChooseEnvironment(*o, env, loaded.environment);
         } catch (const std::runtime_error& e) {
           PrintError(e.what());
           return kExitBadInput;
         }
-        runtime::Sun sun_light;
-        if (loaded.sun) sun_light = *loaded.sun;
-        if (!sun->empty()) {
-          const auto& s = *sun;
-          sun_light = {{s[0], s[1], s[2]}, {s[3], s[4], s[5]}};
-        }
+        const runtime::Sun sun_light = ChooseSun(sun, loaded.sun);
         const double load_s = Seconds(start);
 
         runtime::RenderStats stats;
@@ -543,40 +602,8 @@ Command RegisterRender(CLI::App& app) {
           return kExitIoError;
         }
         const runtime::SceneMemory memory = loaded.scene->memory();
-        json report = {
-            {"rays", stats.rays},
-            {"time",
-             {{"load_s", load_s - loaded.bake_s},
-              {"bake_s", loaded.bake_s},
-              {"render_s", stats.render_s},
-              {"first_pixel_s", load_s},  // load, selection, bakes and BVH: all before it
-              {"total_s", Seconds(start)}}},
-            {"memory",
-             {{"triangle_bytes", memory.triangle_bytes},
-              {"svo_bytes", memory.svo_bytes},
-              {"material_bytes", memory.material_bytes},
-              {"peak_rss_bytes", baker::PeakRssBytes()},
-              {"predicted", loaded.predicted}}},
-            {"lod", LodJson(loaded.lod)},
-            {"mesh_subdiv_levels", loaded.subdiv_levels},
-            {"camera",
-             {{"source", loaded.camera_source},
-              {"eye", {camera.eye.x, camera.eye.y, camera.eye.z}},
-              {"target", {camera.target.x, camera.target.y, camera.target.z}},
-              {"up", {camera.up.x, camera.up.y, camera.up.z}},
-              {"vertical_fov_degrees", camera.vertical_fov_degrees}}},
-            {"image",
-             {{"exr", o->output},
-              {"png", png.string()},
-              {"width", image.width},
-              {"height", image.height},
-              {"spp", settings.spp}}},
-        };
-        if (divergence)
-          report["normal_divergence"] = {
-              {"reference", o->normal_divergence}, {"rays_per_pixel", o->divergence_rays},
-              {"mean_jsd", divergence->mean_jsd},  {"mean_jsd_floor", divergence->mean_jsd_floor},
-              {"pixels", divergence->pixels},      {"map", o->normal_divergence_map}};
+        const json report = StatsJson(*o, settings, loaded, camera, image, stats, divergence, png,
+                                      load_s, Seconds(start));
         try {
           if (!o->stats_json.empty()) {
             const std::string text = report.dump(2) + "\n";
