@@ -7,8 +7,8 @@
 
 #include "commands.h"
 #include "exit_codes.h"
-#include "svolod/format/error.h"
 #include "svolod/example_city/example_city.h"
+#include "svolod/format/error.h"
 
 namespace svolod::tools {
 
@@ -33,25 +33,25 @@ Command RegisterExampleCity(CLI::App& app) {
   sub->add_option("--seed", o->city.seed, "generator seed (default 1)");
   sub->add_option("--width", o->city.width, "camera image width (default 960)");
   sub->add_option("--height", o->city.height, "camera image height (default 540)");
-  return {sub, [o]() -> int {
-            if (!o->preset.empty()) {
-              o->city.blocks_x = 24, o->city.blocks_z = 20;
-              o->city.tiles_x = o->city.tiles_z = o->preset == "huge" ? 3 : 1;
-            }
-            try {
-              const example_city::ExampleCityReport r = example_city::WriteExampleCity(o->dir, o->city);
-              std::printf("wrote %s: %zu nodes, %zu instances, %zu mesh files (%zu changed)\n",
-                          r.scene_file.c_str(), r.nodes, r.instances, r.mesh_files,
-                          r.files_written);
-            } catch (const std::invalid_argument& e) {
-              PrintError(e.what());
-              return kExitBadInput;
-            } catch (const format::IoError& e) {
-              PrintError(e.what());
-              return kExitIoError;
-            }
-            return kExitOk;
-          }};
+  return {
+      sub, [o]() -> int {
+        if (!o->preset.empty()) {
+          o->city.blocks_x = 24, o->city.blocks_z = 20;
+          o->city.tiles_x = o->city.tiles_z = o->preset == "huge" ? 3 : 1;
+        }
+        try {
+          const example_city::ExampleCityReport r = example_city::WriteExampleCity(o->dir, o->city);
+          std::printf("wrote %s: %zu nodes, %zu instances, %zu mesh files (%zu changed)\n",
+                      r.scene_file.c_str(), r.nodes, r.instances, r.mesh_files, r.files_written);
+        } catch (const std::invalid_argument& e) {
+          PrintError(e.what());
+          return kExitBadInput;
+        } catch (const format::IoError& e) {
+          PrintError(e.what());
+          return kExitIoError;
+        }
+        return kExitOk;
+      }};
 }
 
 }  // namespace svolod::tools

@@ -27,7 +27,7 @@ struct SvoContents {
   std::span<const std::uint8_t> child_masks;    // Topology::child_masks
   std::span<const GeometryRecord> geometry;     // one per voxel
   std::span<const NormalParams> normals;        // one per voxel
-  std::span<const DisneyParams> brdf;             // the clustered table
+  std::span<const DisneyParams> brdf;           // the clustered table
   // Filtered attributes of the inner nodes: both empty, or one per inner node.
   std::span<const GeometryRecord> inner_geometry;
   std::span<const NormalParams> inner_normals;
