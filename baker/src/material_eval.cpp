@@ -27,7 +27,7 @@ DisneyParams EvaluateMaterial(const Material& material, const Vec2& uv, float fo
     if (!t.metallic.empty()) textures->Lookup(t.metallic, uv[0], uv[1], footprint, 1, &p.metallic);
   }
   for (const format::DisneyScalar& s : format::kDisneyScalars) {
-    float& v = s.of(p);
+    float& v = format::Scalar(p, s);
     v = std::clamp(v, 0.0f, 1.0f);
   }
   return p;

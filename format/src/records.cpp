@@ -50,9 +50,9 @@ DisneyParams DecodeBrdf(const std::byte* in) {
   DisneyParams p;
   for (const std::size_t k : kStoredScalars) {
     const DisneyScalar& s = kDisneyScalars[k];
-    s.of(p) = s.storage == ParamStorage::kHalf
-                  ? DecodeHalf(LoadU16(in + s.brdf_offset))
-                  : DecodeUnorm8(static_cast<std::uint8_t>(in[s.brdf_offset]));
+    Scalar(p, s) = s.storage == ParamStorage::kHalf
+                       ? DecodeHalf(LoadU16(in + s.brdf_offset))
+                       : DecodeUnorm8(static_cast<std::uint8_t>(in[s.brdf_offset]));
   }
   return p;
 }

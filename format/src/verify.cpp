@@ -34,11 +34,13 @@ std::string CheckNormal(Distribution d, const NormalParams& p) {
   return {};
 }
 
+// The f16 values can hold anything (8-bit ones are in [0, 1] by construction).
 std::string CheckBrdf(const DisneyParams& p) {
-  const float halves[5] = {p.base_color[0], p.base_color[1], p.base_color[2], p.roughness,
-                           p.metallic};
-  for (float h : halves)
+  for (const DisneyScalar& s : kDisneyScalars) {
+    if (s.storage != ParamStorage::kHalf) continue;
+    const float h = Scalar(p, s);
     if (!std::isfinite(h) || h < 0) return "a BRDF value that is negative or not finite";
+  }
   if (p.roughness > 1 || p.metallic > 1) return "roughness or metallic above 1";
   return {};
 }

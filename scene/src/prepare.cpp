@@ -238,12 +238,11 @@ std::vector<int> TriangleItems(const LodSelection& selection, const PrepareOptio
       triangle_items.insert(triangle_items.end(), group_items.begin(), group_items.end());
     }
   }
-
   return triangle_items;
 }
 
-// The items that render as triangles, by (mesh, level) slot: each slot tessellated once, in
-// parallel, at the level the view asks of its first item (TriangleLevel).
+// The items that render as triangles, each at the level the view asks of it (TriangleLevel), by
+// (mesh, level) slot: each slot tessellated once, in parallel.
 struct TriangleSlots {
   std::vector<int> levels;  // per instance (items only)
   std::map<std::pair<int, int>, std::size_t> slot_of;
@@ -280,7 +279,7 @@ TriangleSlots TessellateTriangleItems(const Scene& scene, const std::vector<Inst
 // The triangle items into the render scene. A slot that 2 or more instances use goes in once,
 // in object space, and is instanced (one BVH); single-use slots, and slots that emit (light
 // sampling needs world-space emitter triangles), are copied to world space. Frees the slots'
-// meshes as it goes.
+// meshes once they are in.
 void AddTriangleItems(const Scene& scene, const std::vector<Instance>& instances,
                       const std::vector<int>& items, TriangleSlots& t, PreparedScene& out) {
   // Runtime copies of each slot's arrays, made once and shared by its instances.

@@ -1,6 +1,6 @@
 // svolod example-city DIR [--blocks-x N --blocks-z N --seed S --width W --height H]: writes the
-// built-in procedural city (scene/example_city.h) for `svolod render DIR/city.json`. Idempotent:
-// files whose bytes would not change are left alone, so the bake cache keeps hitting.
+// built-in procedural city (svolod/example_city/example_city.h) for `svolod render DIR/city.json`.
+// Idempotent: files whose bytes would not change are left alone, so the bake cache keeps hitting.
 #include <cstdio>
 #include <stdexcept>
 #include <string>

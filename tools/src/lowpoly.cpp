@@ -53,9 +53,9 @@ baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int
 }
 
 // The simplification whose rendered bytes are closest to `bytes` from below. The bytes are not
-// monotone in meshoptimizer's target count: it lands on counts of its own, sloppy simplification
-// takes over where locked borders stall it (foliage, small parts), and Embree's BVH of two meshes
-// of one count can differ by 7%. So the search brackets the target, then probes above the
+// monotone in meshoptimizer's target count: it lands on counts of its own, its fallbacks take
+// over where locked borders stall it (foliage, small parts: SimplifyMesh), and Embree's BVHs of
+// two meshes of one count differ. So the search brackets the target, then probes above the
 // bracket.
 class BytesSearch {
  public:

@@ -428,10 +428,9 @@ runtime::Sun ChooseSun(const std::vector<float>& sun, const std::optional<runtim
 // The stats JSON (--stats-json): rays, times, memory, the LOD selection, the camera and the image.
 json StatsJson(const Options& o, const runtime::RenderSettings& settings, const Loaded& loaded,
                const runtime::Camera& camera, const runtime::Image& image,
-               const runtime::RenderStats& stats,
+               const runtime::RenderStats& stats, const runtime::SceneMemory& memory,
                const std::optional<runtime::NormalDivergence>& divergence,
                const std::filesystem::path& png, double load_s, double total_s) {
-  const runtime::SceneMemory memory = loaded.scene->memory();
   json report = {
       {"rays", stats.rays},
       {"time",
@@ -602,8 +601,8 @@ Command RegisterRender(CLI::App& app) {
           return kExitIoError;
         }
         const runtime::SceneMemory memory = loaded.scene->memory();
-        const json report = StatsJson(*o, settings, loaded, camera, image, stats, divergence, png,
-                                      load_s, Seconds(start));
+        const json report = StatsJson(*o, settings, loaded, camera, image, stats, memory,
+                                      divergence, png, load_s, Seconds(start));
         try {
           if (!o->stats_json.empty()) {
             const std::string text = report.dump(2) + "\n";

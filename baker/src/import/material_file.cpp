@@ -103,7 +103,7 @@ Material MaterialFileReader::ReadMaterial(const json& j, const std::string& wher
   for (const format::DisneyScalar& s : format::kDisneyScalars) {
     if (s.name.starts_with("base_color")) continue;  // the array above
     const std::string key(s.name);
-    if (j.contains(key)) s.of(p) = UnitNumber(j[key], at + key);
+    if (j.contains(key)) format::Scalar(p, s) = UnitNumber(j[key], at + key);
   }
   if (j.contains("textures")) {
     const json& t = j["textures"];

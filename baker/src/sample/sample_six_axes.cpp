@@ -270,11 +270,10 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
   } else if (parts == 0) {
     // A mesh with four times more triangles than rays (a dense scan at a low vres): its BVH,
     // whose build peaks at about kBvhBuildBytesPerTriangle, would be the bake's largest array
-    // (2.5x the mesh itself) and most of it never hit. Parts whose build peaks under the mesh's
-    // own bytes keep the stage within the memory budget of twice the mesh and samples, each
-    // part one more cast of every ray, cheap since the rays are few: 3 parts for 5.5M triangles
-    // at vres 256. Fewer, larger parts than the 2^18 triangles they were: each build has a cost
-    // of its own, and 22 of them took twice one build of all.
+    // (several times the mesh itself) and most of it never hit. Parts whose build peaks under
+    // the mesh's own bytes keep the stage within the memory budget of twice the mesh and
+    // samples, each part one more cast of every ray, cheap since the rays are few. The fewest
+    // such parts, not small ones: each build has a cost of its own.
     constexpr std::size_t kMinPartTriangles = std::size_t{1} << 18;
     const std::size_t mesh_bytes = sizeof(Vec3) * (mesh.positions.size() + mesh.normals.size()) +
                                    sizeof(mesh.triangles[0]) * triangles +

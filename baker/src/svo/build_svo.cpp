@@ -32,7 +32,8 @@ void AddParams(const DisneyParams& p, float* sum) {
 format::DisneyParams MeanParams(const float* sum, double count) {
   format::DisneyParams p;
   for (std::size_t k = 0; k < kParams; ++k)
-    format::kDisneyScalars[format::kStoredScalars[k]].of(p) = static_cast<float>(sum[k] / count);
+    format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]) =
+        static_cast<float>(sum[k] / count);
   return p;
 }
 
@@ -106,8 +107,8 @@ format::Vec3f MeanDirection(const NodeStats& s) {
 
 // Sort keys: (Morton code of the sample's voxel, sample index | kSupportFlag), ordered by code,
 // then index. Up to depth 10 (vres 1024) both fit one 64-bit word (30 + 32 bits), half the
-// memory of a pair: at vres 1024 the bunny's 12.9M samples and their supports made the keys the
-// filter's largest array. Deeper octrees use the pair.
+// memory of a pair: with the support samples, the keys are the filter's largest array. Deeper
+// octrees use the pair.
 struct PackedKey {
   using Type = std::uint64_t;
   static Type Make(std::uint64_t code, std::uint32_t index) { return code << 32 | index; }
@@ -205,7 +206,7 @@ void AddSupportKeys(const std::vector<SurfaceSample>& samples, const VoxelGrid& 
   // Two passes, so that the keys grow once to their exact size: per sample, the mask of the
   // neighbours (bit (dz+1)*9 + (dy+1)*3 + dx+1) it supports; then each block of samples writes
   // its keys at its offset. Per-thread vectors grown by doubling and then merged held up to
-  // three copies of the support keys at the filter's peak (armadillo at vres 256: 7 per sample).
+  // three copies of the support keys at the filter's peak.
   const SortedCodes occupied(codes, 3 * depth);
   std::vector<std::uint32_t> masks(samples.size());
   oneapi::tbb::parallel_for(std::size_t{0}, samples.size(), [&](std::size_t i) {

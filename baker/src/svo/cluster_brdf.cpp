@@ -23,7 +23,7 @@ std::array<float, kStored> Values(const format::DisneyParams& p) {
 format::DisneyParams FromValues(const std::array<double, kStored>& v) {
   format::DisneyParams p;
   for (std::size_t k = 0; k < kStored; ++k)
-    format::kDisneyScalars[format::kStoredScalars[k]].of(p) = static_cast<float>(v[k]);
+    format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]) = static_cast<float>(v[k]);
   return p;
 }
 

@@ -232,7 +232,7 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
   if (out.triangles.empty()) return out;  // every face a hole
   // Vertices in the order triangles first use them (meshoptimizer's vertex fetch order): the
   // shared-point numbering above puts a triangle's corners in three distant ranges, and the
-  // sampler's hit shading, which reads them, ran 20% slower for it (bench_bake rays_vs_raw).
+  // sampler's hit shading, which reads them, ran slower for it (bench_bake rays_vs_raw).
   std::vector<unsigned int> remap(out.positions.size());
   const std::size_t used = meshopt_optimizeVertexFetchRemap(
       remap.data(), out.triangles.front().data(), 3 * out.triangles.size(), out.positions.size());

@@ -61,7 +61,7 @@ Vec3 SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
 // away (wo.z <= 0) darkens every SVO seen at an angle, the more the wider its distribution.
 // Rejection sampling: a draw m (mirrored to the front, as the surface is two-sided) is kept
 // with probability max(0, wo . m) <= 1; after two rejections (grazing views) the mean normal,
-// which keeps the cost of a hit near one draw (eight tries cost 16% more per ray on the city).
+// which keeps the cost of a hit near one draw (more tries cost rays on every SVO hit).
 Vec3 SampleVisibleSvoNormal(const SceneHit& h, Vec3 wo, Vec3 n_front, Pcg32& rng) {
   constexpr int kTries = 2;
   for (int i = 0; i < kTries; ++i) {
@@ -150,9 +150,10 @@ namespace {
 
 // The unidirectional path tracer of RenderImage, the per-render constants beside its phases: the
 // camera ray, the emission a path finds, next-event estimation of each light, and the BRDF's
-// bounce. The random numbers are drawn in one fixed order per path (jitter, lens, then per
-// vertex: the SVO normal, the environment, the emitter, the BRDF, roulette), so that a pixel's
-// image is the same for any thread count.
+// bounce. Each pixel sample has its own random sequence (its seed is the pixel's and the
+// sample's), so the image is the same for any thread count; within a path the numbers are drawn
+// in one fixed order (jitter, lens, then per vertex: the SVO normal, the environment, the
+// emitter, the BRDF, roulette).
 class PathIntegrator {
  public:
   PathIntegrator(const RenderScene& scene, const Camera& camera, const Environment& environment,

@@ -14,14 +14,16 @@ struct SimplifyOptions {
   std::size_t target_triangles = 0;  // at least 1 per material that has triangles
   // Borders stay where they are: open edges, and the edges between materials, so that the faces
   // of each material still meet. Where that stalls a material above its target (a material of
-  // small open pieces is all border), its borders slide along themselves for the rest.
+  // small open pieces is all border), its borders slide along themselves for the rest, and a
+  // border it shares with another material may then open: as sloppy simplification's did.
   bool lock_border = true;
 };
 
 struct SimplifyReport {
   std::size_t triangles_in = 0, triangles_out = 0;
-  // meshoptimizer's result error: the largest over the materials, relative to the mesh's
-  // extent (meshopt_simplifyScale), and the same in object units.
+  // meshoptimizer's result error: the largest over the materials and their passes (each
+  // measured from the pass's input, so a lower bound of the distance from the original),
+  // relative to the mesh's extent (meshopt_simplifyScale), and the same in object units.
   float relative_error = 0;
   float error = 0;
   // Materials where meshopt_simplify stalled above the target, borders free included

@@ -41,39 +41,51 @@ struct DisneyScalar {
   std::string_view name;  // as the JSON material file spells it (base_color: its channel)
   ParamStorage storage;
   std::uint8_t brdf_offset;  // byte offset in a BRDF entry, when stored
-  float& (*of)(DisneyParams&);
+  const float& (*of)(const DisneyParams&);
 };
 
 // Every scalar, in the order of DisneyParams' fields (the bake cache hashes them in this order).
 inline constexpr std::array<DisneyScalar, 13> kDisneyScalars = {{
     {"base_color.r", ParamStorage::kHalf, 0,
-     [](DisneyParams& p) -> float& { return p.base_color[0]; }},
+     [](const DisneyParams& p) -> const float& { return p.base_color[0]; }},
     {"base_color.g", ParamStorage::kHalf, 2,
-     [](DisneyParams& p) -> float& { return p.base_color[1]; }},
+     [](const DisneyParams& p) -> const float& { return p.base_color[1]; }},
     {"base_color.b", ParamStorage::kHalf, 4,
-     [](DisneyParams& p) -> float& { return p.base_color[2]; }},
-    {"metallic", ParamStorage::kHalf, 8, [](DisneyParams& p) -> float& { return p.metallic; }},
+     [](const DisneyParams& p) -> const float& { return p.base_color[2]; }},
+    {"metallic", ParamStorage::kHalf, 8,
+     [](const DisneyParams& p) -> const float& { return p.metallic; }},
     {"subsurface", ParamStorage::kUnorm8, 10,
-     [](DisneyParams& p) -> float& { return p.subsurface; }},
-    {"specular", ParamStorage::kUnorm8, 11, [](DisneyParams& p) -> float& { return p.specular; }},
+     [](const DisneyParams& p) -> const float& { return p.subsurface; }},
+    {"specular", ParamStorage::kUnorm8, 11,
+     [](const DisneyParams& p) -> const float& { return p.specular; }},
     {"specular_tint", ParamStorage::kNotStored, 0,
-     [](DisneyParams& p) -> float& { return p.specular_tint; }},
-    {"roughness", ParamStorage::kHalf, 6, [](DisneyParams& p) -> float& { return p.roughness; }},
+     [](const DisneyParams& p) -> const float& { return p.specular_tint; }},
+    {"roughness", ParamStorage::kHalf, 6,
+     [](const DisneyParams& p) -> const float& { return p.roughness; }},
     {"anisotropic", ParamStorage::kNotStored, 0,
-     [](DisneyParams& p) -> float& { return p.anisotropic; }},
-    {"sheen", ParamStorage::kUnorm8, 12, [](DisneyParams& p) -> float& { return p.sheen; }},
+     [](const DisneyParams& p) -> const float& { return p.anisotropic; }},
+    {"sheen", ParamStorage::kUnorm8, 12,
+     [](const DisneyParams& p) -> const float& { return p.sheen; }},
     {"sheen_tint", ParamStorage::kNotStored, 0,
-     [](DisneyParams& p) -> float& { return p.sheen_tint; }},
-    {"clearcoat", ParamStorage::kUnorm8, 13, [](DisneyParams& p) -> float& { return p.clearcoat; }},
+     [](const DisneyParams& p) -> const float& { return p.sheen_tint; }},
+    {"clearcoat", ParamStorage::kUnorm8, 13,
+     [](const DisneyParams& p) -> const float& { return p.clearcoat; }},
     {"clearcoat_gloss", ParamStorage::kUnorm8, 14,
-     [](DisneyParams& p) -> float& { return p.clearcoat_gloss; }},
+     [](const DisneyParams& p) -> const float& { return p.clearcoat_gloss; }},
 }};
 
-// The scalar's value in a const set: the accessor only reads it here, so the cast is safe, and
-// one accessor per row keeps the table a single list.
+// The scalar's value in a set, to read, or in a set that is not const, to write (the cast is
+// then of a reference into a non-const object, which is defined).
 inline float Scalar(const DisneyParams& p, const DisneyScalar& s) {
-  return s.of(const_cast<DisneyParams&>(p));
+  return s.of(p);
 }
+inline float& Scalar(DisneyParams& p, const DisneyScalar& s) {
+  return const_cast<float&>(s.of(p));
+}
+
+// Every field is in the table: a field left out would be skipped by the encoder, the clamp and
+// the cache key alike.
+static_assert(sizeof(DisneyParams) == kDisneyScalars.size() * sizeof(float));
 
 inline constexpr std::size_t StoredScalarCount() {
   std::size_t n = 0;
