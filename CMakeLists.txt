@@ -47,6 +47,7 @@ endif()
 # Found here so that every directory sees the imported target.
 find_package(XXHash REQUIRED)
 
+add_subdirectory(math)
 add_subdirectory(format)
 if(SVOLOD_FUZZ)
   add_subdirectory(baker)  # the importers' fuzz targets (tests/fuzz)

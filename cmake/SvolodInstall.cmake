@@ -9,9 +9,11 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(svolod_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/svolod)
 
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/format/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/math/include/ ${PROJECT_SOURCE_DIR}/format/include/
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set_target_properties(svolod_math PROPERTIES EXPORT_NAME math)
 set_target_properties(svolod_format PROPERTIES EXPORT_NAME format)
-install(TARGETS svolod_format EXPORT svolodFormatTargets)
+install(TARGETS svolod_math svolod_format EXPORT svolodFormatTargets)
 install(EXPORT svolodFormatTargets NAMESPACE svolod:: DESTINATION ${svolod_cmake_dir})
 set(svolod_components format)
 foreach(component runtime baker)

@@ -18,6 +18,6 @@ add_library(svolod_format
 add_library(svolod::format ALIAS svolod_format)
 target_include_directories(svolod_format PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(svolod_format PUBLIC Imath::Imath PRIVATE XXHash::xxhash)
+target_link_libraries(svolod_format PUBLIC svolod::math Imath::Imath PRIVATE XXHash::xxhash)
 set_target_properties(svolod_format PROPERTIES POSITION_INDEPENDENT_CODE ON)
 svolod_target_warnings(svolod_format)

@@ -23,7 +23,7 @@
 
 namespace {
 
-using svolod::baker::Normal3;
+using svolod::Vec3f;
 namespace fmt = svolod::format;
 
 constexpr double kRadius = 1.0;
@@ -44,8 +44,8 @@ Cell CellOf(std::uint64_t code, std::uint32_t level) {
 
 // Points of the sphere inside a cell: a grid of directions pushed onto the sphere, kept when they
 // fall inside. Their normals are the radial directions.
-std::vector<Normal3> SurfacePointsInCell(const Cell& c, int grid) {
-  std::vector<Normal3> points;
+std::vector<Vec3f> SurfacePointsInCell(const Cell& c, int grid) {
+  std::vector<Vec3f> points;
   for (int i = 0; i < grid; ++i)
     for (int j = 0; j < grid; ++j)
       for (int k = 0; k < grid; ++k) {
@@ -54,8 +54,8 @@ std::vector<Normal3> SurfacePointsInCell(const Cell& c, int grid) {
                              c.min[2] + (k + 0.5) / grid * c.size};
         const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
         if (len == 0) continue;
-        Normal3 n = {static_cast<float>(p[0] / len), static_cast<float>(p[1] / len),
-                     static_cast<float>(p[2] / len)};
+        Vec3f n = {static_cast<float>(p[0] / len), static_cast<float>(p[1] / len),
+                   static_cast<float>(p[2] / len)};
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
           const double s = n[a] * kRadius;
@@ -86,7 +86,7 @@ struct Attributes {
 // n_geom, the contour slab bounding every sample (Section 5.1) and the vMF fit (Section 5.3).
 // Material: 0 = red northern hemisphere, 1 = blue southern, 2 = a cell holding both.
 Attributes FilterCell(const Cell& c) {
-  std::vector<Normal3> normals = SurfacePointsInCell(c, 12);
+  std::vector<Vec3f> normals = SurfacePointsInCell(c, 12);
   if (normals.empty()) {  // the surface grazes the cell between grid points: use its centre
     const double m[3] = {c.min[0] + c.size / 2, c.min[1] + c.size / 2, c.min[2] + c.size / 2};
     const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
@@ -94,12 +94,12 @@ Attributes FilterCell(const Cell& c) {
                        static_cast<float>(m[2] / len)});
   }
   const svolod::baker::VmfFit fit = svolod::baker::FitVmf(normals);
-  const fmt::Vec3f n = fmt::DecodeOctahedral(
+  const Vec3f n = fmt::DecodeOctahedral(
       fmt::EncodeOctahedral({fit.mean_direction[0], fit.mean_direction[1], fit.mean_direction[2]}));
   const double centre[3] = {c.min[0] + c.size / 2, c.min[1] + c.size / 2, c.min[2] + c.size / 2};
   double lo = 1e30, hi = -1e30;
   bool north = false, south = false;
-  for (const Normal3& s : normals) {
+  for (const Vec3f& s : normals) {
     double d = 0;
     for (int a = 0; a < 3; ++a) d += (&n.x)[a] * (s[a] * kRadius - centre[a]);
     lo = std::min(lo, d);

@@ -12,9 +12,9 @@ namespace {
 
 // Samples a vMF around +z with Jakob's stable inversion (Jakob 2012, "Numerically stable sampling
 // of the von Mises Fisher distribution on S2").
-std::vector<Normal3> SampleVmf(float kappa, int count, std::mt19937& rng) {
+std::vector<Vec3f> SampleVmf(float kappa, int count, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<Normal3> out;
+  std::vector<Vec3f> out;
   for (int i = 0; i < count; ++i) {
     const double xi = u(rng);
     const double w = 1.0 + std::log(xi + (1.0 - xi) * std::exp(-2.0 * kappa)) / kappa;
@@ -37,11 +37,11 @@ TEST(VmfFit, RecoversKnownKappaWithinTwoPercent) {
 }
 
 TEST(VmfFit, Limits) {
-  const std::vector<Normal3> same(10, Normal3{0, 1, 0});
+  const std::vector<Vec3f> same(10, Vec3f{0, 1, 0});
   const VmfFit sharp = FitVmf(same);
   EXPECT_EQ(sharp.kappa, kMaxKappa);
   EXPECT_FLOAT_EQ(sharp.mean_direction[1], 1.0f);
-  const std::vector<Normal3> opposite = {{0, 0, 1}, {0, 0, -1}};
+  const std::vector<Vec3f> opposite = {{0, 0, 1}, {0, 0, -1}};
   EXPECT_EQ(FitVmf(opposite).kappa, 0.0f);
   EXPECT_EQ(FitVmf({}).kappa, 0.0f);
 }

@@ -56,13 +56,13 @@ class Pcg32 {
   uint64_t inc_;
 };
 
-Vec3 Direction(double cos_theta, double phi) {
+Vec3f Direction(double cos_theta, double phi) {
   const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
   return {static_cast<float>(sin_theta * std::cos(phi)),
           static_cast<float>(sin_theta * std::sin(phi)), static_cast<float>(cos_theta)};
 }
 
-Vec3 DirectionDeg(double theta_deg, double phi) {
+Vec3f DirectionDeg(double theta_deg, double phi) {
   return Direction(std::cos(theta_deg * kPiD / 180.0), phi);
 }
 
@@ -143,11 +143,11 @@ constexpr int kCosThetaBins = 10, kPhiBins = 20;
 constexpr int kCells = kCosThetaBins * kPhiBins;
 constexpr double kMinExpected = 5.0;
 
-using PdfFunction = std::function<double(Vec3 wi)>;
+using PdfFunction = std::function<double(Vec3f wi)>;
 
 // The integral of f(wi) over each (cos theta, phi) cell; the lobes peak around the mirror
 // direction of wo, where the quadrature is split.
-std::vector<double> IntegrateCells(const PdfFunction& f, Vec3 wo) {
+std::vector<double> IntegrateCells(const PdfFunction& f, Vec3f wo) {
   const double cos_mirror = wo.z;
   double phi_mirror = std::atan2(-static_cast<double>(wo.y), -static_cast<double>(wo.x));
   if (phi_mirror < 0.0) phi_mirror += 2.0 * kPiD;
@@ -168,7 +168,7 @@ std::vector<double> IntegrateCells(const PdfFunction& f, Vec3 wo) {
   return cells;
 }
 
-int CellOf(Vec3 wi) {
+int CellOf(Vec3f wi) {
   const int i = std::clamp(static_cast<int>(wi.z * kCosThetaBins), 0, kCosThetaBins - 1);
   double phi = std::atan2(static_cast<double>(wi.y), static_cast<double>(wi.x));
   if (phi < 0.0) phi += 2.0 * kPiD;
@@ -186,7 +186,7 @@ struct Chi2Outcome {
 
 // Draws n samples of SampleDisney(m, wo) and tests them against the density `pdf` (DisneyPdf
 // unless a test deliberately passes a wrong one).
-Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed,
+Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3f wo, int n, uint64_t seed,
                     const PdfFunction& pdf) {
   Chi2Outcome out;
   std::vector<double> observed(kCells + 1, 0.0);  // the last cell: rejected samples
@@ -194,7 +194,7 @@ Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed,
   int bad_records = 0;
   for (int k = 0; k < n; ++k) {
     const float u_lobe = rng.Uniform();
-    const Vec2 u{rng.Uniform(), rng.Uniform()};
+    const Vec2f u{rng.Uniform(), rng.Uniform()};
     const auto s = SampleDisney(m, wo, u_lobe, u);
     if (!s) {
       observed[kCells] += 1.0;
@@ -203,7 +203,7 @@ Chi2Outcome RunChi2(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed,
     observed[CellOf(s->wi)] += 1.0;
     if (k % 16 == 0) {  // the record must agree with DisneyEval and DisneyPdf
       const float p = DisneyPdf(m, wo, s->wi);
-      const Vec3 f = DisneyEval(m, wo, s->wi);
+      const Vec3f f = DisneyEval(m, wo, s->wi);
       const bool same_pdf = std::abs(p - s->pdf) <= 1e-5f * p;
       const bool same_f = std::abs(f.x - s->f.x) <= 1e-5f * f.x &&
                           std::abs(f.y - s->f.y) <= 1e-5f * f.y &&
@@ -324,10 +324,10 @@ TEST(DisneyBrdfChi2, SamplerMatchesPdf) {
   double min_p = 1.0;
   for (const Chi2Case& c : cases) {
     for (double theta : kIncidentThetaDeg) {
-      const Vec3 wo = DirectionDeg(theta, kIncidentPhi);
+      const Vec3f wo = DirectionDeg(theta, kIncidentPhi);
       const DisneyMaterial& m = c.material;
       const Chi2Outcome r = RunChi2(m, wo, kChi2Samples, seed++,
-                                    [&](Vec3 wi) { return double(DisneyPdf(m, wo, wi)); });
+                                    [&](Vec3f wi) { return double(DisneyPdf(m, wo, wi)); });
       test_support::RecordFigure(test_support::FigureKey("chi2_p", c.name, "theta_o", theta),
                                  r.p_value);
       test_support::RecordFigure(test_support::FigureKey("pdf_integral", c.name, "theta_o", theta),
@@ -345,7 +345,7 @@ TEST(DisneyBrdfChi2, SamplerMatchesPdf) {
   test_support::RecordFigure("chi2_smallest_p", min_p);
 }
 
-double HemisphereIntegral(const PdfFunction& f, Vec3 wo) {
+double HemisphereIntegral(const PdfFunction& f, Vec3f wo) {
   double sum = 0;
   for (double cell : IntegrateCells(f, wo)) sum += cell;
   return sum;
@@ -359,9 +359,9 @@ TEST(DisneyBrdfChi2, RejectsWrongPdf) {
   m.roughness = 0.5f;
   DisneyMaterial wrong = m;
   wrong.roughness = 0.55f;
-  const Vec3 wo = DirectionDeg(45.0, kIncidentPhi);
+  const Vec3f wo = DirectionDeg(45.0, kIncidentPhi);
   const Chi2Outcome r =
-      RunChi2(m, wo, kChi2Samples, 99, [&](Vec3 wi) { return double(DisneyPdf(wrong, wo, wi)); });
+      RunChi2(m, wo, kChi2Samples, 99, [&](Vec3f wi) { return double(DisneyPdf(wrong, wo, wi)); });
   test_support::RecordFigure("wrong_roughness_chi2_p", r.p_value);
   EXPECT_LT(r.p_value, 1e-6);
 
@@ -372,16 +372,16 @@ TEST(DisneyBrdfChi2, RejectsWrongPdf) {
   cc.metallic = 1;
   cc.clearcoat = 1;
   cc.clearcoat_gloss = 0.5f;
-  const Vec3 wo_cc = DirectionDeg(30.0, kIncidentPhi);
-  const auto no_jacobian = [&](Vec3 wi) {
-    const Vec3 h = Normalize(wo_cc + wi);
+  const Vec3f wo_cc = DirectionDeg(30.0, kIncidentPhi);
+  const auto no_jacobian = [&](Vec3f wi) {
+    const Vec3f h = Normalize(wo_cc + wi);
     return double(DisneyPdf(cc, wo_cc, wi)) * 4.0 * Dot(wo_cc, h);
   };
   const double scale =
-      HemisphereIntegral([&](Vec3 wi) { return double(DisneyPdf(cc, wo_cc, wi)); }, wo_cc) /
+      HemisphereIntegral([&](Vec3f wi) { return double(DisneyPdf(cc, wo_cc, wi)); }, wo_cc) /
       HemisphereIntegral(no_jacobian, wo_cc);
   const Chi2Outcome r2 =
-      RunChi2(cc, wo_cc, kChi2Samples, 98, [&](Vec3 wi) { return scale * no_jacobian(wi); });
+      RunChi2(cc, wo_cc, kChi2Samples, 98, [&](Vec3f wi) { return scale * no_jacobian(wi); });
   test_support::RecordFigure("clearcoat_without_jacobian_chi2_p", r2.p_value);
   EXPECT_LT(r2.p_value, 1e-6);
 }
@@ -394,17 +394,17 @@ TEST(DisneyBrdfPdf, IntegratesToAtMostOne) {
   // the horizon.
   DisneyMaterial diffuse;
   diffuse.specular = 0;
-  const Vec3 normal{0, 0, 1};
+  const Vec3f normal{0, 0, 1};
   ASSERT_EQ(DisneyLobeSelection(diffuse, normal).diffuse, 1.0f);
   const double d =
-      HemisphereIntegral([&](Vec3 wi) { return DisneyPdf(diffuse, normal, wi); }, normal);
+      HemisphereIntegral([&](Vec3f wi) { return DisneyPdf(diffuse, normal, wi); }, normal);
   test_support::RecordFigure("pdf_integral_diffuse", d);
   EXPECT_NEAR(d, 1.0, 1e-5);
   DisneyMaterial metal;
   metal.metallic = 1;
   metal.roughness = 0.2f;
   const double s =
-      HemisphereIntegral([&](Vec3 wi) { return DisneyPdf(metal, normal, wi); }, normal);
+      HemisphereIntegral([&](Vec3f wi) { return DisneyPdf(metal, normal, wi); }, normal);
   // Seen from the normal, visible-normal sampling is D(h) cos(theta_h) sampling, and the
   // reflection falls below the horizon exactly when theta_h > 45 degrees: GGX puts
   // alpha^2 / (1 + alpha^2) of its mass there (the CDF of tan^2 theta_h is t / (alpha^2 + t)).
@@ -421,8 +421,8 @@ TEST(DisneyBrdfPdf, IntegratesToAtMostOne) {
     m.anisotropic = rng.Uniform();
     m.clearcoat = rng.Uniform();
     m.clearcoat_gloss = rng.Uniform();
-    const Vec3 wo = DirectionDeg(89.0 * rng.Uniform(), 2.0 * kPiD * rng.Uniform());
-    const double i = HemisphereIntegral([&](Vec3 wi) { return DisneyPdf(m, wo, wi); }, wo);
+    const Vec3f wo = DirectionDeg(89.0 * rng.Uniform(), 2.0 * kPiD * rng.Uniform());
+    const double i = HemisphereIntegral([&](Vec3f wi) { return DisneyPdf(m, wo, wi); }, wo);
     EXPECT_LE(i, 1.0 + 1e-5) << "material " << k;
     EXPECT_GT(i, 0.5) << "material " << k;
   }
@@ -436,12 +436,12 @@ struct Albedo {
 
 // The directional albedo integral of f cos over the hemisphere, by importance sampling with
 // SampleDisney (rejected samples count as 0).
-Albedo MonteCarloAlbedo(const DisneyMaterial& m, Vec3 wo, int n, uint64_t seed) {
+Albedo MonteCarloAlbedo(const DisneyMaterial& m, Vec3f wo, int n, uint64_t seed) {
   Pcg32 rng(seed);
   double sum = 0, sum2 = 0;
   for (int k = 0; k < n; ++k) {
     const float u_lobe = rng.Uniform();
-    const Vec2 u{rng.Uniform(), rng.Uniform()};
+    const Vec2f u{rng.Uniform(), rng.Uniform()};
     const auto s = SampleDisney(m, wo, u_lobe, u);
     if (!s) continue;
     const double v = double(Luminance(s->f)) * s->wi.z / s->pdf;
@@ -497,10 +497,10 @@ TEST(DisneyBrdfFurnace, MonteCarloMatchesQuadrature) {
   const std::vector<Chi2Case> cases = Chi2Materials();
   uint64_t seed = 500;
   for (const Chi2Case& c : cases) {
-    const Vec3 wo = DirectionDeg(60.0, kIncidentPhi);
+    const Vec3f wo = DirectionDeg(60.0, kIncidentPhi);
     const DisneyMaterial& m = c.material;
     const double quad = HemisphereIntegral(
-        [&](Vec3 wi) { return double(Luminance(DisneyEval(m, wo, wi))) * wi.z; }, wo);
+        [&](Vec3f wi) { return double(Luminance(DisneyEval(m, wo, wi))) * wi.z; }, wo);
     const Albedo mc = MonteCarloAlbedo(m, wo, 200000, seed++);
     test_support::RecordFigure(test_support::FigureKey("albedo_quadrature", c.name), quad);
     test_support::RecordFigure(test_support::FigureKey("albedo_monte_carlo", c.name), mc.mean);
@@ -526,7 +526,7 @@ DisneyMaterial RandomMaterial(Pcg32& rng) {
   return m;
 }
 
-Vec3 UniformHemisphere(Pcg32& rng) {
+Vec3f UniformHemisphere(Pcg32& rng) {
   return Direction(std::max(1e-3, double(rng.Uniform())), 2.0 * kPiD * rng.Uniform());
 }
 
@@ -537,8 +537,8 @@ TEST(DisneyBrdfProperties, Reciprocity) {
   double worst = 0;
   for (int k = 0; k < 20000; ++k) {
     const DisneyMaterial m = RandomMaterial(rng);
-    const Vec3 a = UniformHemisphere(rng), b = UniformHemisphere(rng);
-    const Vec3 fab = DisneyEval(m, a, b), fba = DisneyEval(m, b, a);
+    const Vec3f a = UniformHemisphere(rng), b = UniformHemisphere(rng);
+    const Vec3f fab = DisneyEval(m, a, b), fba = DisneyEval(m, b, a);
     for (int c = 0; c < 3; ++c) {
       const double rel =
           std::abs(double(fab[c]) - fba[c]) / std::max({double(fab[c]), double(fba[c]), 1e-30});
@@ -551,8 +551,8 @@ TEST(DisneyBrdfProperties, Reciprocity) {
 
 TEST(DisneyBrdfProperties, BelowHorizon) {
   const DisneyMaterial m;
-  const Vec3 up = DirectionDeg(30, 0.2), down{0.3f, 0.2f, -0.9f};
-  const Vec3 f = DisneyEval(m, up, Normalize(down));
+  const Vec3f up = DirectionDeg(30, 0.2), down{0.3f, 0.2f, -0.9f};
+  const Vec3f f = DisneyEval(m, up, Normalize(down));
   EXPECT_EQ(f.x, 0.0f);
   EXPECT_EQ(f.y, 0.0f);
   EXPECT_EQ(f.z, 0.0f);
@@ -571,7 +571,7 @@ TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
   Pcg32 rng(11);
   for (int k = 0; k < 200; ++k) {
     const DisneyMaterial m = RandomMaterial(rng);
-    const Vec3 wo = UniformHemisphere(rng);
+    const Vec3f wo = UniformHemisphere(rng);
     const DisneyLobeProbabilities w = DisneyLobeSelection(m, wo);
     EXPECT_NEAR(w.diffuse + w.specular + w.clearcoat, 1.0f, 1e-5f);
     std::array<int, 3> chosen{};
@@ -591,7 +591,7 @@ TEST(DisneyBrdfProperties, SampleRecordsAndLobeFrequencies) {
       EXPECT_GT(s->wi.z, 0.0f);
       EXPECT_NEAR(Length(s->wi), 1.0f, 1e-4f);
       EXPECT_NEAR(s->pdf, DisneyPdf(m, wo, s->wi), 1e-5f * s->pdf);
-      const Vec3 f = DisneyEval(m, wo, s->wi);
+      const Vec3f f = DisneyEval(m, wo, s->wi);
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(s->f[c], f[c], 1e-5f * f[c]);
     }
     EXPECT_EQ(chosen[static_cast<std::size_t>(DisneyLobe::kClearcoat)] > 0 || w.clearcoat < 0.01f,
@@ -609,22 +609,22 @@ TEST(DisneyBrdfKnownAnswers, RoughDiffuseIsLambertAtNormalIncidence) {
   m.roughness = 1;
   m.specular = 0;
   m.sheen = 0;
-  const Vec3 n{0, 0, 1};
+  const Vec3f n{0, 0, 1};
   // wo = wi = n: F(1) = 0, so Fd = 1 and the specular Fresnel mix(0, 1, 0) = 0: f = base / pi.
-  const Vec3 f = DisneyEval(m, n, n);
+  const Vec3f f = DisneyEval(m, n, n);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(f[c], m.base_color[c] / kPiD, 1e-6) << c;
   // wi at 60 degrees: theta_d = 30 degrees, Fd90 = 0.5 + 2 cos^2(30) = 2, F(cos 60) = 1/32, so
   // Fd = 1 + 1/32. Specular with alpha = 1: D = 1/pi, G1/(2 cos) = 1/(cos + 1), Fs = F(cos 30).
-  const Vec3 wi = DirectionDeg(60.0, 0.4);
+  const Vec3f wi = DirectionDeg(60.0, 0.4);
   const double fh = std::pow(1.0 - std::cos(kPiD / 6.0), 5.0);
   const double spec = (1.0 / kPiD) * fh * (1.0 / 2.0) * (1.0 / 1.5);
-  const Vec3 f60 = DisneyEval(m, n, wi);
+  const Vec3f f60 = DisneyEval(m, n, wi);
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(f60[c], m.base_color[c] / kPiD * (1.0 + 1.0 / 32.0) + spec, 1e-6) << c;
   }
   // Diffuse albedo at normal incidence: analytically (1/pi) int (1 + (Fd90 - 1) F(cos)) cos dw
   // > 1 per unit base colour for roughness 1; here just that f is Lambert-like: within 10%.
-  const Vec3 f30 = DisneyEval(m, n, DirectionDeg(30.0, 1.0));
+  const Vec3f f30 = DisneyEval(m, n, DirectionDeg(30.0, 1.0));
   EXPECT_NEAR(f30.x, 0.5 / kPiD, 0.1 * 0.5 / kPiD);
 }
 
@@ -635,14 +635,14 @@ TEST(DisneyBrdfKnownAnswers, SmoothMetalPeaksAtTheMirrorDirection) {
   m.roughness = 0.05f;  // alpha = 0.0025
   const double alpha = 0.05 * 0.05;
   const double theta = 30.0 * kPiD / 180.0;
-  const Vec3 wo = DirectionDeg(30.0, 0.3);
-  const Vec3 mirror = DirectionDeg(30.0, 0.3 + kPiD);
+  const Vec3f wo = DirectionDeg(30.0, 0.3);
+  const Vec3f mirror = DirectionDeg(30.0, 0.3 + kPiD);
   // At the mirror direction h = n: D = 1 / (pi alpha^2), theta_d = theta_o, and each Smith term
   // G1/(2 cos) = 1 / (cos + sqrt(alpha^2 sin^2 + cos^2)).
   const double c = std::cos(theta), s = std::sin(theta);
   const double g = 1.0 / (c + std::sqrt(alpha * alpha * s * s + c * c));
   const double fh = std::pow(1.0 - c, 5.0);
-  const Vec3 f = DisneyEval(m, wo, mirror);
+  const Vec3f f = DisneyEval(m, wo, mirror);
   for (int k = 0; k < 3; ++k) {
     const double fresnel = m.base_color[k] + (1.0 - m.base_color[k]) * fh;
     const double expected = fresnel * g * g / (kPiD * alpha * alpha);
@@ -657,7 +657,7 @@ TEST(DisneyBrdfKnownAnswers, SmoothMetalPeaksAtTheMirrorDirection) {
   // Its white furnace albedo at normal incidence is 1: F = 1 and G ~ 1.
   DisneyMaterial white = m;
   white.base_color = {1, 1, 1};
-  const Albedo a = MonteCarloAlbedo(white, Vec3{0, 0, 1}, 20000, 4);
+  const Albedo a = MonteCarloAlbedo(white, Vec3f{0, 0, 1}, 20000, 4);
   EXPECT_NEAR(a.mean, 1.0, 1e-3);
 }
 

@@ -246,7 +246,7 @@ TEST_F(ExampleCityTest, CameraSeesTheMonumentButNotTheBounceWall) {
   const auto offset = vec(walk_->by_path.at(block)["translate"]);
   const auto local = vec(node->second["translate"]);
   const baker::PolyMesh cage = baker::ImportMesh(dir() / ("meshes/" + wall_mesh + ".obj"));
-  const baker::Bounds3 bounds = baker::ComputeBounds(cage.positions);
+  const Box3f bounds = baker::ComputeBounds(cage.positions);
   for (int corner = 0; corner < 8; ++corner) {
     std::array<double, 3> p;
     for (int axis = 0; axis < 3; ++axis)

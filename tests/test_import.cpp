@@ -341,7 +341,7 @@ TEST(ImportDraco, BunnyMatchesThePly) {
   EXPECT_EQ(drc.face_count(), 69451u);
   EXPECT_EQ(drc.positions.size(), 34834u);
   EXPECT_TRUE(drc.all_triangles());
-  const Bounds3 a = ComputeBounds(drc.positions), b = ComputeBounds(ply.positions);
+  const Box3f a = ComputeBounds(drc.positions), b = ComputeBounds(ply.positions);
   for (int axis = 0; axis < 3; ++axis) {
     const float extent = b.max[axis] - b.min[axis];
     EXPECT_NEAR(a.min[axis], b.min[axis], 1e-3f * extent) << axis;
@@ -411,7 +411,7 @@ TEST(ImportGltf, CesiumMilkTruck) {
   // UVs (face-varying, flipped to OBJ's convention) on every corner.
   EXPECT_EQ(mesh.face_uvs.size(), 3 * mesh.face_count());
   // The two wheel instances sit at x = -1.35 and x = +1.43: the node matrices were applied.
-  const Bounds3 bounds = ComputeBounds(mesh.positions);
+  const Box3f bounds = ComputeBounds(mesh.positions);
   EXPECT_LT(bounds.min[0], -2.0f);
   EXPECT_GT(bounds.max[0], 2.0f);
 }
@@ -425,7 +425,7 @@ TEST(ImportGltf, SuzanneTextures) {
   EXPECT_EQ(mesh.materials[0].textures.metallic_roughness,
             (path.parent_path() / "Suzanne_MetallicRoughness.png").lexically_normal().string());
   EXPECT_FLOAT_EQ(mesh.materials[0].params.metallic, 1.0f);  // glTF's default metallicFactor
-  for (const Vec2& uv : mesh.uvs) {
+  for (const Vec2f& uv : mesh.uvs) {
     ASSERT_GE(uv[1], -1e-6f);
     ASSERT_LE(uv[1], 1.0f + 1e-6f);
   }
@@ -448,7 +448,7 @@ TEST(ImportGltf, BoxDracoDecodes) {
   EXPECT_TRUE(mesh.all_triangles());
   EXPECT_EQ(mesh.positions.size(), 8u);  // 24 glTF vertices (split by normals) welded to 8
   EXPECT_TRUE(mesh.uvs.empty());
-  const Bounds3 bounds = ComputeBounds(mesh.positions);
+  const Box3f bounds = ComputeBounds(mesh.positions);
   for (int axis = 0; axis < 3; ++axis) {
     EXPECT_NEAR(bounds.min[axis], -0.5f, 1e-4f);
     EXPECT_NEAR(bounds.max[axis], 0.5f, 1e-4f);
@@ -667,7 +667,7 @@ const std::vector<int> kStrip = {0, 1, 2, 3, 4, -1, 5, 6, 7, 7};
 // Faces' winding against +z: every triangle's normal must point up.
 void ExpectFacingUp(const PolyMesh& mesh) {
   for (const auto& t : Triangles(mesh)) {
-    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const float z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     EXPECT_GT(z, 0) << t[0] << " " << t[1] << " " << t[2];
   }

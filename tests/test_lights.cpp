@@ -51,7 +51,7 @@ struct Rng {
   std::mt19937_64 engine;
   explicit Rng(std::uint64_t seed) : engine(seed) {}
   float Uniform() { return static_cast<float>(engine() >> 40) * 0x1p-24f; }
-  Vec2 Uniform2() { return {Uniform(), Uniform()}; }
+  Vec2f Uniform2() { return {Uniform(), Uniform()}; }
 };
 
 void WriteExr(const std::filesystem::path& path, int width, int height,
@@ -64,11 +64,11 @@ void WriteExr(const std::filesystem::path& path, int width, int height,
   ASSERT_TRUE(out->close());
 }
 
-std::vector<float> Texels(int width, int height, const std::function<Vec3(int, int)>& value) {
+std::vector<float> Texels(int width, int height, const std::function<Vec3f(int, int)>& value) {
   std::vector<float> rgb;
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      const Vec3 c = value(x, y);
+      const Vec3f c = value(x, y);
       rgb.insert(rgb.end(), {c.x, c.y, c.z});
     }
   return rgb;
@@ -76,9 +76,9 @@ std::vector<float> Texels(int width, int height, const std::function<Vec3(int, i
 
 // A map with a gradient, a bright spot and a black rectangle, in which the texels of the spot
 // and of the black region's interior test the distribution's support.
-Vec3 NonUniformTexel(int x, int y) {
+Vec3f NonUniformTexel(int x, int y) {
   if (x >= 4 && x < 12 && y >= 18 && y < 26) return {0, 0, 0};
-  Vec3 c{0.1f + static_cast<float>(x) / 64, 0.2f + 0.5f * static_cast<float>(y) / 32, 0.3f};
+  Vec3f c{0.1f + static_cast<float>(x) / 64, 0.2f + 0.5f * static_cast<float>(y) / 32, 0.3f};
   if (x >= 40 && x < 42 && y >= 10 && y < 12) c = c * 200;
   return c;
 }
@@ -98,7 +98,7 @@ double Variance(const std::vector<double>& v) {
 // ---- the environment map -------------------------------------------------------------------
 
 TEST(EnvironmentMap, MappingFollowsTheDocumentedConvention) {
-  const Vec2 front = EnvironmentMap::DirectionToUv({0, 0, -1});
+  const Vec2f front = EnvironmentMap::DirectionToUv({0, 0, -1});
   EXPECT_NEAR(front.x, 0.5f, 1e-6f);
   EXPECT_NEAR(front.y, 0.5f, 1e-6f);
   EXPECT_NEAR(EnvironmentMap::DirectionToUv({1, 0, 0}).x, 0.75f, 1e-6f);
@@ -107,9 +107,9 @@ TEST(EnvironmentMap, MappingFollowsTheDocumentedConvention) {
   EXPECT_NEAR(EnvironmentMap::DirectionToUv({0, -1, 0}).y, 1.0f, 1e-6f);
   Rng rng(1);
   for (int i = 0; i < 1000; ++i) {
-    const Vec2 uv = rng.Uniform2();
-    const Vec3 d = EnvironmentMap::UvToDirection(uv);
-    const Vec2 back = EnvironmentMap::DirectionToUv(d);
+    const Vec2f uv = rng.Uniform2();
+    const Vec3f d = EnvironmentMap::UvToDirection(uv);
+    const Vec2f back = EnvironmentMap::DirectionToUv(d);
     EXPECT_NEAR(Length(d), 1.0f, 1e-5f);
     EXPECT_NEAR(back.y, uv.y, 1e-4f);
     if (uv.y > 0.01f && uv.y < 0.99f) {
@@ -119,12 +119,12 @@ TEST(EnvironmentMap, MappingFollowsTheDocumentedConvention) {
   // Bilinear: exact at texel centres, the average halfway between two of them (periodic in u).
   const auto map =
       EnvironmentMap::FromPixels(4, 2, Texels(4, 2, [](int x, int y) {
-                                   return Vec3{static_cast<float>(x), static_cast<float>(y), 1};
+                                   return Vec3f{static_cast<float>(x), static_cast<float>(y), 1};
                                  }));
-  const Vec3 centre = map->Lookup(EnvironmentMap::UvToDirection({2.5f / 4, 0.5f / 2}));
+  const Vec3f centre = map->Lookup(EnvironmentMap::UvToDirection({2.5f / 4, 0.5f / 2}));
   EXPECT_NEAR(centre.x, 2.0f, 1e-5f);
   EXPECT_NEAR(centre.y, 0.0f, 1e-5f);
-  const Vec3 seam = map->Lookup(EnvironmentMap::UvToDirection({0.0f, 0.5f / 2}));
+  const Vec3f seam = map->Lookup(EnvironmentMap::UvToDirection({0.0f, 0.5f / 2}));
   EXPECT_NEAR(seam.x, 1.5f, 1e-4f);  // between x = 3 and x = 0
 }
 
@@ -135,7 +135,7 @@ TEST(EnvironmentMap, EnvironmentScalesAndRotatesTheMap) {
   env.intensity = 2;
   env.rotation_degrees = 90;
   // Documented: at 90 degrees what the map shows towards -Z is seen towards -X.
-  const Vec3 a = env.Le({-1, 0, 0}), b = map->Lookup({0, 0, -1});
+  const Vec3f a = env.Le({-1, 0, 0}), b = map->Lookup({0, 0, -1});
   EXPECT_NEAR(a.x, 2 * b.x, 1e-5f);
   EXPECT_NEAR(a.y, 2 * b.y, 1e-5f);
   Rng rng(2);
@@ -165,7 +165,7 @@ TEST(EnvironmentMap, LoadReadsFilesAndNamesTheFileInErrors) {
   ASSERT_TRUE(env.map);
   EXPECT_EQ(env.map->width(), 64);
   EXPECT_EQ(env.map->height(), 32);
-  const Vec3 d = EnvironmentMap::UvToDirection({20.5f / 64, 5.5f / 32});
+  const Vec3f d = EnvironmentMap::UvToDirection({20.5f / 64, 5.5f / 32});
   EXPECT_NEAR(env.Le(d).x, 1.5f * NonUniformTexel(20, 5).x, 1e-4f);
 
   // An 8-bit PNG holds sRGB values: 188 / 255 is linear 0.5029 (IEC 61966-2-1).
@@ -179,7 +179,7 @@ TEST(EnvironmentMap, LoadReadsFilesAndNamesTheFileInErrors) {
     ASSERT_TRUE(out->close());
   }
   const auto grey = EnvironmentMap::Load(png);
-  const Vec3 g = grey->Lookup({0, 0, -1});
+  const Vec3f g = grey->Lookup({0, 0, -1});
   EXPECT_NEAR(g.x, 0.5029f, 2e-3f);
   EXPECT_EQ(g.x, g.z);
 
@@ -202,7 +202,7 @@ TEST(EnvironmentMap, LoadReadsFilesAndNamesTheFileInErrors) {
   expect_error([&] { (void)EnvironmentMap::Load(junk); }, junk.string(), "cannot read");
   const auto nan = dir.path() / "nan.exr";
   WriteExr(nan, 4, 2, Texels(4, 2, [](int x, int y) {
-             return x == 3 && y == 1 ? Vec3{0, NAN, 0} : Vec3{1, 1, 1};
+             return x == 3 && y == 1 ? Vec3f{0, NAN, 0} : Vec3f{1, 1, 1};
            }));
   expect_error([&] { (void)EnvironmentMap::Load(nan); }, nan.string(), "(3, 1) is not finite");
   expect_error([] { (void)EnvironmentMap::FromPixels(0, 0, {}); }, "environment map", "no pixels");
@@ -220,14 +220,14 @@ struct ChiSquareResult {
 };
 
 ChiSquareResult ChiSquareOnTheMapGrid(int width, int height,
-                                      const std::function<Vec3(Rng&)>& sample,
-                                      const std::function<double(Vec3)>& pdf,
-                                      const std::function<Vec3(Vec3)>& to_map, int samples) {
+                                      const std::function<Vec3f(Rng&)>& sample,
+                                      const std::function<double(Vec3f)>& pdf,
+                                      const std::function<Vec3f(Vec3f)>& to_map, int samples) {
   const int cw = 2 * width, ch = 2 * height;
   std::vector<double> observed(static_cast<std::size_t>(cw * ch), 0.0), mass(observed.size());
   Rng rng(7);
   for (int i = 0; i < samples; ++i) {
-    const Vec2 uv = EnvironmentMap::DirectionToUv(to_map(sample(rng)));
+    const Vec2f uv = EnvironmentMap::DirectionToUv(to_map(sample(rng)));
     const int x = std::min(cw - 1, static_cast<int>(uv.x * static_cast<float>(cw)));
     const int y = std::min(ch - 1, static_cast<int>(uv.y * static_cast<float>(ch)));
     ++observed[static_cast<std::size_t>(y * cw + x)];
@@ -235,7 +235,7 @@ ChiSquareResult ChiSquareOnTheMapGrid(int width, int height,
   ChiSquareResult r;
   for (int y = 0; y < ch; ++y)
     for (int x = 0; x < cw; ++x) {
-      const Vec3 d =
+      const Vec3f d =
           EnvironmentMap::UvToDirection({(static_cast<float>(x) + 0.5f) / static_cast<float>(cw),
                                          (static_cast<float>(y) + 0.5f) / static_cast<float>(ch)});
       const double sin_theta = std::sqrt(double{d.x} * d.x + double{d.z} * d.z);
@@ -282,7 +282,7 @@ TEST(EnvironmentMap, SamplerMatchesItsPdf) {
   const auto map = EnvironmentMap::Load(path);
   const auto r = ChiSquareOnTheMapGrid(
       64, 32, [&](Rng& rng) { return map->Sample(rng.Uniform2()).direction; },
-      [&](Vec3 d) { return map->Pdf(d); }, [](Vec3 d) { return d; }, 2000000);
+      [&](Vec3f d) { return map->Pdf(d); }, [](Vec3f d) { return d; }, 2000000);
   test_support::RecordFigure("map_chi2_p", r.p_value);
   EXPECT_EQ(r.outside_support, 0u);
   EXPECT_GT(r.dof, 1000);
@@ -297,14 +297,14 @@ TEST(EnvironmentMap, SamplerMatchesItsPdf) {
   const float a = 33 * kPi / 180;
   const auto rotated = ChiSquareOnTheMapGrid(
       64, 32, [&](Rng& rng) { return env.Sample(rng.Uniform2()).direction; },
-      [&](Vec3 map_d) {
+      [&](Vec3f map_d) {
         // The world direction that the map direction map_d is seen in.
         return env.Pdf({std::cos(a) * map_d.x + std::sin(a) * map_d.z, map_d.y,
                         -std::sin(a) * map_d.x + std::cos(a) * map_d.z});
       },
-      [&](Vec3 d) {
-        return Vec3{std::cos(a) * d.x - std::sin(a) * d.z, d.y,
-                    std::sin(a) * d.x + std::cos(a) * d.z};
+      [&](Vec3f d) {
+        return Vec3f{std::cos(a) * d.x - std::sin(a) * d.z, d.y,
+                     std::sin(a) * d.x + std::cos(a) * d.z};
       },
       1000000);
   test_support::RecordFigure("rotated_map_chi2_p", rotated.p_value);
@@ -314,7 +314,7 @@ TEST(EnvironmentMap, SamplerMatchesItsPdf) {
 
 // Midpoint quadrature over the sphere on a grid unrelated to the map's texels; its error is of
 // the order of the cells the texel edges cut, well below 0.5% at this resolution.
-double IntegrateOverSphere(const std::function<double(Vec3)>& f, int n_theta = 1500,
+double IntegrateOverSphere(const std::function<double(Vec3f)>& f, int n_theta = 1500,
                            int n_phi = 3000) {
   double sum = 0;
   const double dt = kPiD / n_theta, dp = 2 * kPiD / n_phi;
@@ -333,10 +333,10 @@ double IntegrateOverSphere(const std::function<double(Vec3)>& f, int n_theta = 1
 TEST(EnvironmentMap, PdfIntegratesToOne) {
   const auto non_uniform = EnvironmentMap::FromPixels(64, 32, Texels(64, 32, NonUniformTexel));
   const auto constant = EnvironmentMap::FromPixels(16, 8, Texels(16, 8, [](int, int) {
-                                                     return Vec3{1, 1, 1};
+                                                     return Vec3f{1, 1, 1};
                                                    }));
-  const double a = IntegrateOverSphere([&](Vec3 d) { return non_uniform->Pdf(d); });
-  const double b = IntegrateOverSphere([&](Vec3 d) { return constant->Pdf(d); });
+  const double a = IntegrateOverSphere([&](Vec3f d) { return non_uniform->Pdf(d); });
+  const double b = IntegrateOverSphere([&](Vec3f d) { return constant->Pdf(d); });
   test_support::RecordFigure("pdf_integral_map", a);
   test_support::RecordFigure("pdf_integral_constant", b);
   EXPECT_NEAR(a, 1.0, 5e-3);
@@ -356,7 +356,7 @@ TEST(EnvironmentMap, ImportanceSamplingBeatsCosineSamplingOnABrightSpot) {
   const auto map = EnvironmentMap::FromPixels(
       w, h, Texels(w, h, [](int x, int y) {
         const float v = x >= 20 && x < 22 && y >= 12 && y < 14 ? 2000.0f : 0.05f;
-        return Vec3{v, v, v};
+        return Vec3f{v, v, v};
       }));
   // Reference: midpoint rule in (u, v), 8 x 8 points per texel on the upper half, of
   // L cos(theta) 2 pi^2 sin(theta); the bilinear L is smooth within each sub-cell.
@@ -364,7 +364,7 @@ TEST(EnvironmentMap, ImportanceSamplingBeatsCosineSamplingOnABrightSpot) {
   const int sub = 8;
   for (int y = 0; y < h / 2 * sub; ++y)
     for (int x = 0; x < w * sub; ++x) {
-      const Vec3 d = EnvironmentMap::UvToDirection(
+      const Vec3f d = EnvironmentMap::UvToDirection(
           {(static_cast<float>(x) + 0.5f) / static_cast<float>(w * sub),
            (static_cast<float>(y) + 0.5f) / static_cast<float>(h * sub)});
       const double sin_theta = std::sqrt(double{d.x} * d.x + double{d.z} * d.z);
@@ -380,9 +380,9 @@ TEST(EnvironmentMap, ImportanceSamplingBeatsCosineSamplingOnABrightSpot) {
     is[static_cast<std::size_t>(i)] =
         s.pdf > 0 ? map->Lookup(s.direction).x * std::max(0.0f, s.direction.y) / s.pdf : 0;
     // Cosine-weighted about +Y (Malley's method): L cos / (cos / pi) = pi L.
-    const Vec2 u = rng.Uniform2();
+    const Vec2f u = rng.Uniform2();
     const float r = std::sqrt(u.x), phi = 2 * kPi * u.y;
-    const Vec3 d{r * std::cos(phi), std::sqrt(std::max(0.0f, 1 - u.x)), r * std::sin(phi)};
+    const Vec3f d{r * std::cos(phi), std::sqrt(std::max(0.0f, 1 - u.x)), r * std::sin(phi)};
     cosine[static_cast<std::size_t>(i)] = kPiD * map->Lookup(d).x;
   }
   const double var_is = Variance(is), var_cos = Variance(cosine);
@@ -398,8 +398,9 @@ TEST(EnvironmentMap, ImportanceSamplingBeatsCosineSamplingOnABrightSpot) {
 
 // ---- renders -------------------------------------------------------------------------------
 
-void AddQuad(RenderScene& scene, Vec3 corner, Vec3 edge_u, Vec3 edge_v, const DisneyMaterial& m) {
-  const std::vector<Vec3> p = {corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v};
+void AddQuad(RenderScene& scene, Vec3f corner, Vec3f edge_u, Vec3f edge_v,
+             const DisneyMaterial& m) {
+  const std::vector<Vec3f> p = {corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v};
   const std::vector<std::array<std::uint32_t, 3>> t = {{0, 1, 2}, {0, 2, 3}};
   scene.AddTriangles(p, {}, t, {}, {&m, 1}, Transform::Identity());
 }
@@ -457,17 +458,17 @@ PixelStats Stats(const Image& image, int channel) {
 
 // Outgoing radiance towards the normal of a surface at the origin with normal +Y, for incident
 // radiance `radiance(direction)` over the upper hemisphere: midpoint rule in (cos theta, phi).
-double ReflectedRadiance(const DisneyMaterial& m, const std::function<double(Vec3)>& radiance,
+double ReflectedRadiance(const DisneyMaterial& m, const std::function<double(Vec3f)>& radiance,
                          int n_mu = 2000, int n_phi = 64) {
   const Frame frame = Frame::FromNormal({0, 1, 0});
-  const Vec3 wo{0, 0, 1};
+  const Vec3f wo{0, 0, 1};
   double sum = 0;
   for (int i = 0; i < n_mu; ++i) {
     const double mu = (i + 0.5) / n_mu, s = std::sqrt(1 - mu * mu);
     for (int j = 0; j < n_phi; ++j) {
       const double phi = 2 * kPiD * (j + 0.5) / n_phi;
-      const Vec3 wi{static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
-                    static_cast<float>(mu)};
+      const Vec3f wi{static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
+                     static_cast<float>(mu)};
       sum += DisneyEval(m, wo, wi).x * mu * radiance(frame.ToWorld(wi));
     }
   }
@@ -476,7 +477,7 @@ double ReflectedRadiance(const DisneyMaterial& m, const std::function<double(Vec
 
 TEST(PathTracerLights, ConstantMapRendersLikeTheConstantEnvironment) {
   const test_support::TempDir dir;
-  const Vec3 l{0.5f, 0.75f, 1.0f};
+  const Vec3f l{0.5f, 0.75f, 1.0f};
   const auto path = dir.path() / "constant.exr";
   WriteExr(path, 32, 16, Texels(32, 16, [&](int, int) { return l; }));
   const float rho = 0.6f;
@@ -489,7 +490,7 @@ TEST(PathTracerLights, ConstantMapRendersLikeTheConstantEnvironment) {
   // Known answer: L times the directional albedo at normal view (the plane hides the lower
   // hemisphere). Quadrature error < 1e-4; the view directions' 4.3 degree spread changes the
   // Disney BRDF by far less than 0.5%, the slack added to 5 standard errors.
-  const double albedo = ReflectedRadiance(Diffuse(rho), [](Vec3) { return 1.0; });
+  const double albedo = ReflectedRadiance(Diffuse(rho), [](Vec3f) { return 1.0; });
   test_support::RecordFigure("albedo_over_base_colour", albedo / rho);
   EXPECT_NEAR(albedo / rho, 1.0, 0.1);  // diffuse-like: within 10% of rho
   for (int c = 0; c < 3; ++c) {
@@ -510,7 +511,7 @@ TEST(PathTracerLights, BrightSpotMapAgreesWithQuadratureWithAndWithoutLightSampl
   env.map = EnvironmentMap::FromPixels(
       w, h, Texels(w, h, [](int x, int y) {
         const float v = x >= 20 && x < 22 && y >= 12 && y < 14 ? 2000.0f : 0.05f;
-        return Vec3{v, v, v};
+        return Vec3f{v, v, v};
       }));
   const DisneyMaterial plane = Diffuse(0.5f);
   PlaneSetup setup(plane, 0.5f);
@@ -520,7 +521,7 @@ TEST(PathTracerLights, BrightSpotMapAgreesWithQuadratureWithAndWithoutLightSampl
   brdf_only.light_sampling = false;
   const Image bsdf = RenderImage(setup.scene, setup.camera, env, Sun{}, brdf_only);
   const double reference = ReflectedRadiance(
-      plane, [&](Vec3 d) { return env.Le(d).x; }, 4000, 1024);
+      plane, [&](Vec3f d) { return env.Le(d).x; }, 4000, 1024);
   const PixelStats a = Stats(nee, 0), b = Stats(bsdf, 0);
   // Per-sample standard deviations: a pixel averages spp samples.
   const double sd_nee = a.sd * std::sqrt(16.0), sd_bsdf = b.sd * std::sqrt(256.0);
@@ -575,10 +576,10 @@ QuadLightResult PlaneUnderQuad(float half, int brdf_spp) {
   double reflected = 0, lambert = 0;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      const Vec3 y{-half + 2 * half * (static_cast<float>(i) + 0.5f) / n, height,
-                   -half + 2 * half * (static_cast<float>(j) + 0.5f) / n};
+      const Vec3f y{-half + 2 * half * (static_cast<float>(i) + 0.5f) / n, height,
+                    -half + 2 * half * (static_cast<float>(j) + 0.5f) / n};
       const double r2 = Dot(y, y);
-      const Vec3 wi = Normalize(y);
+      const Vec3f wi = Normalize(y);
       const double g = double{wi.y} * wi.y / r2;  // cos at both ends over r^2
       reflected += DisneyEval(plane, {0, 0, 1}, frame.ToLocal(wi)).x * le * g;
       lambert += le * g / kPiD;
@@ -664,11 +665,11 @@ TEST(PathTracerLights, SameImageOnOneAndTwoThreads) {
 // ---- textured emitters and coverage ---------------------------------------------------------
 
 // A quad with corner UVs (0, 0) at `corner` to (1, 1) at the opposite corner, with textures.
-void AddTexturedQuad(RenderScene& scene, Vec3 corner, Vec3 edge_u, Vec3 edge_v,
+void AddTexturedQuad(RenderScene& scene, Vec3f corner, Vec3f edge_u, Vec3f edge_v,
                      const DisneyMaterial& m, const DisneyTextures& textures) {
-  const std::vector<Vec3> p = {corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v};
+  const std::vector<Vec3f> p = {corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v};
   const std::vector<std::array<std::uint32_t, 3>> t = {{0, 1, 2}, {0, 2, 3}};
-  const std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  const std::vector<Vec2f> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
   scene.AddTriangles(p, {}, t, {}, {&m, 1}, Transform::Identity(), uv, {&textures, 1});
 }
 
@@ -753,9 +754,9 @@ TEST(Coverage, MaskedTexelsAreHolesForEveryRay) {
   leaf.alpha_cutoff = 0.5f;
   RenderScene scene;
   AddTexturedQuad(scene, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, leaf, textures);
-  const std::vector<Vec3> p = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  const std::vector<Vec3f> p = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
   const std::vector<std::array<std::uint32_t, 3>> t = {{0, 1, 2}, {0, 2, 3}};
-  const std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  const std::vector<Vec2f> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
   const int mesh = scene.AddTriangleMesh(p, {}, t, {}, {&leaf, 1}, uv, {&textures, 1});
   Transform shift;
   shift.m[1][3] = 10;  // an instance at y = 10

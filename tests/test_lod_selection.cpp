@@ -12,7 +12,6 @@ namespace {
 
 using namespace svolod;
 using scene::BakeResolution;
-using scene::Box3;
 using scene::DistanceToBox;
 using scene::LodGroup;
 using scene::LodItem;
@@ -23,6 +22,7 @@ using scene::PassesLodTest;
 using scene::PinholeView;
 using scene::RayDiameter;
 using scene::RequiredResolution;
+using svolod::Box3d;
 
 // Eye at the origin looking down -z, 90 degrees vertical field of view (tan 45 = 1), a square
 // image of 100 pixels: one pixel at distance t is 2 t / 100 wide.
@@ -35,8 +35,8 @@ scene::LodView View() {
   return scene::MakeLodView(c, 100, 100);
 }
 
-scene::Box3 Cube(double x, double y, double z, double size) {
-  scene::Box3 b;
+svolod::Box3d Cube(double x, double y, double z, double size) {
+  svolod::Box3d b;
   const double c[3] = {x, y, z};
   for (int a = 0; a < 3; ++a) b.min[a] = c[a] - size / 2, b.max[a] = c[a] + size / 2;
   return b;
@@ -49,7 +49,7 @@ TEST(Resolution, HandComputedEquationOne) {
   view.eye[2] = 12;
   view.vertical_fov_radians = M_PI / 2;
   view.image_height = 500;
-  Box3 box;
+  Box3d box;
   for (int a = 0; a < 3; ++a) box.min[a] = -1, box.max[a] = 1;
   EXPECT_NEAR(DistanceToBox(view.eye, box), 11.0, 1e-12);
   view.eye[2] = 11;
@@ -62,9 +62,9 @@ TEST(Resolution, HandComputedEquationOne) {
 }
 
 TEST(Resolution, DistanceToBoxCorner) {
-  Box3 box;
+  Box3d box;
   for (int a = 0; a < 3; ++a) box.min[a] = 0, box.max[a] = 1;
-  const double p[3] = {2, 3, -1};
+  const Vec3d p{2, 3, -1};
   EXPECT_NEAR(DistanceToBox(p, box), std::sqrt(1.0 + 4.0 + 1.0), 1e-12);
 }
 

@@ -24,8 +24,8 @@ TriangleMesh TwoMaterialSphere() {
   TriangleMesh mesh = test_support::UvSphere(1, 64, 128);
   // sin(pi) is 1.2e-16, not 0: snapped, the south pole's copies weld into one vertex instead of
   // leaving a tiny open border, which simplification would keep.
-  for (Vec3& p : mesh.positions)
-    for (float& x : p) x = std::round(x * 1e6f) / 1e6f;
+  for (Vec3f& p : mesh.positions)
+    for (int a = 0; a < 3; ++a) p[a] = std::round(p[a] * 1e6f) / 1e6f;
   Material red;
   red.name = "red";
   red.params.base_color[0] = 0.9f, red.params.base_color[1] = 0.1f, red.params.base_color[2] = 0.1f;
@@ -62,7 +62,7 @@ TEST(SimplifyMesh, ReachesTheTargetKeepsVerticesOnTheSurfaceAndEachFaceItsMateri
   // Kept vertices are original ones: on the unit sphere, with their normals.
   ASSERT_EQ(low.normals.size(), low.positions.size());
   for (std::size_t v = 0; v < low.positions.size(); ++v) {
-    const Vec3& p = low.positions[v];
+    const Vec3f& p = low.positions[v];
     EXPECT_NEAR(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]), 1.0f, 1e-5f);
     EXPECT_NEAR(low.normals[v][2], p[2], 1e-4f);
   }
@@ -93,7 +93,7 @@ TEST(SimplifyMesh, PiecesOfAllBorderReachEveryTarget) {
   constexpr int kPieces = 40, kQuads = 4;
   for (int piece = 0; piece < kPieces; ++piece) {
     const float a = 0.7f * static_cast<float>(piece), y = 0.05f * static_cast<float>(piece);
-    const Vec3 origin{std::cos(a), y, std::sin(a)}, u{-std::sin(a), 0.2f, std::cos(a)},
+    const Vec3f origin{std::cos(a), y, std::sin(a)}, u{-std::sin(a), 0.2f, std::cos(a)},
         v{0.3f * std::cos(a), 0.1f, 0.3f * std::sin(a)};
     for (const float sheet : {0.001f, -0.001f}) {  // two faces a hair apart, as a leaf's
       const auto first = static_cast<std::uint32_t>(leaves.positions.size());

@@ -53,8 +53,8 @@ struct Rng {
   std::mt19937_64 engine;
   explicit Rng(std::uint64_t seed) : engine(seed) {}
   float Uniform() { return static_cast<float>(engine() >> 40) * 0x1p-24f; }
-  Vec2 Uniform2() { return {Uniform(), Uniform()}; }
-  Vec3 Uniform3() { return {Uniform(), Uniform(), Uniform()}; }
+  Vec2f Uniform2() { return {Uniform(), Uniform()}; }
+  Vec3f Uniform3() { return {Uniform(), Uniform(), Uniform()}; }
 };
 
 // Histogram cells in (theta, phi) about `mean` in Frame::FromNormal(mean): rings of constant
@@ -64,7 +64,7 @@ struct SphereGrid {
   std::vector<double> theta_edges;
   int phi_cells = 0;
 
-  SphereGrid(Vec3 mean, double theta_max, int fine_rings, int far_rings, int phi) {
+  SphereGrid(Vec3f mean, double theta_max, int fine_rings, int far_rings, int phi) {
     frame = Frame::FromNormal(mean);
     phi_cells = phi;
     theta_max = std::min(theta_max, kPiD);
@@ -76,8 +76,8 @@ struct SphereGrid {
   int rings() const { return static_cast<int>(theta_edges.size()) - 1; }
   int cells() const { return rings() * phi_cells; }
 
-  int Cell(Vec3 n) const {
-    const Vec3 l = frame.ToLocal(n);
+  int Cell(Vec3f n) const {
+    const Vec3f l = frame.ToLocal(n);
     const double x = l.x, y = l.y, z = l.z;
     const double theta = std::atan2(std::sqrt(x * x + y * y), z);  // accurate near the pole
     double phi = std::atan2(y, x);
@@ -88,7 +88,7 @@ struct SphereGrid {
     return ring * phi_cells + p;
   }
 
-  Vec3 Direction(double theta, double phi) const {
+  Vec3f Direction(double theta, double phi) const {
     const double s = std::sin(theta);
     return frame.ToWorld({static_cast<float>(s * std::cos(phi)),
                           static_cast<float>(s * std::sin(phi)),
@@ -97,7 +97,7 @@ struct SphereGrid {
 
   // Integral of pdf over each cell: 2 x 2 sub-cells of 5-point Gauss-Legendre in theta and phi,
   // with the solid-angle element sin(theta) dtheta dphi.
-  std::vector<double> Integrate(const std::function<double(Vec3)>& pdf) const {
+  std::vector<double> Integrate(const std::function<double(Vec3f)>& pdf) const {
     static constexpr double x5[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
                                      0.5384693101056831, 0.9061798459386640};
     static constexpr double w5[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
@@ -136,14 +136,14 @@ struct ChiSquareResult {
   std::uint64_t outside_support = 0;
 };
 
-ChiSquareResult ChiSquare(const SphereGrid& grid, const std::function<Vec3(Rng&)>& sample,
-                          const std::function<double(Vec3)>& pdf, std::uint64_t seed,
+ChiSquareResult ChiSquare(const SphereGrid& grid, const std::function<Vec3f(Rng&)>& sample,
+                          const std::function<double(Vec3f)>& pdf, std::uint64_t seed,
                           int samples = 1000000) {
   ChiSquareResult res;
   std::vector<double> observed(static_cast<std::size_t>(grid.cells()), 0.0);
   Rng rng(seed);
   for (int i = 0; i < samples; ++i) {
-    const Vec3 n = sample(rng);
+    const Vec3f n = sample(rng);
     ++observed[static_cast<std::size_t>(grid.Cell(n))];
   }
   std::vector<double> mass = grid.Integrate(pdf);
@@ -198,12 +198,12 @@ void ExpectFits(const std::string& name, const ChiSquareResult& r) {
   EXPECT_NEAR(r.total_mass, 1.0, 0.01) << name;
 }
 
-Vec3 Unit(float x, float y, float z) {
-  return Normalize(Vec3{x, y, z});
+Vec3f Unit(float x, float y, float z) {
+  return Normalize(Vec3f{x, y, z});
 }
 
 // Means off the axes, and one on each branch of Duff et al.'s frame (n.z >= 0 and < 0).
-const Vec3 kMeans[] = {Unit(0.3f, -0.5f, 0.8f), Unit(-0.6f, 0.2f, -0.7f), Vec3{0, 0, -1}};
+const Vec3f kMeans[] = {Unit(0.3f, -0.5f, 0.8f), Unit(-0.6f, 0.2f, -0.7f), Vec3f{0, 0, -1}};
 
 // ---- vMF ----------------------------------------------------------------------------------
 
@@ -211,32 +211,32 @@ TEST(NormalSampling, VmfMatchesItsPdf) {
   const float kappas[] = {0, 1, 10, 100, 1000};
   int k = 0;
   for (float kappa : kappas) {
-    const Vec3 mean = kMeans[k % 3];
+    const Vec3f mean = kMeans[k % 3];
     const double theta_max = kappa < 3 ? kPiD : 6 / std::sqrt(kappa);
     const SphereGrid grid(mean, theta_max, 40, 10, 48);
     const auto r = ChiSquare(
         grid, [&](Rng& rng) { return SampleVmf(mean, kappa, rng.Uniform2()); },
-        [&](Vec3 n) { return VmfPdf(mean, kappa, n); }, 100 + static_cast<std::uint64_t>(k));
+        [&](Vec3f n) { return VmfPdf(mean, kappa, n); }, 100 + static_cast<std::uint64_t>(k));
     ExpectFits("vMF kappa=" + std::to_string(kappa), r);
     ++k;
   }
 }
 
 TEST(NormalSampling, VmfExtremes) {
-  const Vec3 mean = kMeans[0];
+  const Vec3f mean = kMeans[0];
   Rng rng(5);
   for (int i = 0; i < 1000; ++i) {
-    const Vec2 u = rng.Uniform2();
+    const Vec2f u = rng.Uniform2();
     // Huge (and infinite) kappa: exactly the mean, no NaN from exp(kappa).
     for (float kappa : {1e30f, INFINITY}) {
-      const Vec3 n = SampleVmf(mean, kappa, u);
+      const Vec3f n = SampleVmf(mean, kappa, u);
       EXPECT_NEAR(n.x, mean.x, 1e-6f);
       EXPECT_NEAR(n.y, mean.y, 1e-6f);
       EXPECT_NEAR(n.z, mean.z, 1e-6f);
     }
     // kappa = 0 and a denormal kappa: unit vectors, the uniform density.
     for (float kappa : {0.0f, 1e-40f, 1e-6f}) {
-      const Vec3 n = SampleVmf(mean, kappa, u);
+      const Vec3f n = SampleVmf(mean, kappa, u);
       EXPECT_NEAR(Length(n), 1.0f, 1e-5f);
       EXPECT_NEAR(VmfPdf(mean, kappa, n), 1 / (4 * kPiD), 1e-6);
     }
@@ -245,12 +245,12 @@ TEST(NormalSampling, VmfExtremes) {
   // naive exp(kappa cos) / sinh(kappa) overflows.
   const float k_max = baker::kMaxKappa;
   EXPECT_NEAR(VmfPdf(mean, k_max, mean), k_max / (2 * kPiD), k_max / (2 * kPiD) * 1e-6);
-  const Vec3 off = SampleVmf(mean, k_max, {0.5f, 0.25f});
+  const Vec3f off = SampleVmf(mean, k_max, {0.5f, 0.25f});
   EXPECT_TRUE(std::isfinite(VmfPdf(mean, k_max, off)));
   EXPECT_GT(VmfPdf(mean, k_max, off), 0.0f);
   // u = 0 and the largest uniform below 1 give the pole and a finite far point.
   EXPECT_NEAR(Dot(SampleVmf(mean, 10, {0.0f, 0.3f}), mean), 1.0f, 1e-6f);
-  const Vec3 far = SampleVmf(mean, 10, {1 - 0x1p-24f, 0.3f});
+  const Vec3f far = SampleVmf(mean, 10, {1 - 0x1p-24f, 0.3f});
   EXPECT_TRUE(std::isfinite(far.x) && std::isfinite(far.y) && std::isfinite(far.z));
   EXPECT_NEAR(Length(far), 1.0f, 1e-5f);
 }
@@ -271,7 +271,7 @@ TEST(NormalSampling, EllipseMatchesItsPdf) {
   };
   int k = 0;
   for (const EllipseCase& e : cases) {
-    const Vec3 mean = kMeans[k % 3];
+    const Vec3f mean = kMeans[k % 3];
     const double theta_max = std::atan(5.5 * e.sigma_major);
     const SphereGrid grid(mean, theta_max, 40, 10, 64);
     const auto r = ChiSquare(
@@ -279,7 +279,7 @@ TEST(NormalSampling, EllipseMatchesItsPdf) {
         [&](Rng& rng) {
           return SampleEllipse(mean, e.alpha, e.sigma_major, e.sigma_minor, rng.Uniform2());
         },
-        [&](Vec3 n) { return EllipsePdf(mean, e.alpha, e.sigma_major, e.sigma_minor, n); },
+        [&](Vec3f n) { return EllipsePdf(mean, e.alpha, e.sigma_major, e.sigma_minor, n); },
         200 + static_cast<std::uint64_t>(k));
     char name[96];
     std::snprintf(name, sizeof name, "ellipse alpha=%.2f sigma=(%.3f, %.3f)", e.alpha,
@@ -293,15 +293,15 @@ TEST(NormalSampling, EllipseUsesTheFormatFrame) {
   // SPEC.md: alpha is the angle from t to the major axis in Frame::FromNormal(n_geom); with the
   // minor deviation 0 every sample lies in the plane spanned by mean and the major axis, on the
   // side Box-Muller's cosine gives it.
-  for (const Vec3 mean : kMeans) {
+  for (const Vec3f mean : kMeans) {
     const Frame f = Frame::FromNormal(mean);
     for (float alpha : {0.0f, 0.5f, 2.0f, -1.0f}) {
-      const Vec3 axis = f.t * std::cos(alpha) + f.b * std::sin(alpha);
-      const Vec2 u{0.7f, 0.0f};  // phi = 0: g = (0.25 rho, 0), rho from the truncated Rayleigh
+      const Vec3f axis = f.t * std::cos(alpha) + f.b * std::sin(alpha);
+      const Vec2f u{0.7f, 0.0f};  // phi = 0: g = (0.25 rho, 0), rho from the truncated Rayleigh
       const double kept = -std::expm1(-0.5 / (0.25 * 0.25));
       const auto g = static_cast<float>(0.25 * std::sqrt(-2 * std::log1p(-0.7 * kept)));
-      const Vec3 expected = axis * g + mean * std::sqrt(1 - g * g);
-      const Vec3 n = SampleEllipse(mean, alpha, 0.25f, 0.0f, u);
+      const Vec3f expected = axis * g + mean * std::sqrt(1 - g * g);
+      const Vec3f n = SampleEllipse(mean, alpha, 0.25f, 0.0f, u);
       EXPECT_NEAR(n.x, expected.x, 1e-5f);
       EXPECT_NEAR(n.y, expected.y, 1e-5f);
       EXPECT_NEAR(n.z, expected.z, 1e-5f);
@@ -310,7 +310,7 @@ TEST(NormalSampling, EllipseUsesTheFormatFrame) {
 }
 
 TEST(NormalSampling, EllipsePdfVanishesOnTheFarHemisphere) {
-  const Vec3 mean = kMeans[0];
+  const Vec3f mean = kMeans[0];
   const Frame f = Frame::FromNormal(mean);
   EXPECT_EQ(EllipsePdf(mean, 0.3f, 2.0f, 1.0f, -mean), 0.0f);
   EXPECT_EQ(EllipsePdf(mean, 0.3f, 2.0f, 1.0f, f.t), 0.0f);  // dot = 0: the map never reaches it
@@ -325,11 +325,11 @@ TEST(NormalSampling, EllipsePdfVanishesOnTheFarHemisphere) {
 
 // A covariance from deviations along the mean's tangent frame rotated by alpha and along the
 // mean itself: the shape a fit of unit normals around n_geom has (GaussCovarianceAround).
-std::array<float, 6> FrameCovariance(Vec3 mean, float alpha, float s_major, float s_minor,
+std::array<float, 6> FrameCovariance(Vec3f mean, float alpha, float s_major, float s_minor,
                                      float s_normal) {
   const Frame f = Frame::FromNormal(mean);
-  const Vec3 e1 = f.t * std::cos(alpha) + f.b * std::sin(alpha);
-  const Vec3 e2 = f.b * std::cos(alpha) - f.t * std::sin(alpha);
+  const Vec3f e1 = f.t * std::cos(alpha) + f.b * std::sin(alpha);
+  const Vec3f e2 = f.b * std::cos(alpha) - f.t * std::sin(alpha);
   std::array<float, 6> c{};
   const int row[6] = {0, 0, 0, 1, 1, 2}, col[6] = {0, 1, 2, 1, 2, 2};
   for (int e = 0; e < 6; ++e) {
@@ -342,7 +342,7 @@ std::array<float, 6> FrameCovariance(Vec3 mean, float alpha, float s_major, floa
 
 struct GaussCase {
   const char* name;
-  Vec3 mean;
+  Vec3f mean;
   std::array<float, 6> cov;
   double theta_max;
 };
@@ -369,7 +369,7 @@ TEST(NormalSampling, GaussMatchesItsPdf) {
     const SphereGrid grid(g.mean, g.theta_max, 40, 10, 64);
     const auto r = ChiSquare(
         grid, [&](Rng& rng) { return SampleGauss(g.mean, cov, rng.Uniform3()); },
-        [&](Vec3 n) { return GaussPdf(g.mean, cov, n); }, 300 + static_cast<std::uint64_t>(k));
+        [&](Vec3f n) { return GaussPdf(g.mean, cov, n); }, 300 + static_cast<std::uint64_t>(k));
     ExpectFits(std::string(g.name) + " (reg " + std::to_string(cov.regularization) + ")", r);
     ++k;
   }
@@ -391,7 +391,7 @@ TEST(NormalSampling, GaussClosedFormMatchesRadialQuadrature) {
     const double norm = 1 / (std::pow(2 * kPiD, 1.5) * l[0] * l[2] * l[5]);
     Rng rng(17);
     for (int i = 0; i < 40; ++i) {
-      Vec3 n = SampleGauss(g.mean, cov, rng.Uniform3());
+      Vec3f n = SampleGauss(g.mean, cov, rng.Uniform3());
       if (i % 4 == 1) n = SampleVmf(g.mean, 0, rng.Uniform2());  // anywhere on the sphere
       const double expected_pdf = GaussPdf(g.mean, cov, n);
       const int steps = 400000;
@@ -410,7 +410,7 @@ TEST(NormalSampling, GaussClosedFormMatchesRadialQuadrature) {
 }
 
 TEST(NormalSampling, GaussRegularizesBadCovariances) {
-  const Vec3 mean = kMeans[0];
+  const Vec3f mean = kMeans[0];
   // Not positive semi-definite (eigenvalues 3, -1, 0.5): the eigenvalue -1 is clamped to 1e-8.
   const float indefinite[6] = {1, 2, 0, 1, 0, 0.5f};
   const GaussCovariance c = GaussCovariance::FromStored(indefinite);
@@ -430,15 +430,15 @@ TEST(NormalSampling, GaussRegularizesBadCovariances) {
   EXPECT_EQ(GaussCovariance::FromStored(zero).regularization, 1);
   Rng rng(3);
   for (int i = 0; i < 100; ++i) {
-    const Vec3 u = rng.Uniform3();
+    const Vec3f u = rng.Uniform3();
     EXPECT_NEAR(Dot(SampleGauss(mean, zero, u), mean), 1.0f, 1e-5f);
-    const Vec3 n = SampleGauss(mean, nan, u);
+    const Vec3f n = SampleGauss(mean, nan, u);
     EXPECT_NEAR(Length(n), 1.0f, 1e-5f);
     EXPECT_TRUE(std::isfinite(GaussPdf(mean, nan, n)));
     EXPECT_TRUE(std::isfinite(GaussPdf(mean, indefinite, SampleGauss(mean, indefinite, u))));
   }
   // Uniforms 0 and just below 1 stay finite.
-  const Vec3 edge = SampleGauss(mean, indefinite, {0.0f, 1 - 0x1p-24f, 0.5f});
+  const Vec3f edge = SampleGauss(mean, indefinite, {0.0f, 1 - 0x1p-24f, 0.5f});
   EXPECT_NEAR(Length(edge), 1.0f, 1e-5f);
 }
 
@@ -457,12 +457,12 @@ TEST(NormalSampling, NormalQuantileInvertsTheCdf) {
 TEST(NormalSampling, ChiSquareRejectsSlightlyWrongPdfs) {
   // Negative controls: each mutation below is a plausible bug of a few %, and the test above
   // must reject it by far (p < 1e-6), or its passing would mean little.
-  const Vec3 mean = kMeans[0];
+  const Vec3f mean = kMeans[0];
   {
     const SphereGrid grid(mean, 6 / std::sqrt(10.0), 40, 10, 48);
     const auto r = ChiSquare(
         grid, [&](Rng& rng) { return SampleVmf(mean, 10, rng.Uniform2()); },
-        [&](Vec3 n) { return VmfPdf(mean, 10.4f, n); }, 900);
+        [&](Vec3f n) { return VmfPdf(mean, 10.4f, n); }, 900);
     EXPECT_LT(r.p_value, 1e-6) << "vMF kappa 10 vs pdf of 10.4";
   }
   {
@@ -470,11 +470,11 @@ TEST(NormalSampling, ChiSquareRejectsSlightlyWrongPdfs) {
     auto sample = [&](Rng& rng) { return SampleEllipse(mean, 0.7f, 0.4f, 0.04f, rng.Uniform2()); };
     // The density of the tangent-plane Gaussian without the orthographic Jacobian cos(theta).
     const auto no_jacobian = ChiSquare(
-        grid, sample, [&](Vec3 n) { return EllipsePdf(mean, 0.7f, 0.4f, 0.04f, n) / Dot(n, mean); },
-        901);
+        grid, sample,
+        [&](Vec3f n) { return EllipsePdf(mean, 0.7f, 0.4f, 0.04f, n) / Dot(n, mean); }, 901);
     EXPECT_LT(no_jacobian.p_value, 1e-6) << "ellipse without the Jacobian";
     const auto turned = ChiSquare(
-        grid, sample, [&](Vec3 n) { return EllipsePdf(mean, 0.73f, 0.4f, 0.04f, n); }, 902);
+        grid, sample, [&](Vec3f n) { return EllipsePdf(mean, 0.73f, 0.4f, 0.04f, n); }, 902);
     EXPECT_LT(turned.p_value, 1e-6) << "ellipse alpha off by 0.03";
   }
   {
@@ -484,7 +484,7 @@ TEST(NormalSampling, ChiSquareRejectsSlightlyWrongPdfs) {
     const SphereGrid grid(g.mean, g.theta_max, 40, 10, 64);
     const auto r = ChiSquare(
         grid, [&](Rng& rng) { return SampleGauss(g.mean, g.cov.data(), rng.Uniform3()); },
-        [&](Vec3 n) { return GaussPdf(g.mean, wider.data(), n); }, 903);
+        [&](Vec3f n) { return GaussPdf(g.mean, wider.data(), n); }, 903);
     EXPECT_LT(r.p_value, 1e-6) << "Gauss vs a covariance 4% wider";
   }
 }
@@ -492,16 +492,16 @@ TEST(NormalSampling, ChiSquareRejectsSlightlyWrongPdfs) {
 // ---- normalization --------------------------------------------------------------------------
 
 TEST(NormalSampling, PdfsIntegrateToOne) {
-  auto total = [](Vec3 mean, double theta_max, const std::function<double(Vec3)>& pdf) {
+  auto total = [](Vec3f mean, double theta_max, const std::function<double(Vec3f)>& pdf) {
     const SphereGrid grid(mean, theta_max, 60, 20, 96);
     double sum = 0;
     for (double m : grid.Integrate(pdf)) sum += m;
     return sum;
   };
   for (float kappa : {0.0f, 0.5f, 1.0f, 10.0f, 100.0f, 1000.0f, 20000.0f}) {
-    const Vec3 mean = kMeans[1];
+    const Vec3f mean = kMeans[1];
     const double theta_max = kappa < 3 ? kPiD : 7 / std::sqrt(kappa);
-    EXPECT_NEAR(total(mean, theta_max, [&](Vec3 n) { return VmfPdf(mean, kappa, n); }), 1, 0.01)
+    EXPECT_NEAR(total(mean, theta_max, [&](Vec3f n) { return VmfPdf(mean, kappa, n); }), 1, 0.01)
         << "vMF " << kappa;
   }
   const EllipseCase ellipses[] = {{0, 0.2f, 0.2f},
@@ -510,17 +510,17 @@ TEST(NormalSampling, PdfsIntegrateToOne) {
                                   {1.2f, 1.5f, 0.5f},
                                   {0.3f, 4.0f, 3.0f}};
   for (const EllipseCase& e : ellipses) {
-    const Vec3 mean = kMeans[0];
+    const Vec3f mean = kMeans[0];
     const double theta_max = std::atan(6 * e.sigma_major);
     EXPECT_NEAR(
         total(mean, theta_max,
-              [&](Vec3 n) { return EllipsePdf(mean, e.alpha, e.sigma_major, e.sigma_minor, n); }),
+              [&](Vec3f n) { return EllipsePdf(mean, e.alpha, e.sigma_major, e.sigma_minor, n); }),
         1, 0.01)
         << "ellipse " << e.alpha << " " << e.sigma_major << " " << e.sigma_minor;
   }
   for (const GaussCase& g : GaussCases()) {
     const GaussCovariance cov = GaussCovariance::FromStored(g.cov.data());
-    EXPECT_NEAR(total(g.mean, g.theta_max, [&](Vec3 n) { return GaussPdf(g.mean, cov, n); }), 1,
+    EXPECT_NEAR(total(g.mean, g.theta_max, [&](Vec3f n) { return GaussPdf(g.mean, cov, n); }), 1,
                 0.01)
         << g.name;
   }
@@ -528,7 +528,7 @@ TEST(NormalSampling, PdfsIntegrateToOne) {
 
 // ---- round trips through the baker's fits ----------------------------------------------------
 
-baker::Normal3 ToBaker(Vec3 v) {
+Vec3f ToBaker(Vec3f v) {
   return {v.x, v.y, v.z};
 }
 
@@ -536,9 +536,9 @@ TEST(NormalSampling, VmfRoundTripsThroughTheBakerFit) {
   const int count = 400000;
   int k = 0;
   for (float kappa : {2.0f, 10.0f, 100.0f, 1000.0f}) {
-    const Vec3 mean = kMeans[k % 3];
+    const Vec3f mean = kMeans[k % 3];
     Rng rng(400 + static_cast<std::uint64_t>(k++));
-    std::vector<baker::Normal3> normals;
+    std::vector<Vec3f> normals;
     baker::NormalMoments moments;
     for (int i = 0; i < count; ++i) {
       normals.push_back(ToBaker(SampleVmf(mean, kappa, rng.Uniform2())));
@@ -550,7 +550,7 @@ TEST(NormalSampling, VmfRoundTripsThroughTheBakerFit) {
     test_support::RecordFigure(test_support::FigureKey("vmf_kappa", kappa, "around"), around);
     EXPECT_NEAR(fit.kappa, kappa, 0.02f * kappa) << kappa;
     EXPECT_NEAR(around, kappa, 0.02f * kappa) << kappa;
-    const Vec3 fitted{fit.mean_direction[0], fit.mean_direction[1], fit.mean_direction[2]};
+    const Vec3f fitted{fit.mean_direction[0], fit.mean_direction[1], fit.mean_direction[2]};
     // The mean direction's error is ~ 1 / sqrt(kappa count) radians.
     EXPECT_GT(Dot(fitted, mean), std::cos(5 / std::sqrt(kappa * count))) << kappa;
   }
@@ -574,7 +574,7 @@ TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
   const int count = 400000;
   int k = 0;
   for (const EllipseCase& e : cases) {
-    const Vec3 mean = kMeans[k % 3];
+    const Vec3f mean = kMeans[k % 3];
     Rng rng(500 + static_cast<std::uint64_t>(k++));
     baker::NormalMoments m;
     for (int i = 0; i < count; ++i)
@@ -594,7 +594,7 @@ TEST(NormalSampling, EllipseRoundTripsThroughTheBakerFit) {
   // Wide: within 2% too.
   Rng rng(599);
   baker::NormalMoments m;
-  const Vec3 mean = kMeans[0];
+  const Vec3f mean = kMeans[0];
   for (int i = 0; i < count; ++i)
     m.Add(ToBaker(SampleEllipse(mean, 0.3f, 0.3f, 0.1f, rng.Uniform2())));
   const baker::EllipseFit wide = baker::FitEllipse(m, ToBaker(mean));
@@ -613,7 +613,7 @@ TEST(NormalSampling, GaussRoundTripsThroughTheBakerFit) {
   // shape GaussCovarianceAround produces); the tangential block comes back ~sigma^2 low, as for
   // the ellipse.
   struct Case {
-    Vec3 mean;
+    Vec3f mean;
     float alpha, s_major, s_minor;
   };
   const Case cases[] = {{kMeans[0], 0.4f, 0.1f, 0.04f},
@@ -640,9 +640,9 @@ TEST(NormalSampling, GaussRoundTripsThroughTheBakerFit) {
     EXPECT_LT(rel, 0.04);
     // The fitted deviations along the frame's rotated axes, each within a few %.
     const Frame f = Frame::FromNormal(c.mean);
-    const Vec3 e1 = f.t * std::cos(c.alpha) + f.b * std::sin(c.alpha);
-    const Vec3 e2 = f.b * std::cos(c.alpha) - f.t * std::sin(c.alpha);
-    auto quad = [&](Vec3 v) {
+    const Vec3f e1 = f.t * std::cos(c.alpha) + f.b * std::sin(c.alpha);
+    const Vec3f e2 = f.b * std::cos(c.alpha) - f.t * std::sin(c.alpha);
+    auto quad = [&](Vec3f v) {
       const float s[3][3] = {
           {fit[0], fit[1], fit[2]}, {fit[1], fit[3], fit[4]}, {fit[2], fit[4], fit[5]}};
       double q = 0;

@@ -103,7 +103,7 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
   std::mt19937 rng(3);
   std::normal_distribution<float> g;
   auto unit = [&] {
-    Vec3 d;
+    Vec3f d;
     do d = {g(rng), g(rng), g(rng)};
     while (Length(d) < 1e-3f);
     return Normalize(d);
@@ -117,7 +117,7 @@ TEST(RenderScene, RaysLeavingAConvexSvoEscapeIt) {
     const auto hit = scene.Intersect(camera);
     if (!hit) continue;
     ASSERT_TRUE(hit->svo);
-    Vec3 n = hit->n_geom;
+    Vec3f n = hit->n_geom;
     const bool flipped = Dot(n, camera.direction) > 0;
     if (flipped) n = -n;
     SceneRay bounce = SpawnRay(*hit, n, flipped, 1e-5f);
@@ -195,7 +195,7 @@ TEST(PathTracer, LittleLightLeaksIntoAClosedSvo) {
 // world space does, and holds its arrays once.
 TEST(RenderScene, InstancedMeshMatchesCopiesAndCostsLess) {
   const baker::TriangleMesh sphere = test_support::UvSphere(1, 24, 48);
-  std::vector<Vec3> positions, normals;
+  std::vector<Vec3f> positions, normals;
   for (const auto& p : sphere.positions) positions.push_back({p[0], p[1], p[2]});
   for (const auto& n : sphere.normals) normals.push_back({n[0], n[1], n[2]});
   const DisneyMaterial material;
@@ -224,7 +224,7 @@ TEST(RenderScene, InstancedMeshMatchesCopiesAndCostsLess) {
       // Irrational offsets keep the rays off the triangle edges.
       const SceneRay ray{{-4.0f + 0.1f * (static_cast<float>(x) + 0.3183f),
                           -2.0f + 0.1f * (static_cast<float>(y) + 0.7071f), 10},
-                         Normalize(Vec3{0.05f, -0.03f, -1})};
+                         Normalize(Vec3f{0.05f, -0.03f, -1})};
       const auto h0 = copies.Intersect(ray), h1 = instanced.Intersect(ray);
       ASSERT_EQ(h0.has_value(), h1.has_value()) << x << " " << y;
       if (!h0) continue;
@@ -341,7 +341,7 @@ TEST(PathTracer, BakedBunnyMatchesTheTriangleBunnyWithinTheNoiseFloor) {
   RenderScene triangles, voxels;
   const baker::TriangleMesh mesh =
       baker::Tessellate(baker::ImportMesh(ply), {0, 0, 6, false}, nullptr, nullptr);
-  std::vector<Vec3> positions;
+  std::vector<Vec3f> positions;
   for (const auto& p : mesh.positions) positions.push_back({p[0], p[1], p[2]});
   const DisneyMaterial material;  // the baker's default material has the same parameters
   triangles.AddTriangles(positions, {}, mesh.triangles, {}, {&material, 1}, Transform::Identity());

@@ -165,14 +165,14 @@ TEST(LeafVoxelLowerBound, CountsCoveredColumnsAndNeverExceedsTheSampledVoxels) {
   SampleOptions far = o;
   far.root_min = {1e7f, 0, 0};
   TriangleMesh moved = box;
-  for (Vec3& p : moved.positions) p[0] += 1e7f;
+  for (Vec3f& p : moved.positions) p[0] += 1e7f;
   EXPECT_EQ(LeafVoxelLowerBound(moved, far, 1u << 30), 0u);
 
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> angle(0, 6.28f);
   TriangleMesh rotated = test_support::Box({-0.5f, -0.3f, -0.2f}, {0.5f, 0.3f, 0.2f});
   const float a = angle(rng), b = angle(rng);
-  for (Vec3& p : rotated.positions) {
+  for (Vec3f& p : rotated.positions) {
     const float x = std::cos(a) * p[0] - std::sin(a) * p[1],
                 y = std::sin(a) * p[0] + std::cos(a) * p[1];
     p = {x, std::cos(b) * y - std::sin(b) * p[2], std::sin(b) * y + std::cos(b) * p[2]};
@@ -193,7 +193,7 @@ TEST(LeafVoxelLowerBound, CountsCoveredColumnsAndNeverExceedsTheSampledVoxels) {
 // padded by as much, beyond the bounds' far corner, so the voxels a surface occupies scale with
 // vres^2 and not with the power of two (Eq. 1-2's vres, not up to 2.2x its voxels).
 TEST(FitRootCube, AnyVresGivesVoxelsOfExactlyThatSize) {
-  const Bounds3 bounds{{0, 0, 0}, {2, 1, 1}};
+  const Box3f bounds{{0, 0, 0}, {2, 1, 1}};
   for (const std::uint32_t vres : {1u, 3u, 48u, 64u, 100u}) {
     SampleOptions fit;
     FitRootCube(bounds, vres, fit);
@@ -227,7 +227,7 @@ TEST(BakedSlabs, RotatedBoxWithSharpEdgesIsWatertight) {
   // Edges and corners at arbitrary angles to the grid: where one slab per voxel fits worst.
   TriangleMesh box = test_support::Box({-0.55f, -0.45f, -0.5f}, {0.55f, 0.45f, 0.5f});
   const double c1 = std::cos(0.5), s1 = std::sin(0.5), c2 = std::cos(0.7), s2 = std::sin(0.7);
-  for (Vec3& p : box.positions) {
+  for (Vec3f& p : box.positions) {
     const double x = c1 * p[0] - s1 * p[1], y = s1 * p[0] + c1 * p[1];
     p = {static_cast<float>(c2 * x - s2 * p[2]), static_cast<float>(y),
          static_cast<float>(s2 * x + c2 * p[2])};

@@ -96,7 +96,7 @@ TEST(SceneJson, ReadsHierarchyTransformsMaterialsAndOverrides) {
   const auto a1 = std::find_if(inst.begin(), inst.end(),
                                [](const scene::Instance& i) { return i.path == "block_a/a1"; });
   ASSERT_NE(a1, inst.end());
-  const runtime::Vec3 p = a1->to_world.Point({0, 0, 0});
+  const svolod::Vec3f p = a1->to_world.Point({0, 0, 0});
   EXPECT_FLOAT_EQ(p.x, -38);
   EXPECT_FLOAT_EQ(p.z, -300);
   // block_b/b1: scale y by 2 then translate: the unit cube's box is 1 x 2 x 1 around y = 2.
@@ -108,7 +108,7 @@ TEST(SceneJson, ReadsHierarchyTransformsMaterialsAndOverrides) {
   // Rotation of 90 degrees about +y maps +x to -z.
   const auto b0 = std::find_if(inst.begin(), inst.end(),
                                [](const scene::Instance& i) { return i.path == "block_b/b0"; });
-  const runtime::Vec3 x = b0->to_world.Vector({1, 0, 0});
+  const svolod::Vec3f x = b0->to_world.Vector({1, 0, 0});
   EXPECT_NEAR(x.x, 0, 1e-6);
   EXPECT_NEAR(x.z, -1, 1e-6);
 }

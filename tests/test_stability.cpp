@@ -43,12 +43,11 @@ TEST(NormalDivergence, KnownAnswers) {
 TEST(NormalDivergence, SceneAgainstItselfIsZeroAndAgainstNothingIsOne) {
   const baker::TriangleMesh sphere = UvSphere(1, 24, 48);
   runtime::RenderScene a, empty;
-  std::vector<runtime::Vec3> positions, normals;
+  std::vector<Vec3f> positions, normals;
   for (const auto& p : sphere.positions) positions.push_back({p[0], p[1], p[2]});
   for (const auto& n : sphere.normals) normals.push_back({n[0], n[1], n[2]});
   const runtime::DisneyMaterial material;
-  a.AddTriangles(positions, normals, sphere.triangles, {}, {&material, 1},
-                 runtime::Transform::Identity());
+  a.AddTriangles(positions, normals, sphere.triangles, {}, {&material, 1}, Transform::Identity());
   a.Commit();
   empty.Commit();
   runtime::Camera camera;

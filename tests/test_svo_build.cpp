@@ -17,15 +17,15 @@
 namespace svolod::baker {
 namespace {
 
-Normal3 Normalized(double x, double y, double z) {
+Vec3f Normalized(double x, double y, double z) {
   const double l = std::sqrt(x * x + y * y + z * z);
   return {static_cast<float>(x / l), static_cast<float>(y / l), static_cast<float>(z / l)};
 }
 
 TEST(EllipseFit, RecoversExtentsAndAngle) {
   std::mt19937 rng(31);
-  const Normal3 mu = Normalized(0.3, -0.2, 0.9);
-  format::Vec3f t, b;
+  const Vec3f mu = Normalized(0.3, -0.2, 0.9);
+  Vec3f t, b;
   format::TangentFrame({mu[0], mu[1], mu[2]}, &t, &b);
   for (const double alpha : {0.0, 0.4, -1.1}) {
     const double s_major = 0.06, s_minor = 0.02;
@@ -47,7 +47,7 @@ TEST(EllipseFit, RecoversExtentsAndAngle) {
 
 TEST(EllipseFit, VmfCannotSeeAnisotropyButEllipseAndGaussDo) {
   // The paper's Figure 4: normals spread along one tangent only.
-  const Normal3 mu = {0, 0, 1};
+  const Vec3f mu = {0, 0, 1};
   NormalMoments m;
   for (int i = -50; i <= 50; ++i) m.Add(Normalized(0.004 * i, 0, 1));
   const EllipseFit e = FitEllipse(m, mu);
@@ -62,7 +62,7 @@ std::vector<SurfaceSample> PlaneSamples(int per_axis, std::uint64_t seed) {
   std::mt19937 rng(static_cast<std::uint32_t>(seed));
   std::uniform_real_distribution<float> u(0, 1);
   std::vector<SurfaceSample> out;
-  const Normal3 n = Normalized(-0.1, 0, 1);
+  const Vec3f n = Normalized(-0.1, 0, 1);
   for (int i = 0; i < per_axis; ++i)
     for (int j = 0; j < per_axis; ++j) {
       SurfaceSample s{};
@@ -118,7 +118,7 @@ TEST(BuildSvo, ContourPlanesBoundEverySample) {
         const double size = 1.0 / (1u << level);
         const unsigned shift = 4 - level;
         const format::GeometryRecord g = *file.Geometry(node);
-        const format::Vec3f nn = format::DecodeOctahedral(g.normal);
+        const Vec3f nn = format::DecodeOctahedral(g.normal);
         const float r = format::VoxelHalfDiagonal(static_cast<float>(size));
         const double centre[3] = {((c[0] >> shift) + 0.5) * size, ((c[1] >> shift) + 0.5) * size,
                                   ((c[2] >> shift) + 0.5) * size};
@@ -152,7 +152,7 @@ TEST(BuildSvo, MaterialsAverageAndInnerLevelsAggregate) {
   EXPECT_EQ(svo.clustering.bits, 0);  // no clustering needed
   // Voxel normals follow the plane: n = (-0.1, 0, 1) normalized.
   for (const auto& g : svo.geometry) {
-    const format::Vec3f n = format::DecodeOctahedral(g.normal);
+    const Vec3f n = format::DecodeOctahedral(g.normal);
     EXPECT_NEAR(n.x, -0.0995f, 1e-3f);
     EXPECT_NEAR(n.z, 0.995f, 1e-3f);
   }

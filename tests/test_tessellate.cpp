@@ -21,13 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-float Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-float Length(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
-
 // A unit cube centred on the origin, 6 quads wound counter-clockwise seen from outside.
 PolyMesh Cube() {
   PolyMesh m;
@@ -117,7 +110,7 @@ TriangleMesh Tess(const PolyMesh& cage, int level, TessellateReport* report = nu
 
 void ExpectUnitNormals(const TriangleMesh& mesh) {
   ASSERT_EQ(mesh.normals.size(), mesh.positions.size());
-  for (const Vec3& n : mesh.normals) EXPECT_NEAR(Length(n), 1.0f, 1e-4f);
+  for (const Vec3f& n : mesh.normals) EXPECT_NEAR(Length(n), 1.0f, 1e-4f);
 }
 
 // A single-channel float image in a fresh temporary directory.
@@ -311,12 +304,13 @@ TEST(Tessellate, LevelZeroIsTheCageAsGiven) {
   EXPECT_EQ(mesh.triangles[0], (std::array<std::uint32_t, 3>{0, 3, 2}));
   EXPECT_EQ(mesh.triangles[1], (std::array<std::uint32_t, 3>{0, 2, 1}));
   // Each normal is the normalized sum of its triangles' cross products.
-  std::vector<Vec3> sum(mesh.positions.size(), Vec3{0, 0, 0});
+  std::vector<Vec3f> sum(mesh.positions.size(), Vec3f{0, 0, 0});
   for (const auto& t : mesh.triangles) {
-    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-    const Vec3 e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                 e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    const Vec3f e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+        e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3f n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                  e1[0] * e2[1] - e1[1] * e2[0]};
     for (std::uint32_t v : t)
       for (int k = 0; k < 3; ++k) sum[v][k] += n[k];
   }
@@ -369,8 +363,8 @@ TEST(Tessellate, SmoothCubeLimitIsInsideAndRoughlySpherical) {
   ExpectUnitNormals(mesh);
   float rmin = 1e9f, rmax = 0;
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    const Vec3& p = mesh.positions[v];
-    for (float c : p) EXPECT_LT(std::fabs(c), 0.5f - 1e-3f);
+    const Vec3f& p = mesh.positions[v];
+    for (float c : {p.x, p.y, p.z}) EXPECT_LT(std::fabs(c), 0.5f - 1e-3f);
     rmin = std::min(rmin, Length(p));
     rmax = std::max(rmax, Length(p));
     EXPECT_GT(Dot(mesh.normals[v], p), 0.9f * Length(p));  // outward, near radial
@@ -379,10 +373,11 @@ TEST(Tessellate, SmoothCubeLimitIsInsideAndRoughlySpherical) {
   EXPECT_LT(rmax / rmin, 1.2f);
   // Every triangle faces outward (counter-clockwise seen from outside, as the cage).
   for (const auto& t : mesh.triangles) {
-    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-    const Vec3 e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                 e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    const Vec3f e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+        e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3f n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                  e1[0] * e2[1] - e1[1] * e2[0]};
     EXPECT_GT(Dot(n, a), 0);
   }
 }
@@ -391,7 +386,7 @@ TEST(Tessellate, InfinitelySharpCubeKeepsItsFaces) {
   const TriangleMesh mesh = Tess(CreasedCube(), 3);
   ExpectUnitNormals(mesh);
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    const Vec3& p = mesh.positions[v];
+    const Vec3f& p = mesh.positions[v];
     float largest = 0;
     int axis = 0;
     for (int k = 0; k < 3; ++k) {
@@ -407,11 +402,10 @@ TEST(Tessellate, InfinitelySharpCubeKeepsItsFaces) {
   // The six face centres are vertices of the limit mesh, on their faces.
   for (int axis = 0; axis < 3; ++axis)
     for (float side : {-0.5f, 0.5f}) {
-      Vec3 centre{0, 0, 0};
+      Vec3f centre{0, 0, 0};
       centre[axis] = side;
       float best = 1e9f;
-      for (const Vec3& p : mesh.positions)
-        best = std::min(best, Length({p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]}));
+      for (const Vec3f& p : mesh.positions) best = std::min(best, Length(p - centre));
       EXPECT_LT(best, 1e-5f);
     }
 }
@@ -420,7 +414,8 @@ TEST(Tessellate, LoopTetrahedronStaysInside) {
   const TriangleMesh mesh = Tess(Tetrahedron(), 3);
   ExpectUnitNormals(mesh);
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    for (float c : mesh.positions[v]) EXPECT_LT(std::fabs(c), 1.0f);
+    const Vec3f& p = mesh.positions[v];
+    for (float c : {p.x, p.y, p.z}) EXPECT_LT(std::fabs(c), 1.0f);
     EXPECT_GT(Dot(mesh.normals[v], mesh.positions[v]), 0);
   }
 }
@@ -442,8 +437,8 @@ TEST(Tessellate, FlatGridStaysPlanarWithAffineUvs) {
   ASSERT_EQ(mesh.corner_uvs.size(), 3 * mesh.triangles.size());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     for (std::size_t c = 0; c < 3; ++c) {
-      const Vec3& p = mesh.positions[mesh.triangles[t][c]];
-      const Vec2& uv = mesh.corner_uvs[3 * t + c];
+      const Vec3f& p = mesh.positions[mesh.triangles[t][c]];
+      const Vec2f& uv = mesh.corner_uvs[3 * t + c];
       EXPECT_NEAR(uv[0], p[0], 1e-5f);
       EXPECT_NEAR(uv[1], p[1], 1e-5f);
     }
@@ -461,7 +456,7 @@ TEST(Tessellate, TrianglesKeepTheirBaseFaceMaterial) {
   EXPECT_EQ(std::count(mesh.triangle_materials.begin(), mesh.triangle_materials.end(), 1u), 64);
   // Material 1 covers the faces with x in [0.5, 1], y < 0.5 and x < 0.5, y > 0.5.
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    Vec3 c{0, 0, 0};
+    Vec3f c{0, 0, 0};
     for (std::uint32_t v : mesh.triangles[t])
       for (int k = 0; k < 3; ++k) c[k] += mesh.positions[v][k] / 3;
     const std::uint32_t expected = (c[0] > 0.5f) != (c[1] > 0.5f) ? 1u : 0u;
@@ -482,7 +477,7 @@ TEST(Tessellate, UnusedVerticesAreDropped) {
   m.positions.push_back({100, 100, 100});
   for (int level : {0, 2}) {
     const TriangleMesh mesh = Tess(m, level);
-    for (const Vec3& p : mesh.positions) EXPECT_LT(Length(p), 1.0f);
+    for (const Vec3f& p : mesh.positions) EXPECT_LT(Length(p), 1.0f);
     for (const auto& t : mesh.triangles)
       for (std::uint32_t v : t) EXPECT_LT(v, mesh.positions.size());
   }
@@ -569,7 +564,7 @@ TEST_F(Displace, RampTiltsTheNormalsAgainstTheSlope) {
   ExpectUnitNormals(mesh);
   int checked = 0;
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    const Vec3& p = mesh.positions[v];
+    const Vec3f& p = mesh.positions[v];
     if (p[0] < 0.2f || p[0] > 0.8f) continue;  // away from the periodic wrap
     EXPECT_NEAR(p[2], p[0], 0.02f);
     EXPECT_NEAR(mesh.normals[v][0], -std::sqrt(0.5f), 0.05f);
@@ -589,7 +584,7 @@ TEST_F(Displace, OnlyDisplacedMaterialsMove) {
   m.face_materials = {0, 0, 1, 1};  // the faces with y > 0.5 move
   TextureCache textures;
   const TriangleMesh mesh = Tess(m, 2, nullptr, &textures);
-  for (const Vec3& p : mesh.positions) {
+  for (const Vec3f& p : mesh.positions) {
     if (p[1] < 0.49f) {
       EXPECT_EQ(p[2], 0.0f);
     }

@@ -65,10 +65,10 @@ DisneyTextures Files(std::string base_color, std::string roughness = "", std::st
 // The quad [-1, 1]^2 at z = 0 facing +Z, UV (0, 0) at (-1, -1) and (1, 1) at (1, 1).
 void AddTexturedQuad(RenderScene& scene, const DisneyMaterial& m, const DisneyTextures& t,
                      bool with_uvs = true) {
-  const std::vector<Vec3> p = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  const std::vector<Vec3f> p = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
   const std::vector<std::array<std::uint32_t, 3>> tri = {{0, 1, 2}, {0, 2, 3}};
-  const std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
-  std::vector<Vec2> corner_uvs = with_uvs ? uv : std::vector<Vec2>{};
+  const std::vector<Vec2f> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  std::vector<Vec2f> corner_uvs = with_uvs ? uv : std::vector<Vec2f>{};
   scene.AddTriangles(p, {}, tri, {}, {&m, 1}, Transform::Identity(), corner_uvs, {&t, 1});
 }
 
@@ -113,8 +113,8 @@ TEST(TexturedTriangles, BaseColourFollowsUvsAndIsLinearizedFromSrgb) {
                {0.75f, 0.25f, kBottomRight}};
   for (const auto& c : cases) {
     const DisneyMaterial got = At(scene, c.u, c.v);
-    const Vec3 want{m.base_color[0] * Lin8(c.texel[0]), m.base_color[1] * Lin8(c.texel[1]),
-                    m.base_color[2] * Lin8(c.texel[2])};
+    const Vec3f want{m.base_color[0] * Lin8(c.texel[0]), m.base_color[1] * Lin8(c.texel[1]),
+                     m.base_color[2] * Lin8(c.texel[2])};
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(got.base_color[k], want[k], 1e-4f) << "uv " << c.u << " " << c.v << " ch " << k;
     EXPECT_EQ(got.roughness, m.roughness);
@@ -240,7 +240,7 @@ TEST(TexturedTriangles, RenderFollowsTheTextureLikeConstantQuads) {
     DisneyMaterial mq = m;
     mq.base_color = {Lin8(c[0]), Lin8(c[1]), Lin8(c[2])};
     const float x0 = right ? 0.0f : -1.0f, y0 = top ? 0.0f : -1.0f;
-    const std::vector<Vec3> p = {
+    const std::vector<Vec3f> p = {
         {x0, y0, 0}, {x0 + 1, y0, 0}, {x0 + 1, y0 + 1, 0}, {x0, y0 + 1, 0}};
     const std::vector<std::array<std::uint32_t, 3>> tri = {{0, 1, 2}, {0, 2, 3}};
     reference.AddTriangles(p, {}, tri, {}, {&mq, 1}, Transform::Identity());

@@ -73,7 +73,7 @@ std::vector<RefVoxel> EnumerateVoxels(const format::SvoFile& f) {
       RefVoxel v;
       v.node = it.node;
       v.size = voxel_size;
-      const format::Vec3f n = format::DecodeOctahedral(g->normal);
+      const Vec3f n = format::DecodeOctahedral(g->normal);
       v.n[0] = n.x;
       v.n[1] = n.y;
       v.n[2] = n.z;
@@ -452,7 +452,7 @@ TEST_F(Traversal, ExactRaysOnCornersEdgesAndFacesMatchBruteForce) {
 // and geometry records, one BRDF set, default normal distributions; written to dir/name.
 std::unique_ptr<SvoObject> HandMadeSvo(const std::filesystem::path& dir, const char* name,
                                        std::span<const std::uint64_t> codes, std::uint32_t depth,
-                                       format::Vec3f root_min, format::Vec3f bbox_max,
+                                       Vec3f root_min, Vec3f bbox_max,
                                        const std::vector<format::GeometryRecord>& geometry) {
   const format::Topology topo = format::BuildTopology(codes, depth);
   const std::vector<format::NormalParams> normals(codes.size(), format::NormalParams{});

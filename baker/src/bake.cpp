@@ -87,7 +87,7 @@ std::vector<std::byte> BakeTriangleMesh(
   summary.mesh_bytes = ArrayBytes(mesh.positions) + ArrayBytes(mesh.normals) +
                        ArrayBytes(mesh.triangles) + ArrayBytes(mesh.corner_uvs) +
                        ArrayBytes(mesh.triangle_materials);
-  const Bounds3 bounds = ComputeBounds(mesh.positions);
+  const Box3f bounds = ComputeBounds(mesh.positions);
   SampleOptions sampling;
   FitRootCube(bounds, options.vres, sampling);
   if (!(sampling.root_size > 0)) throw InputError(what + ": the mesh has no extent");
@@ -178,7 +178,7 @@ BakeSummary Bake(const BakeOptions& options, const BakeProgress& progress) {
   // applies the non-manifold policy.
   start = Clock::now();
   report("tessellate", 0);
-  const Bounds3 cage_bounds = ComputeBounds(cage.positions);
+  const Box3f cage_bounds = ComputeBounds(cage.positions);
   float extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, cage_bounds.max[a] - cage_bounds.min[a]);
   if (!(extent > 0) || !std::isfinite(extent))

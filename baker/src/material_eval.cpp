@@ -6,7 +6,7 @@
 
 namespace svolod::baker {
 
-DisneyParams EvaluateMaterial(const Material& material, const Vec2& uv, float footprint,
+DisneyParams EvaluateMaterial(const Material& material, const Vec2f& uv, float footprint,
                               TextureCache* textures) {
   DisneyParams p = material.params;
   const MaterialTextures& t = material.textures;

@@ -8,11 +8,11 @@ bool PolyMesh::all_triangles() const {
   return std::all_of(face_sizes.begin(), face_sizes.end(), [](std::uint32_t n) { return n == 3; });
 }
 
-Bounds3 ComputeBounds(const std::vector<Vec3>& positions) {
-  Bounds3 b;
+Box3f ComputeBounds(const std::vector<Vec3f>& positions) {
+  Box3f b;
   if (positions.empty()) return b;
   b.min = b.max = positions[0];
-  for (const Vec3& p : positions)
+  for (const Vec3f& p : positions)
     for (int a = 0; a < 3; ++a) {
       b.min[a] = std::min(b.min[a], p[a]);
       b.max[a] = std::max(b.max[a], p[a]);

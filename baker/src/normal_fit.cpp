@@ -24,11 +24,11 @@ float VmfKappaFromMeanResultant(float r) {
   return static_cast<float>(std::min(kappa, static_cast<double>(kMaxKappa)));
 }
 
-VmfFit FitVmf(std::span<const Normal3> normals) {
+VmfFit FitVmf(std::span<const Vec3f> normals) {
   VmfFit fit;
   if (normals.empty()) return fit;
   double sum[3] = {0, 0, 0};
-  for (const Normal3& n : normals)
+  for (const Vec3f& n : normals)
     for (int a = 0; a < 3; ++a) sum[a] += n[a];
   const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
   if (len > 0)
@@ -38,7 +38,7 @@ VmfFit FitVmf(std::span<const Normal3> normals) {
   return fit;
 }
 
-void NormalMoments::Add(const Normal3& n) {
+void NormalMoments::Add(const Vec3f& n) {
   count += 1;
   for (int a = 0; a < 3; ++a) sum[a] += n[a];
   second[0] += double{n[0]} * n[0];
@@ -55,7 +55,7 @@ void NormalMoments::Add(const NormalMoments& o) {
   for (int k = 0; k < 6; ++k) second[k] += o.second[k];
 }
 
-float VmfKappaAround(const NormalMoments& m, const Normal3& mu) {
+float VmfKappaAround(const NormalMoments& m, const Vec3f& mu) {
   if (m.count <= 0) return 0;
   const double r = (m.sum[0] * mu[0] + m.sum[1] * mu[1] + m.sum[2] * mu[2]) / m.count;
   return VmfKappaFromMeanResultant(static_cast<float>(std::max(0.0, r)));
@@ -73,10 +73,10 @@ double Quadratic(const double s[6], const double x[3], const double y[3]) {
 
 }  // namespace
 
-EllipseFit FitEllipse(const NormalMoments& m, const Normal3& mu) {
+EllipseFit FitEllipse(const NormalMoments& m, const Vec3f& mu) {
   EllipseFit fit;
   if (m.count <= 0) return fit;
-  format::Vec3f t, b;
+  Vec3f t, b;
   format::TangentFrame({mu[0], mu[1], mu[2]}, &t, &b);
   const double td[3] = {t.x, t.y, t.z}, bd[3] = {b.x, b.y, b.z};
   // 2x2 second moment of the projected coordinates (n . t, n . b).
@@ -91,7 +91,7 @@ EllipseFit FitEllipse(const NormalMoments& m, const Normal3& mu) {
   return fit;
 }
 
-std::array<float, 6> GaussCovarianceAround(const NormalMoments& m, const Normal3& mu) {
+std::array<float, 6> GaussCovarianceAround(const NormalMoments& m, const Vec3f& mu) {
   std::array<float, 6> cov{};
   if (m.count <= 0) return cov;
   // E[n n^T] - mu E[n]^T - E[n] mu^T + mu mu^T, entry by entry.

@@ -26,11 +26,6 @@ float SignNotZero(float v) {
   return v < 0.0f ? -1.0f : 1.0f;
 }
 
-Vec3f Normalize(Vec3f v) {
-  const float len = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  return {v.x / len, v.y / len, v.z / len};
-}
-
 std::uint32_t PackSnorm16(int qx, int qy) {
   return static_cast<std::uint32_t>(static_cast<std::uint16_t>(static_cast<std::int16_t>(qx))) |
          (static_cast<std::uint32_t>(static_cast<std::uint16_t>(static_cast<std::int16_t>(qy)))

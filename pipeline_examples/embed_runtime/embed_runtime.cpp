@@ -22,7 +22,7 @@
 
 namespace {
 
-using svolod::runtime::Vec3;
+using svolod::Vec3f;
 
 // Embree's way to hand per-ray data to user geometry: a context that starts with
 // RTCIntersectContext. It carries the ray's svolod flags in and the SVO's hit record out.
@@ -80,11 +80,11 @@ void SvoOccluded(const RTCOccludedFunctionNArguments* args) {
 struct Trace {
   unsigned geom_id = RTC_INVALID_GEOMETRY_ID;
   float t = 0;
-  Vec3 ng{0, 0, 0};
+  Vec3f ng{0, 0, 0};
   std::optional<svolod::runtime::RayHit> svo_hit;
 };
 
-Trace Intersect(RTCScene scene, Vec3 origin, Vec3 direction, bool leaves_surface = false) {
+Trace Intersect(RTCScene scene, Vec3f origin, Vec3f direction, bool leaves_surface = false) {
   SvoContext context;
   rtcInitIntersectContext(&context.embree);
   context.leaves_surface = leaves_surface;
@@ -98,7 +98,7 @@ Trace Intersect(RTCScene scene, Vec3 origin, Vec3 direction, bool leaves_surface
   Trace t;
   t.geom_id = rh.hit.geomID;
   t.t = rh.ray.tfar;
-  t.ng = svolod::runtime::Normalize(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
+  t.ng = svolod::Normalize(Vec3f{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
   if (t.geom_id != RTC_INVALID_GEOMETRY_ID) t.svo_hit = context.hit;
   return t;
 }
@@ -125,9 +125,9 @@ int Check(bool ok, const char* what) {
 int Run(const char* path) {
   const auto svo = svolod::runtime::SvoObject::Open(path);
   const svolod::runtime::Bounds b = svo->bounds();
-  const Vec3 lo{b.min[0], b.min[1], b.min[2]}, hi{b.max[0], b.max[1], b.max[2]};
-  const Vec3 centre = (lo + hi) * 0.5f;
-  const float size = svolod::runtime::Length(hi - lo);
+  const Vec3f lo{b.min[0], b.min[1], b.min[2]}, hi{b.max[0], b.max[1], b.max[2]};
+  const Vec3f centre = (lo + hi) * 0.5f;
+  const float size = svolod::Length(hi - lo);
 
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
@@ -162,8 +162,8 @@ int Run(const char* path) {
   // A camera ray from the front onto the SVO's centre, off the voxel grid's planes: a ray
   // exactly along the faces shared by four voxels can pass between slabs that do not reach
   // their voxels' boundary (write_sphere_svo's; the baker joins neighbouring slabs).
-  const Vec3 off{0.0131f * size, 0.0071f * size, 0};
-  const Vec3 eye = centre + off + Vec3{0, 0, 2 * size};
+  const Vec3f off{0.0131f * size, 0.0071f * size, 0};
+  const Vec3f eye = centre + off + Vec3f{0, 0, 2 * size};
   const Trace camera = Intersect(scene, eye, {0, 0, -1});
   failures +=
       Check(camera.geom_id == svo_id && camera.svo_hit.has_value(), "camera ray hits the SVO");
@@ -176,14 +176,14 @@ int Run(const char* path) {
     // Shading: the voxel's filtered Disney parameters, lit by a light towards the eye and up.
     const auto shading = svo->ShadingAt(h);
     failures += Check(shading.has_value(), "the hit node has shading");
-    const Vec3 n{h.n_geom[0], h.n_geom[1], h.n_geom[2]};
-    const Vec3 to_light = svolod::runtime::Normalize(Vec3{0.3f, 1, 1});
+    const Vec3f n{h.n_geom[0], h.n_geom[1], h.n_geom[2]};
+    const Vec3f to_light = svolod::Normalize(Vec3f{0.3f, 1, 1});
     if (shading) {
       const svolod::runtime::DisneyMaterial m = svolod::runtime::MaterialFromBrdf(shading->brdf);
       const svolod::runtime::Frame frame = svolod::runtime::Frame::FromNormal(n);
-      const Vec3 f =
+      const Vec3f f =
           svolod::runtime::DisneyEval(m, frame.ToLocal({0, 0, 1}), frame.ToLocal(to_light));
-      const float cosine = svolod::runtime::Dot(n, to_light);
+      const float cosine = svolod::Dot(n, to_light);
       std::printf("  Disney f cos = %.4f %.4f %.4f (base colour %.3f %.3f %.3f)\n", f.x * cosine,
                   f.y * cosine, f.z * cosine, m.base_color[0], m.base_color[1], m.base_color[2]);
       failures += Check(f.x > 0 && cosine > 0, "the BRDF reflects the light towards the eye");
@@ -192,7 +192,7 @@ int Run(const char* path) {
     // voxels next to the origin.
     svolod::runtime::SceneHit scene_hit;
     scene_hit.t = h.t;
-    scene_hit.p = eye + Vec3{0, 0, -1} * h.t;
+    scene_hit.p = eye + Vec3f{0, 0, -1} * h.t;
     scene_hit.n_geom = n;
     scene_hit.svo = true;
     scene_hit.node_size = h.node_size;
@@ -203,10 +203,10 @@ int Run(const char* path) {
     failures += Check(!Occluded(scene, shadow), "the lit side's shadow ray reaches the light");
   }
   // The renderer's triangles below: unshadowed beside the SVO, shadowed right under it.
-  const Trace beside = Intersect(scene, centre + Vec3{2 * size, 0, 0}, {0, -1, 0});
+  const Trace beside = Intersect(scene, centre + Vec3f{2 * size, 0, 0}, {0, -1, 0});
   failures += Check(beside.geom_id == ground_id, "a ray beside the SVO hits the ground");
-  const svolod::runtime::SceneRay up_beside{centre + Vec3{2 * size, y - centre.y + 1e-3f * size, 0},
-                                            {0, 1, 0}};
+  const svolod::runtime::SceneRay up_beside{
+      centre + Vec3f{2 * size, y - centre.y + 1e-3f * size, 0}, {0, 1, 0}};
   failures += Check(!Occluded(scene, up_beside), "the ground beside the SVO sees the sky");
   const svolod::runtime::SceneRay up_under{{centre.x + off.x, y + 1e-3f * size, centre.z + off.y},
                                            {0, 1, 0}};

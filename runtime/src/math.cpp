@@ -4,8 +4,8 @@
 
 namespace svolod::runtime {
 
-Frame Frame::FromNormal(Vec3 n) {
-  format::Vec3f t, b;
+Frame Frame::FromNormal(Vec3f n) {
+  Vec3f t, b;
   format::TangentFrame({n.x, n.y, n.z}, &t, &b);
   return {{t.x, t.y, t.z}, {b.x, b.y, b.z}, n};
 }

@@ -170,7 +170,7 @@ std::optional<VoxelQuery> SvoObject::Locate(const std::array<float, 3>& p) const
   VoxelQuery q;
   q.node = node;
   q.cell = cell;
-  const format::Vec3f n = format::DecodeOctahedral(geometry->normal);
+  const Vec3f n = format::DecodeOctahedral(geometry->normal);
   q.n_geom = {n.x, n.y, n.z};
   const auto r = format::VoxelHalfDiagonal(static_cast<float>(voxel_size));
   q.plane_near = format::DecodePlane(geometry->plane_near, r);
@@ -349,8 +349,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     const std::byte* g = m.GeometryRecord(node);
     if (!g) return false;
     namespace field = format::geometry_offset;
-    const format::Vec3f n =
-        format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + field::kNormal));
+    const Vec3f n = format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + field::kNormal));
     const float r = m.half_diagonal[level];
     const float d_near =
         format::DecodePlane(format::LoadLittle<std::uint16_t>(g + field::kPlaneNear), r);

@@ -36,7 +36,7 @@ bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptio
   return baker::LeafVoxelLowerBound(merged, grid, stop_at) >= stop_at;
 }
 
-double Extent(const Box3& b) {
+double Extent(const Box3d& b) {
   return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 
@@ -52,18 +52,18 @@ int BakeLevel(const MeshAsset& asset, const Instance& inst, const LodGroup& grou
 // Appends `src` moved to world space: positions and normals transformed, winding flipped under
 // a mirroring transform, material indices offset.
 void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
-                       const runtime::Transform& t) {
+                       const Transform& t) {
   const auto base = static_cast<std::uint32_t>(dst.positions.size());
   const auto material_base = static_cast<std::uint32_t>(dst.materials.size());
   const bool mirrored = Determinant(t) < 0;
   for (const auto& p : src.positions) {
-    const runtime::Vec3 q = t.Point({p[0], p[1], p[2]});
+    const Vec3f q = t.Point({p[0], p[1], p[2]});
     dst.positions.push_back({q.x, q.y, q.z});
   }
   const bool normals = !src.normals.empty() && (dst.normals.size() == base);
   if (normals)
     for (const auto& n : src.normals) {
-      const runtime::Vec3 m = t.Normal({n[0], n[1], n[2]});
+      const Vec3f m = t.Normal({n[0], n[1], n[2]});
       dst.normals.push_back({m.x, m.y, m.z});
     }
   else
@@ -72,7 +72,7 @@ void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
   for (std::size_t i = 0; i < src.triangles.size(); ++i) {
     auto tri = src.triangles[i];
     for (auto& v : tri) v += base;
-    std::array<baker::Vec2, 3> uv{};
+    std::array<Vec2f, 3> uv{};
     if (uvs) uv = {src.corner_uvs[3 * i], src.corner_uvs[3 * i + 1], src.corner_uvs[3 * i + 2]};
     if (mirrored) std::swap(tri[1], tri[2]), std::swap(uv[1], uv[2]);
     dst.triangles.push_back(tri);

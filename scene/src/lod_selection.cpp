@@ -14,20 +14,20 @@ void Normalize3(double v[3]) {
     for (int a = 0; a < 3; ++a) v[a] /= len;
 }
 
-Box3 EmptyBox() {
-  Box3 b;
+Box3d EmptyBox() {
+  Box3d b;
   for (int a = 0; a < 3; ++a) b.min[a] = 1e300, b.max[a] = -1e300;
   return b;
 }
 
-void Grow(Box3& b, const Box3& other) {
+void Grow(Box3d& b, const Box3d& other) {
   for (int a = 0; a < 3; ++a) {
     b.min[a] = std::min(b.min[a], other.min[a]);
     b.max[a] = std::max(b.max[a], other.max[a]);
   }
 }
 
-bool IsEmpty(const Box3& b) {
+bool IsEmpty(const Box3d& b) {
   return b.min[0] > b.max[0];
 }
 
@@ -110,7 +110,7 @@ class Selector {
   struct Element {
     bool is_node;
     int id;
-    Box3 box;
+    Box3d box;
   };
 
   bool Overrides(int n) const {
@@ -165,11 +165,11 @@ class Selector {
         out_.triangle_items.push_back(e.id);
       return;
     }
-    Box3 box = EmptyBox();
-    Box3 centroids = EmptyBox();
+    Box3d box = EmptyBox();
+    Box3d centroids = EmptyBox();
     for (std::size_t k = begin; k < end; ++k) {
       Grow(box, elements[k].box);
-      Box3 c;
+      Box3d c;
       for (int a = 0; a < 3; ++a)
         c.min[a] = c.max[a] = 0.5 * (elements[k].box.min[a] + elements[k].box.max[a]);
       Grow(centroids, c);
@@ -230,8 +230,8 @@ class Selector {
     for (int c : node.children) CollectAlways(c, out);
   }
 
-  Box3 BoxOf(const std::vector<int>& items) const {
-    Box3 b = EmptyBox();
+  Box3d BoxOf(const std::vector<int>& items) const {
+    Box3d b = EmptyBox();
     for (int item : items) Grow(b, items_[static_cast<std::size_t>(item)].box);
     return b;
   }
@@ -242,7 +242,7 @@ class Selector {
   const LodSettings& settings_;
   std::vector<LodMode> mode_;
   std::vector<double> lambda_;
-  std::vector<Box3> box_;
+  std::vector<Box3d> box_;
   std::vector<bool> whole_;
   std::vector<int> state_;
   LodSelection out_;
@@ -252,9 +252,9 @@ class Selector {
 
 LodView MakeLodView(const runtime::Camera& camera, int width, int height) {
   LodView v;
-  const runtime::Vec3 f = Normalize(camera.target - camera.eye);
-  const runtime::Vec3 r = Normalize(Cross(f, camera.up));
-  const runtime::Vec3 u = Cross(r, f);
+  const Vec3f f = Normalize(camera.target - camera.eye);
+  const Vec3f r = Normalize(Cross(f, camera.up));
+  const Vec3f u = Cross(r, f);
   for (int a = 0; a < 3; ++a) {
     v.pinhole.eye[a] = camera.eye[a];
     v.forward[a] = f[a], v.right[a] = r[a], v.up[a] = u[a];
@@ -267,7 +267,7 @@ LodView MakeLodView(const runtime::Camera& camera, int width, int height) {
   return v;
 }
 
-bool OutsideFrustum(const LodView& view, const Box3& box) {
+bool OutsideFrustum(const LodView& view, const Box3d& box) {
   // Inward normals of the four side planes through the eye, and the near plane at the eye.
   double planes[5][3];
   for (int a = 0; a < 3; ++a) {

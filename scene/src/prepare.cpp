@@ -34,7 +34,7 @@ double Since(Clock::time_point start) {
 namespace {
 
 // PixelSubdivLevel's target edge in object units, or a negative value with the eye inside.
-double PixelTarget(const LodView& view, const Box3& world_bounds, double object_to_world_scale) {
+double PixelTarget(const LodView& view, const Box3d& world_bounds, double object_to_world_scale) {
   const double d = RayDiameter(view.pinhole, DistanceToBox(view.pinhole.eye, world_bounds));
   const double target = d / object_to_world_scale;
   if (!(target > 0) || !std::isfinite(target)) return -1;
@@ -43,21 +43,21 @@ double PixelTarget(const LodView& view, const Box3& world_bounds, double object_
 
 }  // namespace
 
-int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3& world_bounds,
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3d& world_bounds,
                      double object_to_world_scale, int max_level) {
   const double target = PixelTarget(view, world_bounds, object_to_world_scale);
   if (target < 0) return max_level;  // eye inside: finest
   return baker::ChooseSubdivLevel(cage, static_cast<float>(target), max_level);
 }
 
-int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3& world_bounds,
+int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3d& world_bounds,
                      double object_to_world_scale, int max_level) {
   const double target = PixelTarget(view, world_bounds, object_to_world_scale);
   if (target < 0) return max_level;
   return baker::SubdivLevelForEdge(median_edge_length, static_cast<float>(target), max_level);
 }
 
-runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission) {
+runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, Vec3f emission) {
   runtime::DisneyMaterial m;
   static_cast<format::DisneyParams&>(m) = material.params;
   m.emission = emission;
@@ -67,8 +67,7 @@ runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime
   return m;
 }
 
-RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
-                          std::span<const runtime::Vec3> emission) {
+RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh, std::span<const Vec3f> emission) {
   RuntimeMesh rm;
   for (const auto& p : mesh.positions) rm.positions.push_back({p[0], p[1], p[2]});
   for (const auto& n : mesh.normals) rm.normals.push_back({n[0], n[1], n[2]});
@@ -76,9 +75,8 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
   for (std::size_t m = 0; m < mesh.materials.size(); ++m) {
     const baker::Material& mat = mesh.materials[m];
     rm.materials.push_back(RuntimeMaterial(
-        mat, m < emission.size()
-                 ? emission[m]
-                 : runtime::Vec3{mat.emission[0], mat.emission[1], mat.emission[2]}));
+        mat, m < emission.size() ? emission[m]
+                                 : Vec3f{mat.emission[0], mat.emission[1], mat.emission[2]}));
     const baker::MaterialTextures& t = mat.textures;
     rm.textures.push_back({t.base_color, t.roughness, t.metallic, t.metallic_roughness, t.emission,
                            t.alpha, t.alpha_from_first_channel});
@@ -322,7 +320,7 @@ void AddSvos(PreparedScene& out) {
   int svo_index = 0;
   for (GroupReport& r : out.groups) {
     if (r.kept_as_triangles) continue;
-    out.render->AddSvo(runtime::SvoObject::Open(r.file), runtime::Transform::Identity());
+    out.render->AddSvo(runtime::SvoObject::Open(r.file), Transform::Identity());
     r.svo_index = svo_index++;
     out.triangles_replaced += r.triangles_replaced;
   }

@@ -7,7 +7,7 @@
 
 namespace svolod::scene {
 
-double DistanceToBox(const double point[3], const Box3& box) {
+double DistanceToBox(Vec3d point, const Box3d& box) {
   double sum = 0;
   for (int a = 0; a < 3; ++a) {
     const double d = std::max({box.min[a] - point[a], 0.0, point[a] - box.max[a]});
@@ -21,7 +21,7 @@ double RayDiameter(const PinholeView& view, double distance) {
   return distance * 2.0 * std::tan(0.5 * view.vertical_fov_radians) / view.image_height;
 }
 
-double RequiredResolution(const PinholeView& view, const Box3& box) {
+double RequiredResolution(const PinholeView& view, const Box3d& box) {
   const double extent =
       std::max({box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]});
   const double d = RayDiameter(view, DistanceToBox(view.eye, box));

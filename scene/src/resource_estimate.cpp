@@ -37,7 +37,7 @@ constexpr double kFileBytesPerLeafVoxel = 18;
 constexpr double kRenderBytesPerTriangle = 240;
 constexpr double kRenderBytesPerInstance = 12 << 10;
 
-double Extent(const Box3& b) {
+double Extent(const Box3d& b) {
   return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 

@@ -14,8 +14,7 @@
 namespace svolod::scene {
 
 bool MeshAsset::emissive() const {
-  return std::any_of(emission.begin(), emission.end(),
-                     [](runtime::Vec3 e) { return MaxComponent(e) > 0; });
+  return std::any_of(emission.begin(), emission.end(), [](Vec3f e) { return MaxComponent(e) > 0; });
 }
 
 namespace {
@@ -99,7 +98,7 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
                       std::abs(m.displacement.scale + m.displacement.bias)});
   }
   // The limit surface lies in the cage's convex hull, so its box bounds the tessellation.
-  const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+  const Box3f b = baker::ComputeBounds(cage.positions);
   for (int a = 0; a < 3; ++a) {
     asset.bounds.min[a] = static_cast<double>(b.min[a]) - pad;
     asset.bounds.max[a] = static_cast<double>(b.max[a]) + pad;
@@ -110,8 +109,7 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
   return asset;
 }
 
-runtime::Transform TranslateRotateScale(runtime::Vec3 t, const std::vector<double>& rotate,
-                                        runtime::Vec3 s) {
+Transform TranslateRotateScale(Vec3f t, const std::vector<double>& rotate, Vec3f s) {
   // Rodrigues' rotation formula, R = I cos + (1 - cos) a a^T + sin [a]x.
   double ax = rotate[0], ay = rotate[1], az = rotate[2];
   const double len = std::sqrt(ax * ax + ay * ay + az * az);
@@ -125,7 +123,7 @@ runtime::Transform TranslateRotateScale(runtime::Vec3 t, const std::vector<doubl
                               {az * ax * k - ay * sn, az * ay * k + ax * sn, c + az * az * k}};
     std::copy(&rot[0][0], &rot[0][0] + 9, &r[0][0]);
   }
-  runtime::Transform m;
+  Transform m;
   const float scale[3] = {s.x, s.y, s.z};
   const float translate[3] = {t.x, t.y, t.z};
   for (int row = 0; row < 3; ++row) {
@@ -135,15 +133,15 @@ runtime::Transform TranslateRotateScale(runtime::Vec3 t, const std::vector<doubl
   return m;
 }
 
-double Determinant(const runtime::Transform& t) {
+double Determinant(const Transform& t) {
   const auto& m = t.m;
   return static_cast<double>(m[0][0]) * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
          static_cast<double>(m[0][1]) * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
          static_cast<double>(m[0][2]) * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
-runtime::Transform Compose(const runtime::Transform& a, const runtime::Transform& b) {
-  runtime::Transform out;
+Transform Compose(const Transform& a, const Transform& b) {
+  Transform out;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) {
       float v = c == 3 ? a.m[r][3] : 0;
@@ -153,13 +151,13 @@ runtime::Transform Compose(const runtime::Transform& a, const runtime::Transform
   return out;
 }
 
-Box3 TransformBox(const runtime::Transform& t, const Box3& box) {
-  Box3 out;
+Box3d TransformBox(const Transform& t, const Box3d& box) {
+  Box3d out;
   for (int a = 0; a < 3; ++a) out.min[a] = 1e300, out.max[a] = -1e300;
   for (int corner = 0; corner < 8; ++corner) {
-    const runtime::Vec3 p = t.Point({static_cast<float>((corner & 1) ? box.max[0] : box.min[0]),
-                                     static_cast<float>((corner & 2) ? box.max[1] : box.min[1]),
-                                     static_cast<float>((corner & 4) ? box.max[2] : box.min[2])});
+    const Vec3f p = t.Point({static_cast<float>((corner & 1) ? box.max[0] : box.min[0]),
+                             static_cast<float>((corner & 2) ? box.max[1] : box.min[1]),
+                             static_cast<float>((corner & 4) ? box.max[2] : box.min[2])});
     for (int a = 0; a < 3; ++a) {
       out.min[a] = std::min(out.min[a], static_cast<double>(p[a]));
       out.max[a] = std::max(out.max[a], static_cast<double>(p[a]));
@@ -168,7 +166,7 @@ Box3 TransformBox(const runtime::Transform& t, const Box3& box) {
   return out;
 }
 
-double UniformScale(const runtime::Transform& t) {
+double UniformScale(const Transform& t) {
   return std::cbrt(std::abs(Determinant(t)));
 }
 
@@ -240,7 +238,7 @@ void CheckInstance(const Scene& scene, const Instance& inst) {
 
 std::vector<Instance> FlattenInstances(const Scene& scene) {
   std::vector<Instance> out;
-  std::vector<runtime::Transform> world(scene.nodes.size());
+  std::vector<Transform> world(scene.nodes.size());
   const std::vector<std::string> paths = NodePaths(scene);
   WalkNodes(scene, [&](int n, int parent) {
     const SceneNode& node = scene.nodes[static_cast<std::size_t>(n)];

@@ -12,8 +12,8 @@ namespace svolod::scene {
 
 namespace {
 
-runtime::Transform FromColumnMajor(const std::array<double, 16>& c) {
-  runtime::Transform t;
+Transform FromColumnMajor(const std::array<double, 16>& c) {
+  Transform t;
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 4; ++col) t.m[r][col] = static_cast<float>(c[col * 4 + r]);
   return t;
@@ -66,14 +66,14 @@ Scene LoadGltfScene(const std::filesystem::path& path) {
 
   // Every camera node of the default scene, in document order (depth first, children in their
   // order); the first is the default. glTF cameras look down their -Z with +Y up.
-  std::vector<std::pair<int, runtime::Transform>> walk;
+  std::vector<std::pair<int, Transform>> walk;
   for (auto r = scene.roots.rbegin(); r != scene.roots.rend(); ++r)
-    walk.push_back({*r, runtime::Transform::Identity()});
+    walk.push_back({*r, Transform::Identity()});
   while (!walk.empty()) {
     const auto [n, parent] = walk.back();
     walk.pop_back();
     const SceneNode& node = scene.nodes[static_cast<std::size_t>(n)];
-    const runtime::Transform world = Compose(parent, node.local);
+    const Transform world = Compose(parent, node.local);
     const int cam = gltf.nodes[static_cast<std::size_t>(n)].camera;
     if (cam >= 0 && cam < static_cast<int>(gltf.cameras.size())) {
       const baker::GltfCamera& g = gltf.cameras[static_cast<std::size_t>(cam)];

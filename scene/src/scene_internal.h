@@ -18,7 +18,7 @@ namespace svolod::scene {
 // only the renderer uses (an SVO stores none).
 struct MaterialEntry {
   baker::Material material;
-  runtime::Vec3 emission{0, 0, 0};
+  Vec3f emission{0, 0, 0};
 };
 
 // What a scene says about one mesh asset beyond its file.
@@ -35,9 +35,8 @@ struct MeshOverrides {
 MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOverrides& o);
 
 // T * R * S with R a rotation of angle_degrees = rotate[3] about the axis rotate[0..2].
-runtime::Transform TranslateRotateScale(runtime::Vec3 t, const std::vector<double>& rotate,
-                                        runtime::Vec3 s);
-double Determinant(const runtime::Transform& t);
+Transform TranslateRotateScale(Vec3f t, const std::vector<double>& rotate, Vec3f s);
+double Determinant(const Transform& t);
 
 // A path in a message (a JSON path, a node path) shortened to its start and end past 160
 // characters: a 300-deep tree's path made a 3 KB error line.

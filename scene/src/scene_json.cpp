@@ -99,12 +99,12 @@ class SceneJsonReader {
     for (std::size_t i = 0; i < count; ++i) out.push_back(Number(j[i], where));
     return out;
   }
-  runtime::Vec3 Vector(const json& j, const std::string& where) const {
+  Vec3f Vector(const json& j, const std::string& where) const {
     const auto v = Numbers(j, 3, where);
     return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
   }
-  runtime::Vec3 Colour(const json& j, const std::string& where) const {
-    const runtime::Vec3 c = Vector(j, where);
+  Vec3f Colour(const json& j, const std::string& where) const {
+    const Vec3f c = Vector(j, where);
     if (c.x < 0 || c.y < 0 || c.z < 0) Fail(where, "colours must not be negative");
     return c;
   }
@@ -141,7 +141,7 @@ class SceneJsonReader {
     if (j.contains("focus_distance"))
       c.camera.focus_distance =
           static_cast<float>(NonNegative(j["focus_distance"], "camera.focus_distance"));
-    const runtime::Vec3 forward = c.camera.target - c.camera.eye;
+    const Vec3f forward = c.camera.target - c.camera.eye;
     if (!(Dot(forward, forward) > 0)) Fail("camera", "eye and target coincide");
     if (!(Length(Cross(forward, c.camera.up)) > 1e-6f * Length(forward) * Length(c.camera.up)))
       Fail("camera.up", "must not be parallel to the view direction");
@@ -196,7 +196,7 @@ class SceneJsonReader {
     for (std::size_t i = 0; i < materials.size(); ++i) {
       const std::string where = "materials[" + std::to_string(i) + "]";
       json m = Object(materials[i], where);
-      runtime::Vec3 emission{0, 0, 0};
+      Vec3f emission{0, 0, 0};
       if (m.contains("emission")) {
         emission = Colour(m["emission"], where + ".emission");
         m.erase("emission");
@@ -299,7 +299,7 @@ class SceneJsonReader {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) node.local.m[r][c] = static_cast<float>(v[r * 4 + c]);
     } else {
-      runtime::Vec3 t{0, 0, 0}, s{1, 1, 1};
+      Vec3f t{0, 0, 0}, s{1, 1, 1};
       std::vector<double> rotate = {0, 1, 0, 0};
       if (j.contains("translate")) t = Vector(j["translate"], where + ".translate");
       if (j.contains("scale")) s = Vector(j["scale"], where + ".scale");

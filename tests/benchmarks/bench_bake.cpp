@@ -130,7 +130,7 @@ void BM_RaysVsRawEmbree(benchmark::State& state) {
   }
   const auto vres = static_cast<std::uint32_t>(state.range(0));
   const svolod::baker::PolyMesh cage = svolod::baker::ImportMesh(input);
-  const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(cage.positions);
+  const svolod::Box3f b = svolod::baker::ComputeBounds(cage.positions);
   float size = 0;
   for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
   svolod::baker::TessellateOptions tess;
@@ -221,7 +221,7 @@ BENCHMARK(BM_MillionTriangles)
     ->UseRealTime();
 
 float LargestExtent(const svolod::baker::TriangleMesh& mesh) {
-  const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
+  const svolod::Box3f b = svolod::baker::ComputeBounds(mesh.positions);
   float size = 0;
   for (int a = 0; a < 3; ++a) size = std::max(size, b.max[a] - b.min[a]);
   return size;
@@ -239,7 +239,7 @@ struct EmbreeFloor {
 EmbreeFloor MeasureEmbreeFloor(const svolod::baker::TriangleMesh& mesh, std::uint32_t vres) {
   using Clock = std::chrono::steady_clock;
   EmbreeFloor floor;
-  const svolod::baker::Bounds3 b = svolod::baker::ComputeBounds(mesh.positions);
+  const svolod::Box3f b = svolod::baker::ComputeBounds(mesh.positions);
   const float size = 1.001f * LargestExtent(mesh);
   const float spacing = size / static_cast<float>(vres);
   RTCDevice device = rtcNewDevice(nullptr);

@@ -62,12 +62,12 @@ std::unique_ptr<Scenes> MakeScenes(const ModelSpec& spec) {
       baker::Tessellate(cage, {spec.level, 0, 6, false}, &textures, nullptr);
   auto s = std::make_unique<Scenes>();
   s->triangle_count = mesh.triangles.size();
-  std::vector<runtime::Vec3> positions;
+  std::vector<Vec3f> positions;
   for (const auto& p : mesh.positions) positions.push_back({p[0], p[1], p[2]});
   const runtime::DisneyMaterial material;
   s->triangles = std::make_unique<runtime::RenderScene>();
   s->triangles->AddTriangles(positions, {}, mesh.triangles, {}, {&material, 1},
-                             runtime::Transform::Identity());
+                             Transform::Identity());
   s->triangles->Commit();
   baker::MeshBakeOptions bake;
   bake.vres = 256;
@@ -79,7 +79,7 @@ std::unique_ptr<Scenes> MakeScenes(const ModelSpec& spec) {
       fs::temp_directory_path() / ("svolod-bench-render-" + std::to_string(getpid()) + ".svo");
   format::WriteFileAtomically(file, bytes);
   s->svo = std::make_unique<runtime::RenderScene>();
-  s->svo->AddSvo(runtime::SvoObject::Open(file), runtime::Transform::Identity());
+  s->svo->AddSvo(runtime::SvoObject::Open(file), Transform::Identity());
   s->svo->Commit();
   fs::remove(file);  // the mapping keeps the data alive
   s->camera = runtime::FrameBounds(s->triangles->bounds_min(), s->triangles->bounds_max());
@@ -190,12 +190,12 @@ BENCHMARK(BM_Render)
 // the facing n_geom), cosine-weighted about it (n + a uniform unit vector), the cone's width the
 // footprint at the hit.
 runtime::SceneRay Scatter(const runtime::SceneHit& hit, const runtime::SceneRay& incoming,
-                          runtime::Vec3 jitter, float spread, float epsilon) {
-  runtime::Vec3 n = hit.n_geom;
-  const bool flipped = runtime::Dot(n, incoming.direction) > 0;
+                          Vec3f jitter, float spread, float epsilon) {
+  Vec3f n = hit.n_geom;
+  const bool flipped = Dot(n, incoming.direction) > 0;
   if (flipped) n = -n;
   runtime::SceneRay r = runtime::SpawnRay(hit, n, flipped, epsilon);
-  r.direction = runtime::Normalize(n + jitter);
+  r.direction = Normalize(n + jitter);
   r.width = incoming.width + hit.t * incoming.spread;
   r.spread = spread;
   return r;
@@ -216,21 +216,21 @@ std::vector<runtime::SceneRay> BenchRays(const Scenes& scenes, const runtime::Re
                                          RayKind kind) {
   constexpr int kWidth = 640, kHeight = 480, kTile = 16;
   const runtime::Camera& camera = scenes.camera;
-  const runtime::Vec3 forward = runtime::Normalize(camera.target - camera.eye);
-  const runtime::Vec3 right = runtime::Normalize(runtime::Cross(forward, camera.up));
-  const runtime::Vec3 up = runtime::Cross(right, forward);
+  const Vec3f forward = Normalize(camera.target - camera.eye);
+  const Vec3f right = Normalize(Cross(forward, camera.up));
+  const Vec3f up = Cross(right, forward);
   const float tan_half = std::tan(0.5f * camera.vertical_fov_degrees * 3.14159265f / 180);
   const float pixel_spread = 2 * tan_half / kHeight;
   const float epsilon =
-      1e-5f * runtime::Length(scenes.triangles->bounds_max() - scenes.triangles->bounds_min());
+      1e-5f * Length(scenes.triangles->bounds_max() - scenes.triangles->bounds_min());
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0, 1);
   std::normal_distribution<float> g;
   auto unit = [&] {
-    runtime::Vec3 d;
+    Vec3f d;
     do d = {g(rng), g(rng), g(rng)};
-    while (runtime::Length(d) < 1e-3f);
-    return runtime::Normalize(d);
+    while (Length(d) < 1e-3f);
+    return Normalize(d);
   };
   std::vector<runtime::SceneRay> out;
   for (int ty = 0; ty < kHeight; ty += kTile)
@@ -242,9 +242,9 @@ std::vector<runtime::SceneRay> BenchRays(const Scenes& scenes, const runtime::Re
           const float sx = (2 * (static_cast<float>(x) + u(rng)) / kWidth - 1) * tan_half *
                            (static_cast<float>(kWidth) / kHeight);
           const float sy = (1 - 2 * (static_cast<float>(y) + u(rng)) / kHeight) * tan_half;
-          primary.direction = runtime::Normalize(forward + right * sx + up * sy);
+          primary.direction = Normalize(forward + right * sx + up * sy);
           primary.spread = pixel_spread;
-          const runtime::Vec3 jitter = unit(), jitter2 = unit();
+          const Vec3f jitter = unit(), jitter2 = unit();
           const auto hit = scene.Intersect(primary);
           if (kind == kCameraMiss) {
             if (!hit) out.push_back(primary);

@@ -117,7 +117,7 @@ std::vector<std::string> WithOutputsAndSeed(std::vector<std::string> args, const
 }
 
 // The camera that frames the asset's bounding sphere at `size` px in a (2 size)^2 image.
-std::string FramingCamera(const baker::Bounds3& b) {
+std::string FramingCamera(const Box3f& b) {
   double c[3], r2 = 0;
   for (int a = 0; a < 3; ++a) {
     c[a] = 0.5 * (b.min[a] + b.max[a]);

@@ -14,7 +14,6 @@ namespace svolod::tools {
 namespace {
 
 using baker::TriangleMesh;
-using baker::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -68,10 +67,10 @@ void AppendMesh(TriangleMesh& to, const TriangleMesh& from, std::uint32_t materi
 }
 
 // An oriented box: centre, three half-axes.
-TriangleMesh OrientedBox(const Vec3& c, const Vec3& a, const Vec3& b, const Vec3& d) {
+TriangleMesh OrientedBox(const Vec3f& c, const Vec3f& a, const Vec3f& b, const Vec3f& d) {
   TriangleMesh m;
   for (int k = 0; k < 8; ++k) {
-    Vec3 p = c;
+    Vec3f p = c;
     for (int i = 0; i < 3; ++i)
       p[i] += (k & 1 ? a[i] : -a[i]) + (k & 2 ? b[i] : -b[i]) + (k & 4 ? d[i] : -d[i]);
     m.positions.push_back(p);
@@ -86,19 +85,12 @@ TriangleMesh OrientedBox(const Vec3& c, const Vec3& a, const Vec3& b, const Vec3
 }
 
 // A tube of `sides` around the segment p0-p1 (a wire, a stem, a bolt), capped.
-TriangleMesh Tube(const Vec3& p0, const Vec3& p1, float radius, int sides) {
-  Vec3 axis{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-  const float len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  for (float& x : axis) x /= len;
-  Vec3 u = std::abs(axis[0]) < 0.9f ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-  Vec3 v{axis[1] * u[2] - axis[2] * u[1], axis[2] * u[0] - axis[0] * u[2],
-         axis[0] * u[1] - axis[1] * u[0]};
-  const float vl = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  for (float& x : v) x /= vl;
-  u = {v[1] * axis[2] - v[2] * axis[1], v[2] * axis[0] - v[0] * axis[2],
-       v[0] * axis[1] - v[1] * axis[0]};
+TriangleMesh Tube(const Vec3f& p0, const Vec3f& p1, float radius, int sides) {
+  const Vec3f axis = Normalize(p1 - p0);
+  const Vec3f v = Normalize(Cross(axis, std::abs(axis.x) < 0.9f ? Vec3f{1, 0, 0} : Vec3f{0, 1, 0}));
+  const Vec3f u = Cross(v, axis);
   TriangleMesh m;
-  for (const Vec3& end : {p0, p1}) {
+  for (const Vec3f& end : {p0, p1}) {
     for (int s = 0; s < sides; ++s) {
       const double a = 2 * kPi * s / sides;
       const auto ca = static_cast<float>(std::cos(a)), sa = static_cast<float>(std::sin(a));
@@ -207,15 +199,16 @@ BenchAsset Foliage(const std::filesystem::path& dir, bool quick) {
   for (int k = 0; k < leaves; ++k) {
     const float y = 0.2f + 1.8f * unit(rng);
     const float a = static_cast<float>(2 * kPi) * unit(rng), tilt = 0.3f + 0.6f * unit(rng);
-    const Vec3 dir_out{std::cos(a) * std::cos(tilt), std::sin(tilt) * 0.5f,
-                       std::sin(a) * std::cos(tilt)};
+    const Vec3f dir_out{std::cos(a) * std::cos(tilt), std::sin(tilt) * 0.5f,
+                        std::sin(a) * std::cos(tilt)};
     const float len = 0.35f * (0.6f + 0.4f * unit(rng)), width = 0.35f * len;
-    const Vec3 side{-std::sin(a), 0, std::cos(a)};
+    const Vec3f side{-std::sin(a), 0, std::cos(a)};
     // The leaf blade: a diamond of 4 triangles per side, 0.002 thick.
-    const Vec3 base{0, y, 0};
-    const Vec3 tip{base[0] + len * dir_out[0], base[1] + len * dir_out[1],
-                   base[2] + len * dir_out[2]};
-    const Vec3 mid{0.5f * (base[0] + tip[0]), 0.5f * (base[1] + tip[1]), 0.5f * (base[2] + tip[2])};
+    const Vec3f base{0, y, 0};
+    const Vec3f tip{base[0] + len * dir_out[0], base[1] + len * dir_out[1],
+                    base[2] + len * dir_out[2]};
+    const Vec3f mid{0.5f * (base[0] + tip[0]), 0.5f * (base[1] + tip[1]),
+                    0.5f * (base[2] + tip[2])};
     TriangleMesh leaf;
     for (const float offset : {0.001f, -0.001f}) {
       const auto b = static_cast<std::uint32_t>(leaf.positions.size());

@@ -35,7 +35,7 @@ constexpr float kAutoVoxelsAcross = 256;
 baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int* level,
                                        std::string* warning) {
   const baker::PolyMesh cage = baker::ImportMesh(input);
-  const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+  const Box3f b = baker::ComputeBounds(cage.positions);
   const float extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
   baker::TessellateOptions tess;
   tess.allow_nonmanifold = true;

@@ -15,9 +15,9 @@ namespace svolod::tools {
 
 namespace {
 
-void Grow(ReadInputs& read, runtime::Vec3 lo, runtime::Vec3 hi) {
-  runtime::Vec3& a = read.bounds_min;
-  runtime::Vec3& b = read.bounds_max;
+void Grow(ReadInputs& read, Vec3f lo, Vec3f hi) {
+  Vec3f& a = read.bounds_min;
+  Vec3f& b = read.bounds_max;
   a = {std::min(a.x, lo.x), std::min(a.y, lo.y), std::min(a.z, lo.z)};
   b = {std::max(b.x, hi.x), std::max(b.y, hi.y), std::max(b.z, hi.z)};
 }
@@ -32,15 +32,15 @@ ReadInputs ReadRenderInputs(const std::vector<std::string>& inputs, runtime::Ren
       auto svo = runtime::SvoObject::Open(path);
       const auto b = svo->bounds();
       Grow(read, {b.min[0], b.min[1], b.min[2]}, {b.max[0], b.max[1], b.max[2]});
-      scene.AddSvo(std::move(svo), runtime::Transform::Identity());
+      scene.AddSvo(std::move(svo), Transform::Identity());
       ++stats.svos;
       continue;
     }
     baker::PolyMesh cage = baker::ImportMesh(path);
     stats.warnings.insert(stats.warnings.end(), cage.warnings.begin(), cage.warnings.end());
-    const baker::Bounds3 b = baker::ComputeBounds(cage.positions);
+    const Box3f b = baker::ComputeBounds(cage.positions);
     Grow(read, {b.min[0], b.min[1], b.min[2]}, {b.max[0], b.max[1], b.max[2]});
-    scene::Box3& box = read.cage_bounds.emplace_back();
+    Box3d& box = read.cage_bounds.emplace_back();
     for (int a = 0; a < 3; ++a) box.min[a] = b.min[a], box.max[a] = b.max[a];
     read.mesh_paths.push_back(path);
     read.cages.push_back(std::move(cage));
@@ -73,7 +73,7 @@ void AddRenderMeshes(ReadInputs& read, const runtime::Camera& camera, int width,
     cage = {};  // the cage is no longer needed once tessellated
     const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
     scene.AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
-                       rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
+                       rm.materials, Transform::Identity(), rm.corner_uvs, rm.textures);
     stats.subdiv_levels.push_back(report.level);
     ++stats.meshes;
   }
@@ -103,7 +103,7 @@ std::uint64_t RenderedTriangleBytes(const baker::TriangleMesh& mesh) {
   runtime::RenderScene scene;
   const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
   scene.AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
-                     rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
+                     rm.materials, Transform::Identity(), rm.corner_uvs, rm.textures);
   scene.Commit();
   return scene.memory().triangle_bytes;
 }

@@ -27,8 +27,8 @@ struct SceneInputStats {
 struct ReadInputs {
   std::vector<std::filesystem::path> mesh_paths;
   std::vector<baker::PolyMesh> cages;
-  std::vector<scene::Box3> cage_bounds;  // per cage, for its pixel-sized tessellation
-  runtime::Vec3 bounds_min{1e30f, 1e30f, 1e30f}, bounds_max{-1e30f, -1e30f, -1e30f};
+  std::vector<Box3d> cage_bounds;  // per cage, for its pixel-sized tessellation
+  Vec3f bounds_min{1e30f, 1e30f, 1e30f}, bounds_max{-1e30f, -1e30f, -1e30f};
 };
 
 // Reads every input: adds the .svo files to `scene` and imports the meshes. Throws

@@ -76,7 +76,7 @@ std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size
 }
 
 runtime::Camera ChooseCamera(const SceneViewOptions& o, const std::optional<scene::CameraSpec>& own,
-                             runtime::Vec3 lo, runtime::Vec3 hi) {
+                             Vec3f lo, Vec3f hi) {
   runtime::Camera camera = runtime::FrameBounds(lo, hi);
   if (own) camera = own->camera;
   if (const auto c = ParseFloats(o.camera, 10)) {
@@ -130,8 +130,7 @@ SceneView ResolveSceneView(const SceneViewOptions& o, scene::Scene& s, const std
     }
   if (!(lo[0] <= hi[0])) throw baker::InputError(input + ": the scene instances no mesh");
   const auto vec = [](const double* v) {
-    return runtime::Vec3{static_cast<float>(v[0]), static_cast<float>(v[1]),
-                         static_cast<float>(v[2])};
+    return Vec3f{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
   };
   prepare.camera = ChooseCamera(o, s.camera, vec(lo), vec(hi));
   CheckCamera(prepare.camera, o.camera.empty() ? input + ": camera" : "--camera");

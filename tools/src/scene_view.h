@@ -41,7 +41,7 @@ std::optional<std::vector<float>> ParseFloats(const std::string& text, std::size
 // The camera: --camera (ten numbers, already checked), else the scene's, else one framing the
 // bounds; the lens from the command line over the scene's.
 runtime::Camera ChooseCamera(const SceneViewOptions& o, const std::optional<scene::CameraSpec>& own,
-                             runtime::Vec3 lo, runtime::Vec3 hi);
+                             Vec3f lo, Vec3f hi);
 
 // Throws InputError "<where>: <problem>" for a camera the tracer cannot use.
 void CheckCamera(const runtime::Camera& camera, const std::string& where);

@@ -17,7 +17,7 @@ std::uint64_t SectionSize(const SvoFile& f, SectionKind kind) {
   return s ? s->size : 0;
 }
 
-json Vec(format::Vec3f v) {
+json Vec(Vec3f v) {
   return json::array({v.x, v.y, v.z});
 }
 

@@ -85,7 +85,8 @@ static std::string LowerExtension(const std::filesystem::path& path) {
 static void CheckMesh(const std::filesystem::path& path, PolyMesh& mesh) {
   if (mesh.face_sizes.empty()) Fail(path, "no faces (svolod bakes surfaces)");
   for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-    for (float c : mesh.positions[v]) {
+    for (int a = 0; a < 3; ++a) {
+      const float c = mesh.positions[v][a];
       if (!std::isfinite(c)) Fail(path, "vertex " + std::to_string(v) + " is not finite");
       if (std::abs(c) > format::kMaxCoordinate)
         Fail(path, "vertex " + std::to_string(v) + " has the coordinate " + std::to_string(c) +

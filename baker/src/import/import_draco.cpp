@@ -130,12 +130,12 @@ PolyMesh ImportDraco(const std::filesystem::path& path) {
   PolyMesh mesh;
   mesh.positions.resize(position->size());
   for (draco::AttributeValueIndex i(0); i < static_cast<std::uint32_t>(position->size()); ++i)
-    if (!position->ConvertValue<float>(i, 3, mesh.positions[i.value()].data()))
+    if (!position->ConvertValue<float>(i, 3, &mesh.positions[i.value()].x))
       Fail(path, "POSITION values cannot be read as floats");
   if (texcoord) {
     mesh.uvs.resize(texcoord->size());
     for (draco::AttributeValueIndex i(0); i < static_cast<std::uint32_t>(texcoord->size()); ++i)
-      if (!texcoord->ConvertValue<float>(i, 2, mesh.uvs[i.value()].data()))
+      if (!texcoord->ConvertValue<float>(i, 2, &mesh.uvs[i.value()].x))
         Fail(path, "TEX_COORD values cannot be read as floats");
   }
 

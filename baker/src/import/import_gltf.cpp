@@ -76,8 +76,9 @@ double Determinant3(const Matrix& m) {
 
 // One primitive's vertices before welding and transformation.
 struct Primitive {
-  std::vector<Vec3> positions;
-  std::vector<Vec2> uvs;  // empty or one per position, glTF convention (v down)
+  // As the accessors hold them: read in place by ConvertValue and hashed by their bits.
+  std::vector<std::array<float, 3>> positions;
+  std::vector<std::array<float, 2>> uvs;  // empty or one per position, glTF convention (v down)
   std::vector<std::uint32_t> indices;
 };
 
@@ -490,11 +491,11 @@ class GltfImporter {
     return m;
   }
 
-  Vec3 Transform(const Matrix& m, const Vec3& p) {
-    Vec3 q;
-    for (std::size_t r = 0; r < 3; ++r)
-      q[r] = static_cast<float>(m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
-    return q;
+  Vec3f Transform(const Matrix& m, const std::array<float, 3>& p) {
+    const auto row = [&](std::size_t r) {
+      return static_cast<float>(m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
+    };
+    return {row(0), row(1), row(2)};
   }
 
   void Append(const Primitive& prim, const Matrix& world, std::uint32_t material) {

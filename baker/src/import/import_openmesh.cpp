@@ -29,11 +29,11 @@ class UvTable {
     if (inserted) uvs_.push_back({uv[0], uv[1]});
     return it->second;
   }
-  std::vector<Vec2>& uvs() { return uvs_; }
+  std::vector<Vec2f>& uvs() { return uvs_; }
 
  private:
   std::unordered_map<std::uint64_t, std::uint32_t> index_;
-  std::vector<Vec2> uvs_;
+  std::vector<Vec2f> uvs_;
 };
 
 // What OpenMesh's readers parse, received straight into face-vertex arrays: no halfedge
@@ -51,7 +51,7 @@ class PlainImporter final : public OpenMesh::IO::BaseImporter {
   using FaceHandle = OpenMesh::FaceHandle;
   using HalfedgeHandle = OpenMesh::HalfedgeHandle;
 
-  std::vector<Vec3> positions;
+  std::vector<svolod::Vec3f> positions;
   std::vector<std::uint32_t> face_sizes, face_starts, face_vertices;
   std::vector<Vec2f> corner_uvs;  // parallel to face_vertices once any face has texcoords
   std::vector<Vec2f> vertex_uvs;  // parallel to positions once any vertex has one

@@ -15,7 +15,7 @@ std::vector<std::uint32_t> WeldByPosition(const TriangleMesh& mesh, std::size_t*
   std::vector<std::uint32_t> remap(mesh.positions.size());
   *welded_count =
       meshopt_generateVertexRemap(remap.data(), nullptr, mesh.positions.size(),
-                                  mesh.positions.data(), mesh.positions.size(), sizeof(Vec3));
+                                  mesh.positions.data(), mesh.positions.size(), sizeof(Vec3f));
   return remap;
 }
 
@@ -49,7 +49,7 @@ bool Stalled(std::size_t index_count, std::size_t target_indices) {
 // instead of jumping to sloppy's grid. Returns the kept indices; error is relative (to the mesh
 // extent).
 std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& indices,
-                                           const std::vector<Vec3>& positions,
+                                           const std::vector<Vec3f>& positions,
                                            std::size_t target_triangles, bool lock_border,
                                            float* error, bool* sloppy) {
   const std::size_t target_indices = 3 * target_triangles;
@@ -59,8 +59,8 @@ std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& ind
   for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
     std::vector<std::uint32_t> simpler(out.size());
     float pass_error = 0;
-    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), positions[0].data(),
-                                    positions.size(), sizeof(Vec3), target_indices,
+    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), &positions[0].x,
+                                    positions.size(), sizeof(Vec3f), target_indices,
                                     /*target_error=*/1.0f, options, &pass_error));
     *error = std::max(*error, pass_error);
     out = std::move(simpler);
@@ -70,8 +70,8 @@ std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& ind
   std::vector<std::uint32_t> coarser(out.size());
   float sloppy_error = 0;
   const std::size_t m =
-      meshopt_simplifySloppy(coarser.data(), out.data(), out.size(), positions[0].data(),
-                             positions.size(), sizeof(Vec3), target_indices, 1.0f, &sloppy_error);
+      meshopt_simplifySloppy(coarser.data(), out.data(), out.size(), &positions[0].x,
+                             positions.size(), sizeof(Vec3f), target_indices, 1.0f, &sloppy_error);
   if (m == 0) return out;  // sloppy may take a mesh of small pieces to nothing
   coarser.resize(m);
   *error = std::max(*error, sloppy_error);
@@ -93,10 +93,10 @@ TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& optio
 
   std::size_t welded_count = 0;
   const std::vector<std::uint32_t> remap = WeldByPosition(mesh, &welded_count);
-  std::vector<Vec3> welded(welded_count);
+  std::vector<Vec3f> welded(welded_count);
   meshopt_remapVertexBuffer(welded.data(), mesh.positions.data(), mesh.positions.size(),
-                            sizeof(Vec3), remap.data());
-  const float scale = meshopt_simplifyScale(welded[0].data(), welded.size(), sizeof(Vec3));
+                            sizeof(Vec3f), remap.data());
+  const float scale = meshopt_simplifyScale(&welded[0].x, welded.size(), sizeof(Vec3f));
 
   // Each material gets its share of the target, at least one triangle.
   const std::vector<std::vector<std::uint32_t>> by_material = IndicesByMaterial(mesh, remap);
@@ -139,9 +139,9 @@ TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& optio
   }
   // UVs, one per corner as TriangleMesh keeps them: the first corner's of each kept vertex.
   if (!mesh.corner_uvs.empty()) {
-    std::vector<Vec2> vertex_uv(out.positions.size());
+    std::vector<Vec2f> vertex_uv(out.positions.size());
     std::vector<char> has_uv(welded_count, 0);
-    std::vector<Vec2> welded_uv(welded_count);
+    std::vector<Vec2f> welded_uv(welded_count);
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c) {
         const std::uint32_t w = remap[mesh.triangles[t][static_cast<std::size_t>(c)]];

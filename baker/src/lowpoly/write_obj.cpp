@@ -25,13 +25,13 @@ void AppendMap(std::string& out, const char* key, const std::string& file) {
 std::string ObjText(const TriangleMesh& mesh, const std::string& mtl_file) {
   std::string out = "# svolod lowpoly: " + std::to_string(mesh.triangles.size()) + " triangles\n";
   out += "mtllib " + mtl_file + "\n";
-  for (const Vec3& p : mesh.positions) Append(out, "v %.9g %.9g %.9g\n", p[0], p[1], p[2]);
+  for (const Vec3f& p : mesh.positions) Append(out, "v %.9g %.9g %.9g\n", p[0], p[1], p[2]);
   const bool normals = mesh.normals.size() == mesh.positions.size();
   if (normals)
-    for (const Vec3& n : mesh.normals) Append(out, "vn %.6g %.6g %.6g\n", n[0], n[1], n[2]);
+    for (const Vec3f& n : mesh.normals) Append(out, "vn %.6g %.6g %.6g\n", n[0], n[1], n[2]);
   const bool uvs = mesh.corner_uvs.size() == 3 * mesh.triangles.size();
   if (uvs)
-    for (const Vec2& uv : mesh.corner_uvs) Append(out, "vt %.9g %.9g\n", uv[0], uv[1]);
+    for (const Vec2f& uv : mesh.corner_uvs) Append(out, "vt %.9g %.9g\n", uv[0], uv[1]);
   for (std::size_t m = 0; m < std::max<std::size_t>(1, mesh.materials.size()); ++m) {
     bool named = false;
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {

@@ -24,8 +24,8 @@ void EmbreeScene::CoverageFilter(const RTCFilterFunctionNArguments* args) {
     if (!m.textures.alpha.empty() && self->textures_ && !mesh.corner_uvs.empty()) {
       const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
       const float w = 1 - u - v;
-      const Vec2 &a = mesh.corner_uvs[3 * tri], &b = mesh.corner_uvs[3 * tri + 1],
-                 &c = mesh.corner_uvs[3 * tri + 2];
+      const Vec2f &a = mesh.corner_uvs[3 * tri], &b = mesh.corner_uvs[3 * tri + 1],
+                  &c = mesh.corner_uvs[3 * tri + 2];
       try {
         alpha *= self->textures_->LookupAlpha(m.textures.alpha, w * a[0] + u * b[0] + v * c[0],
                                               w * a[1] + u * b[1] + v * c[1], 0,
@@ -78,17 +78,17 @@ void EmbreeScene::Rebuild(std::size_t first, std::size_t count) {
   // Embree reads a vertex buffer's last element with a 16-byte load: vertices are shared only
   // where the vector's capacity covers the 4 bytes past its end (BakeTriangleMesh reserves
   // them), else copied into a buffer of Embree's, which pads.
-  static_assert(sizeof(Vec3) == 3 * sizeof(float) &&
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float) &&
                 sizeof(mesh.triangles[0]) == 3 * sizeof(unsigned));
   if (mesh.positions.capacity() > mesh.positions.size()) {
     rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               mesh.positions.data(), 0, sizeof(Vec3), mesh.positions.size());
+                               mesh.positions.data(), 0, sizeof(Vec3f), mesh.positions.size());
   } else {
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX,
-                                                                 0, RTC_FORMAT_FLOAT3, sizeof(Vec3),
-                                                                 mesh.positions.size()));
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                sizeof(Vec3f), mesh.positions.size()));
     if (vertices)
-      std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
+      std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));
   }
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                              mesh.triangles.data(), first * sizeof(mesh.triangles[0]),

@@ -22,16 +22,7 @@ namespace svolod::baker {
 
 namespace {
 
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-float Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 Normalize(const Vec3& v, const Vec3& fallback) {
+Vec3f NormalizeOr(const Vec3f& v, const Vec3f& fallback) {
   const float len = std::sqrt(Dot(v, v));
   if (!(len > 0) || !std::isfinite(len)) return fallback;
   const float inv = 1 / len;  // one division per hit and normal, not three
@@ -66,23 +57,23 @@ class HitShader {
   // ng: Embree's unnormalized geometric normal, (p1 - p0) x (p2 - p0), as ours: reading it from
   // the hit saves loading the three corners (cache misses on a large mesh) unless a normal map
   // needs the edges.
-  SurfaceSample Shade(std::uint32_t tri, float u, float v, const Vec3& p, const Vec3& ng) const {
+  SurfaceSample Shade(std::uint32_t tri, float u, float v, const Vec3f& p, const Vec3f& ng) const {
     const auto& t = mesh_.triangles[tri];
     const float w = 1 - u - v;
     SurfaceSample s{};
     s.p = p;
     s.material = mesh_.triangle_materials.empty() ? 0 : mesh_.triangle_materials[tri];
-    s.n_geom = Normalize(ng, {0, 0, 1});
+    s.n_geom = NormalizeOr(ng, {0, 0, 1});
     s.n_shade = s.n_geom;
     if (!mesh_.normals.empty()) {
-      const Vec3 &n0 = mesh_.normals[t[0]], &n1 = mesh_.normals[t[1]], &n2 = mesh_.normals[t[2]];
-      s.n_shade = Normalize({w * n0[0] + u * n1[0] + v * n2[0], w * n0[1] + u * n1[1] + v * n2[1],
-                             w * n0[2] + u * n1[2] + v * n2[2]},
-                            s.n_geom);
+      const Vec3f &n0 = mesh_.normals[t[0]], &n1 = mesh_.normals[t[1]], &n2 = mesh_.normals[t[2]];
+      s.n_shade = NormalizeOr({w * n0[0] + u * n1[0] + v * n2[0], w * n0[1] + u * n1[1] + v * n2[1],
+                               w * n0[2] + u * n1[2] + v * n2[2]},
+                              s.n_geom);
     }
     if (!mesh_.corner_uvs.empty()) {
-      const Vec2 &a = mesh_.corner_uvs[3 * tri], &b = mesh_.corner_uvs[3 * tri + 1],
-                 &c = mesh_.corner_uvs[3 * tri + 2];
+      const Vec2f &a = mesh_.corner_uvs[3 * tri], &b = mesh_.corner_uvs[3 * tri + 1],
+                  &c = mesh_.corner_uvs[3 * tri + 2];
       s.uv = {w * a[0] + u * b[0] + v * c[0], w * a[1] + u * b[1] + v * c[1]};
       const float du1 = b[0] - a[0], dv1 = b[1] - a[1], du2 = c[0] - a[0], dv2 = c[1] - a[1];
       const float uv_area = 0.5f * std::abs(du1 * dv2 - du2 * dv1);
@@ -90,35 +81,35 @@ class HitShader {
       s.uv_footprint = area > 0 ? std::sqrt(uv_area / area) * spacing_ : 0;
       const std::string& normal_map = mesh_.materials[s.material].textures.normal;
       if (!normal_map.empty() && textures_ && uv_area > 0) {
-        const Vec3& p0 = mesh_.positions[t[0]];
-        const Vec3 e1 = Sub(mesh_.positions[t[1]], p0), e2 = Sub(mesh_.positions[t[2]], p0);
+        const Vec3f& p0 = mesh_.positions[t[0]];
+        const Vec3f e1 = mesh_.positions[t[1]] - p0, e2 = mesh_.positions[t[2]] - p0;
         s.n_shade = ApplyNormalMap(normal_map, s, e1, e2, du1, dv1, du2, dv2);
       }
     }
     // n_shade describes the same side of the surface as n_geom.
-    if (Dot(s.n_shade, s.n_geom) < 0) s.n_shade = {-s.n_shade[0], -s.n_shade[1], -s.n_shade[2]};
+    if (Dot(s.n_shade, s.n_geom) < 0) s.n_shade = -s.n_shade;
     return s;
   }
 
  private:
   // Tangent-space normal map: the tangent frame follows the UV parametrization (dp/du, dp/dv).
-  Vec3 ApplyNormalMap(const std::string& map, const SurfaceSample& s, const Vec3& e1,
-                      const Vec3& e2, float du1, float dv1, float du2, float dv2) const {
+  Vec3f ApplyNormalMap(const std::string& map, const SurfaceSample& s, const Vec3f& e1,
+                       const Vec3f& e2, float du1, float dv1, float du2, float dv2) const {
     const float r = 1.0f / (du1 * dv2 - du2 * dv1);
-    Vec3 tangent = {(e1[0] * dv2 - e2[0] * dv1) * r, (e1[1] * dv2 - e2[1] * dv1) * r,
-                    (e1[2] * dv2 - e2[2] * dv1) * r};
-    const Vec3 bitangent_uv = {(e2[0] * du1 - e1[0] * du2) * r, (e2[1] * du1 - e1[1] * du2) * r,
-                               (e2[2] * du1 - e1[2] * du2) * r};
-    const Vec3& n = s.n_shade;
+    Vec3f tangent = {(e1[0] * dv2 - e2[0] * dv1) * r, (e1[1] * dv2 - e2[1] * dv1) * r,
+                     (e1[2] * dv2 - e2[2] * dv1) * r};
+    const Vec3f bitangent_uv = {(e2[0] * du1 - e1[0] * du2) * r, (e2[1] * du1 - e1[1] * du2) * r,
+                                (e2[2] * du1 - e1[2] * du2) * r};
+    const Vec3f& n = s.n_shade;
     const float tn = Dot(tangent, n);
-    tangent = Normalize({tangent[0] - tn * n[0], tangent[1] - tn * n[1], tangent[2] - tn * n[2]},
-                        {1, 0, 0});
-    Vec3 bitangent = Cross(n, tangent);
-    if (Dot(bitangent, bitangent_uv) < 0) bitangent = {-bitangent[0], -bitangent[1], -bitangent[2]};
+    tangent = NormalizeOr({tangent[0] - tn * n[0], tangent[1] - tn * n[1], tangent[2] - tn * n[2]},
+                          {1, 0, 0});
+    Vec3f bitangent = Cross(n, tangent);
+    if (Dot(bitangent, bitangent_uv) < 0) bitangent = -bitangent;
     float rgb[3];
     textures_->Lookup(map, s.uv[0], s.uv[1], s.uv_footprint, 3, rgb);
     const float x = 2 * rgb[0] - 1, y = 2 * rgb[1] - 1, z = 2 * rgb[2] - 1;
-    return Normalize(
+    return NormalizeOr(
         {x * tangent[0] + y * bitangent[0] + z * n[0], x * tangent[1] + y * bitangent[1] + z * n[1],
          x * tangent[2] + y * bitangent[2] + z * n[2]},
         n);
@@ -170,7 +161,7 @@ struct RayGrid {
   std::uint32_t grid = 0;  // rays per side of the root cube
   float spacing = 0;
   std::uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  RayGrid(const Bounds3& bounds, const SampleOptions& options) {
+  RayGrid(const Box3f& bounds, const SampleOptions& options) {
     const auto n = static_cast<std::uint64_t>(
         std::ceil(std::sqrt(static_cast<double>(std::max(1u, options.samples_per_voxel)))));
     grid = static_cast<std::uint32_t>(
@@ -196,7 +187,7 @@ std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
   return r;
 }
 
-void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options) {
+void FitRootCube(const Box3f& bounds, std::uint32_t vres, SampleOptions& options) {
   float size = 0;
   for (int a = 0; a < 3; ++a) size = std::max(size, bounds.max[a] - bounds.min[a]);
   options.vres = PowerOfTwoAtLeast(std::max(1u, vres));
@@ -211,7 +202,7 @@ void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& optio
                                          std::max(1u, std::min(vres, options.vres)));
 }
 
-std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options) {
+std::uint64_t SixAxisRayCount(const Box3f& bounds, const SampleOptions& options) {
   const RayGrid g(bounds, options);
   std::uint64_t rays = 0;
   for (int axis = 0; axis < 3; ++axis) {
@@ -275,9 +266,9 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
     // samples, each part one more cast of every ray, cheap since the rays are few. The fewest
     // such parts, not small ones: each build has a cost of its own.
     constexpr std::size_t kMinPartTriangles = std::size_t{1} << 18;
-    const std::size_t mesh_bytes = sizeof(Vec3) * (mesh.positions.size() + mesh.normals.size()) +
+    const std::size_t mesh_bytes = sizeof(Vec3f) * (mesh.positions.size() + mesh.normals.size()) +
                                    sizeof(mesh.triangles[0]) * triangles +
-                                   sizeof(Vec2) * mesh.corner_uvs.size() +
+                                   sizeof(Vec2f) * mesh.corner_uvs.size() +
                                    sizeof(std::uint32_t) * mesh.triangle_materials.size();
     const std::size_t bvh_bytes = kBvhBuildBytesPerTriangle * triangles;
     parts = ray_count * 4 < triangles && triangles > kMinPartTriangles
@@ -465,11 +456,11 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
           const float t = packet.ray.tfar[k];
           ++hits_per_row[r];
           if (options.record_hits) {
-            Vec3 p;
+            Vec3f p;
             p[a] = start_a + static_cast<float>(row.sign) * t;
             p[b] = origin_b[k];
             p[c] = origin_c[k];
-            const Vec3 ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
+            const Vec3f ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
             hits.push_back(
                 shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p, ng));
           }

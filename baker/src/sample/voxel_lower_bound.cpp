@@ -39,7 +39,7 @@ std::uint64_t CoverColumns(const TriangleMesh& mesh, const SampleOptions& option
     if (m < mesh.materials.size() && HasCoverage(mesh.materials[m])) continue;
     Point2 p[3];
     for (int k = 0; k < 3; ++k) {
-      const Vec3& x = mesh.positions[tri[k]];
+      const Vec3f& x = mesh.positions[tri[k]];
       p[k] = {(x[b] - options.root_min[b]) / cell, (x[c] - options.root_min[c]) / cell};
     }
     const double area = EdgeFunction(p[0], p[1], p[2].u, p[2].v);

@@ -55,7 +55,7 @@ struct NodeStats {
 // Does the plane through sample x with normal n_geom pass through the cell (integer coordinates
 // at the finest level)? A first-order test of "the surface continues into that cell".
 bool TangentPlaneCrossesCell(const SurfaceSample& x, const std::uint32_t cell[3],
-                             const Vec3& root_min, double voxel) {
+                             const Vec3f& root_min, double voxel) {
   double d = 0, extent = 0;
   for (int a = 0; a < 3; ++a) {
     const double centre = root_min[a] + (cell[a] + 0.5) * voxel;
@@ -93,7 +93,7 @@ class SortedCodes {
   std::vector<std::uint32_t> start_;
 };
 
-format::Vec3f MeanDirection(const NodeStats& s) {
+Vec3f MeanDirection(const NodeStats& s) {
   const double* v = s.n_geom;
   double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   if (!(len > 1e-9 * s.count())) {  // opposite faces cancelled (a thin sheet): use n_shade
@@ -149,7 +149,7 @@ namespace {
 
 // The finest level's grid over the root cube.
 struct VoxelGrid {
-  Vec3 root_min;
+  Vec3f root_min;
   std::uint32_t vres;
   double voxel;
   // The voxel a sample falls in (clamped to the grid), and where in it, in voxels.
@@ -389,8 +389,8 @@ class NodeFilter {
     const auto r = format::VoxelHalfDiagonal(static_cast<float>(size));
     // The mean geometric normal as the file will decode it: planes and frames use that one.
     const std::uint32_t code = format::EncodeOctahedral(MeanDirection(s));
-    const format::Vec3f n = format::DecodeOctahedral(code);
-    const Normal3 mu = {n.x, n.y, n.z};
+    const Vec3f n = format::DecodeOctahedral(code);
+    const Vec3f mu = {n.x, n.y, n.z};
     format::GeometryRecord& g = records_[i];
     g.normal = code;
     if (options_.contours) {

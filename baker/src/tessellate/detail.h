@@ -16,8 +16,8 @@ namespace svolod::baker::tessellate_detail {
 // normals.cpp: per-vertex sums of the triangles' cross products (area-weighted normals),
 // normalized; zero where they cancel or no triangle uses the vertex. Serial, in triangle order,
 // so the sums are the same on every run.
-std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
-                                      const std::vector<std::array<std::uint32_t, 3>>& triangles);
+std::vector<Vec3f> AreaWeightedNormals(const std::vector<Vec3f>& positions,
+                                       const std::vector<std::array<std::uint32_t, 3>>& triangles);
 
 // limit_surface.cpp: the limit surface of every base face of r on a uniform grid of 2^level
 // segments per edge (Bfr), triangulated, with limit positions, UVs and normals n_shade; points

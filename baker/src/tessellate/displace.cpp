@@ -16,7 +16,7 @@ namespace svolod::baker::tessellate_detail {
 
 namespace {
 
-float UvDistance(const Vec2& a, const Vec2& b) {
+float UvDistance(const Vec2f& a, const Vec2f& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);
 }
 
@@ -72,7 +72,7 @@ void Displace(const std::string& source, TriangleMesh& mesh, TextureCache* textu
           const Material& material = mesh.materials[material_of(t)];
           if (material.textures.displacement.empty()) continue;
           const std::size_t base = 3 * t, c = corner - base;
-          const Vec2& uv = mesh.corner_uvs[corner];
+          const Vec2f& uv = mesh.corner_uvs[corner];
           // Footprint: the shorter UV edge at this corner, i.e. the micro-edge rather than the
           // diagonal of a split quad, so the MIP level matches the tessellation.
           const float width = std::min(UvDistance(uv, mesh.corner_uvs[base + (c + 1) % 3]),
@@ -86,11 +86,11 @@ void Displace(const std::string& source, TriangleMesh& mesh, TextureCache* textu
 
   // n_shade from the displaced surface around every vertex of a displaced triangle (its
   // neighbourhood moved); elsewhere the limit normals stay.
-  const std::vector<Vec3> displaced = AreaWeightedNormals(mesh.positions, mesh.triangles);
+  const std::vector<Vec3f> displaced = AreaWeightedNormals(mesh.positions, mesh.triangles);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     if (!displaces[material_of(t)]) continue;
     for (std::uint32_t v : mesh.triangles[t]) {
-      const Vec3& n = displaced[v];
+      const Vec3f& n = displaced[v];
       if (n[0] != 0 || n[1] != 0 || n[2] != 0) mesh.normals[v] = n;
     }
   }

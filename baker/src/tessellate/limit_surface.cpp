@@ -24,16 +24,9 @@ namespace Bfr = OpenSubdiv::Bfr;
 
 namespace {
 
-float Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-float Length(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
-
 // Fan-triangulates face f with vertex indices fv (and UV indices fuv when given) into out.
 template <class Indices>
-void EmitFan(const Indices& fv, const Indices* fuv, const std::vector<Vec2>& uv_values,
+void EmitFan(const Indices& fv, const Indices* fuv, const std::vector<Vec2f>& uv_values,
              TriangleMesh& out) {
   const int n = static_cast<int>(fv.size());
   for (int i = 1; i + 1 < n; ++i) {
@@ -49,24 +42,24 @@ void EmitFan(const Indices& fv, const Indices* fuv, const std::vector<Vec2>& uv_
 // counter-clockwise faces for interior, boundary, crease and corner vertices alike (checked on
 // the test cages), but comparing with the area-weighted normal of the triangles around the vertex
 // is cheap and guards both the sign and tangents that degenerate (then that normal is used).
-std::vector<Vec3> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3>& du,
-                               const std::vector<Vec3>& dv) {
-  const std::vector<Vec3> polygon = AreaWeightedNormals(mesh.positions, mesh.triangles);
-  std::vector<Vec3> normals(mesh.positions.size());
+std::vector<Vec3f> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3f>& du,
+                                const std::vector<Vec3f>& dv) {
+  const std::vector<Vec3f> polygon = AreaWeightedNormals(mesh.positions, mesh.triangles);
+  std::vector<Vec3f> normals(mesh.positions.size());
   oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, normals.size()),
                             [&](const oneapi::tbb::blocked_range<std::size_t>& range) {
                               for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                                const Vec3& a = du[i];
-                                const Vec3& b = dv[i];
-                                Vec3 n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                                          a[0] * b[1] - a[1] * b[0]};
+                                const Vec3f& a = du[i];
+                                const Vec3f& b = dv[i];
+                                Vec3f n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                           a[0] * b[1] - a[1] * b[0]};
                                 const float len = Length(n);
                                 const float scale = Length(a) * Length(b);
                                 if (!(len > 1e-6f * scale) || !std::isfinite(len)) {
-                                  n = Length(polygon[i]) > 0 ? polygon[i] : Vec3{0, 0, 1};
+                                  n = Length(polygon[i]) > 0 ? polygon[i] : Vec3f{0, 0, 1};
                                 } else {
                                   const float sign = Dot(n, polygon[i]) < 0 ? -1.0f : 1.0f;
-                                  for (float& c : n) c *= sign / len;
+                                  for (int k = 0; k < 3; ++k) n[k] *= sign / len;
                                 }
                                 normals[i] = n;
                               }
@@ -137,8 +130,8 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
                      std::to_string(points) + " vertices, too many");
 
   TriangleMesh out;
-  out.positions.assign(points, Vec3{0, 0, 0});
-  std::vector<Vec3> du(points, Vec3{0, 0, 0}), dv(points, Vec3{0, 0, 0});
+  out.positions.assign(points, Vec3f{0, 0, 0});
+  std::vector<Vec3f> du(points, Vec3f{0, 0, 0}), dv(points, Vec3f{0, 0, 0});
   out.triangles.resize(triangle_begin.back());
   if (r.uvs) out.corner_uvs.resize(3 * out.triangles.size());
   if (!cage.face_materials.empty()) out.triangle_materials.resize(out.triangles.size());
@@ -152,8 +145,8 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
     std::vector<std::uint32_t> ids;
   };
   oneapi::tbb::enumerable_thread_specific<Scratch> scratch;
-  const float* mesh_points = cage.positions.empty() ? nullptr : cage.positions[0].data();
-  const float* mesh_uvs = cage.uvs.empty() ? nullptr : cage.uvs[0].data();
+  const float* mesh_points = cage.positions.empty() ? nullptr : &cage.positions[0].x;
+  const float* mesh_uvs = cage.uvs.empty() ? nullptr : &cage.uvs[0].x;
   oneapi::tbb::parallel_for(
       oneapi::tbb::blocked_range<int>(0, nf, 64),
       [&](const oneapi::tbb::blocked_range<int>& range) {
@@ -176,7 +169,7 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
           s.position.PreparePatchPoints(mesh_points, 3, s.patch.data(), 3);
           auto evaluate = [&](int c, std::uint64_t id) {
             s.position.Evaluate(&s.coords[2 * static_cast<std::size_t>(c)], s.patch.data(), 3,
-                                out.positions[id].data(), du[id].data(), dv[id].data());
+                                &out.positions[id].x, &du[id].x, &dv[id].x);
           };
           // The boundary comes first, corner i then the points of edge i towards corner i + 1.
           const Far::ConstIndexArray fv = base.GetFaceVertices(f);
@@ -236,12 +229,12 @@ TriangleMesh RefineToLimit(const PolyMesh& cage, Refiner& r, int level) {
   std::vector<unsigned int> remap(out.positions.size());
   const std::size_t used = meshopt_optimizeVertexFetchRemap(
       remap.data(), out.triangles.front().data(), 3 * out.triangles.size(), out.positions.size());
-  std::vector<Vec3> reordered(used);
+  std::vector<Vec3f> reordered(used);
   meshopt_remapVertexBuffer(reordered.data(), out.positions.data(), out.positions.size(),
-                            sizeof(Vec3), remap.data());
+                            sizeof(Vec3f), remap.data());
   out.positions.swap(reordered);
-  reordered.assign(used, Vec3{});
-  meshopt_remapVertexBuffer(reordered.data(), out.normals.data(), out.normals.size(), sizeof(Vec3),
+  reordered.assign(used, Vec3f{});
+  meshopt_remapVertexBuffer(reordered.data(), out.normals.data(), out.normals.size(), sizeof(Vec3f),
                             remap.data());
   out.normals.swap(reordered);
   meshopt_remapIndexBuffer(out.triangles.front().data(), out.triangles.front().data(),
@@ -272,7 +265,7 @@ TriangleMesh TriangulateCage(const PolyMesh& cage) {
     start += n;
   }
   out.normals = AreaWeightedNormals(out.positions, out.triangles);
-  for (Vec3& n : out.normals)
+  for (Vec3f& n : out.normals)
     if (n[0] == 0 && n[1] == 0 && n[2] == 0) n = {0, 0, 1};
   return out;
 }

@@ -5,18 +5,18 @@
 
 namespace svolod::baker::tessellate_detail {
 
-std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
-                                      const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+std::vector<Vec3f> AreaWeightedNormals(const std::vector<Vec3f>& positions,
+                                       const std::vector<std::array<std::uint32_t, 3>>& triangles) {
   // The unnormalized cross product is twice the triangle's area times its normal, so summing it
   // weights each face by its area. It is taken in double (the edges of a tiny micro-triangle
   // far from the origin are exact differences there), then summed in the float result itself:
   // a vertex sums its few faces, and a double array beside it was a quarter of a level-0 bake's
   // peak, held while the cage and the mesh both were.
-  std::vector<Vec3> normals(positions.size(), Vec3{0, 0, 0});
+  std::vector<Vec3f> normals(positions.size(), Vec3f{0, 0, 0});
   for (const auto& t : triangles) {
-    const Vec3& a = positions[t[0]];
-    const Vec3& b = positions[t[1]];
-    const Vec3& c = positions[t[2]];
+    const Vec3f& a = positions[t[0]];
+    const Vec3f& b = positions[t[1]];
+    const Vec3f& c = positions[t[2]];
     const double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
     const double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
     const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
@@ -24,10 +24,10 @@ std::vector<Vec3> AreaWeightedNormals(const std::vector<Vec3>& positions,
     for (std::uint32_t v : t)
       for (int k = 0; k < 3; ++k) normals[v][k] += static_cast<float>(n[k]);
   }
-  for (Vec3& n : normals) {
+  for (Vec3f& n : normals) {
     const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
     if (len > 0 && std::isfinite(len))
-      for (float& x : n) x = static_cast<float>(x / len);
+      for (int a = 0; a < 3; ++a) n[a] = static_cast<float>(n[a] / len);
     else
       n = {0, 0, 0};
   }

@@ -21,9 +21,9 @@ double MedianEdgeLength(const PolyMesh& cage) {
   oneapi::tbb::parallel_for(
       oneapi::tbb::blocked_range<std::size_t>(0, edges.first.size() - 1), [&](const auto& range) {
         for (std::size_t v = range.begin(); v != range.end(); ++v) {
-          const Vec3& a = cage.positions[v];
+          const Vec3f& a = cage.positions[v];
           for (std::uint32_t k = edges.first[v]; k < edges.first[v + 1]; ++k) {
-            const Vec3& b = cage.positions[edges.higher[k]];
+            const Vec3f& b = cage.positions[edges.higher[k]];
             double s = 0;
             for (int c = 0; c < 3; ++c) {
               const double d = static_cast<double>(a[c]) - static_cast<double>(b[c]);

@@ -47,8 +47,9 @@ void ValidateCage(const PolyMesh& cage) {
       Fail(cage, "vertex index " + std::to_string(cage.face_vertices[i]) + " at face corner " +
                      std::to_string(i) + " is out of range (" + std::to_string(nv) + " vertices)");
   for (std::size_t v = 0; v < nv; ++v)
-    for (float c : cage.positions[v])
-      if (!Finite(c)) Fail(cage, "vertex " + std::to_string(v) + " has a non-finite position");
+    for (int a = 0; a < 3; ++a)
+      if (!Finite(cage.positions[v][a]))
+        Fail(cage, "vertex " + std::to_string(v) + " has a non-finite position");
 
   if (!cage.face_uvs.empty()) {
     if (cage.face_uvs.size() != cage.face_vertices.size())

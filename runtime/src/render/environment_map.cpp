@@ -76,7 +76,7 @@ struct EnvironmentMap::Impl {
   std::vector<PiecewiseConstant1D> marginal;  // one element (a vector: no default constructor)
   bool black = true;
 
-  Vec3 At(int x, int y) const {
+  Vec3f At(int x, int y) const {
     const float* t = &rgb[3 * Texel(x, y, width, height)];
     return {t[0], t[1], t[2]};
   }
@@ -199,20 +199,20 @@ std::shared_ptr<const EnvironmentMap> EnvironmentMap::Load(const std::filesystem
   return FromPixels(spec.width, spec.height, std::move(rgb));
 }
 
-Vec2 EnvironmentMap::DirectionToUv(Vec3 d) {
+Vec2f EnvironmentMap::DirectionToUv(Vec3f d) {
   const float u = 0.5f + std::atan2(d.x, -d.z) / (2 * kPi);
   const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / kPi;
   return {std::clamp(u, 0.0f, 1.0f), std::clamp(v, 0.0f, 1.0f)};
 }
 
-Vec3 EnvironmentMap::UvToDirection(Vec2 uv) {
+Vec3f EnvironmentMap::UvToDirection(Vec2f uv) {
   const float theta = kPi * uv.y, phi = 2 * kPi * (uv.x - 0.5f);
   const float sin_theta = std::sin(theta);
   return {sin_theta * std::sin(phi), std::cos(theta), -sin_theta * std::cos(phi)};
 }
 
-Vec3 EnvironmentMap::Lookup(Vec3 direction) const {
-  const Vec2 uv = DirectionToUv(direction);
+Vec3f EnvironmentMap::Lookup(Vec3f direction) const {
+  const Vec2f uv = DirectionToUv(direction);
   // Texel centres sit at half-integer coordinates.
   const float x = uv.x * static_cast<float>(impl_->width) - 0.5f;
   const float y = uv.y * static_cast<float>(impl_->height) - 0.5f;
@@ -223,7 +223,7 @@ Vec3 EnvironmentMap::Lookup(Vec3 direction) const {
          (impl_->At(x0, y0 + 1) * (1 - dx) + impl_->At(x0 + 1, y0 + 1) * dx) * dy;
 }
 
-EnvironmentSample EnvironmentMap::Sample(Vec2 u) const {
+EnvironmentSample EnvironmentMap::Sample(Vec2f u) const {
   EnvironmentSample s;
   if (impl_->black) return s;
   // PiecewiseConstant2D::Sample: the row from the marginal, then u within the row.
@@ -239,11 +239,11 @@ EnvironmentSample EnvironmentMap::Sample(Vec2 u) const {
   return s;
 }
 
-float EnvironmentMap::Pdf(Vec3 direction) const {
+float EnvironmentMap::Pdf(Vec3f direction) const {
   if (impl_->black) return 0;
   const float sin_theta = std::sqrt(direction.x * direction.x + direction.z * direction.z);
   if (!(sin_theta > 0)) return 0;
-  const Vec2 uv = DirectionToUv(direction);
+  const Vec2f uv = DirectionToUv(direction);
   const auto column = std::min(static_cast<std::size_t>(impl_->width) - 1,
                                static_cast<std::size_t>(uv.x * static_cast<float>(impl_->width)));
   const auto row = std::min(static_cast<std::size_t>(impl_->height) - 1,

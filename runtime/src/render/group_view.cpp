@@ -7,13 +7,13 @@
 
 namespace svolod::runtime {
 
-Vec3 GroupColour(int index) {
+Vec3f GroupColour(int index) {
   // Hues 137.5 degrees apart never repeat and stay apart for neighbours; value and saturation
   // kept high so no group reads as the grey of the triangles.
   const float hue = std::fmod(static_cast<float>(index) * 137.508f + 20.0f, 360.0f) / 60.0f;
   const float s = 0.75f, v = 0.95f;
   const float c = v * s, x = c * (1 - std::abs(std::fmod(hue, 2.0f) - 1));
-  Vec3 rgb;
+  Vec3f rgb;
   switch (static_cast<int>(hue)) {
     case 0:
       rgb = {c, x, 0};
@@ -35,7 +35,7 @@ Vec3 GroupColour(int index) {
       break;
   }
   const float m = v - c;
-  return rgb + Vec3{m, m, m};
+  return rgb + Vec3f{m, m, m};
 }
 
 Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width, int height,
@@ -48,7 +48,7 @@ Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width,
   const int n = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<float>(spp)))));
   oneapi::tbb::parallel_for(0, height, [&](int py) {
     for (int px = 0; px < width; ++px) {
-      Vec3 sum{0, 0, 0};
+      Vec3f sum{0, 0, 0};
       for (int s = 0; s < n * n; ++s) {  // a stratified grid: deterministic, no noise to read
         const float jx = (static_cast<float>(s % n) + 0.5f) / static_cast<float>(n);
         const float jy = (static_cast<float>(s / n) + 0.5f) / static_cast<float>(n);
@@ -56,11 +56,11 @@ Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width,
             pinhole.Through(static_cast<float>(px) + jx, static_cast<float>(py) + jy);
         const auto hit = scene.Intersect(ray);
         if (!hit) {
-          sum += Vec3{0.08f, 0.08f, 0.1f};
+          sum += Vec3f{0.08f, 0.08f, 0.1f};
           continue;
         }
         const float shade = 0.25f + 0.75f * std::abs(Dot(hit->n_geom, ray.direction));
-        sum += (hit->svo ? GroupColour(hit->svo_index) : Vec3{0.55f, 0.55f, 0.55f}) * shade;
+        sum += (hit->svo ? GroupColour(hit->svo_index) : Vec3f{0.55f, 0.55f, 0.55f}) * shade;
       }
       float* out = &image.rgb[3 * (static_cast<std::size_t>(py) * width + px)];
       const float inv = 1.0f / static_cast<float>(n * n);

@@ -11,7 +11,7 @@
 
 namespace svolod::runtime {
 
-int NormalHistogram::CellOf(Vec3 d) {
+int NormalHistogram::CellOf(Vec3f d) {
   // The 16-bit octahedral coordinates, cut into kSide bins each.
   const std::uint32_t code = format::EncodeOctahedral({d.x, d.y, d.z});
   const auto bin = [](std::uint32_t half) {
@@ -21,7 +21,7 @@ int NormalHistogram::CellOf(Vec3 d) {
   return bin(code >> 16) * kSide + bin(code);
 }
 
-void NormalHistogram::Add(Vec3 direction) {
+void NormalHistogram::Add(Vec3f direction) {
   ++counts[static_cast<std::size_t>(CellOf(direction))];
 }
 
@@ -61,8 +61,8 @@ NormalHistogram PixelHistogram(const RenderScene& scene, const PinholeRays& pinh
                       static_cast<std::uint64_t>(px));
   NormalHistogram h;
   for (int i = 0; i < rays; ++i) {
-    const Vec2 jitter = rng.Uniform2();
-    const Vec3 u = {rng.Uniform(), rng.Uniform(), rng.Uniform()};
+    const Vec2f jitter = rng.Uniform2();
+    const Vec3f u = {rng.Uniform(), rng.Uniform(), rng.Uniform()};
     const auto hit = scene.Intersect(
         pinhole.Through(static_cast<float>(px) + jitter.x, static_cast<float>(py) + jitter.y));
     if (hit)

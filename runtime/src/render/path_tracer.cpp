@@ -20,7 +20,7 @@ float PowerHeuristic(float a, float b) {
   return a * a / (a * a + b * b);
 }
 
-Vec3 UniformSphere(Vec2 u) {
+Vec3f UniformSphere(Vec2f u) {
   const float z = 1 - 2 * u.x, r = std::sqrt(std::max(0.0f, 1 - z * z));
   const float phi = 2 * kPi * u.y;
   return {r * std::cos(phi), r * std::sin(phi), z};
@@ -28,7 +28,7 @@ Vec3 UniformSphere(Vec2 u) {
 
 // Shirley and Chiu's concentric square-to-disk map (1997; pbrt-v4's SampleUniformDiskConcentric,
 // PBR 4th ed. Section A.5.1): uniform on the unit disk with little distortion of strata.
-Vec2 SampleUniformDiskConcentric(Vec2 u) {
+Vec2f SampleUniformDiskConcentric(Vec2f u) {
   const float x = 2 * u.x - 1, y = 2 * u.y - 1;
   if (x == 0 && y == 0) return {0, 0};
   float r, theta;
@@ -43,14 +43,14 @@ Vec2 SampleUniformDiskConcentric(Vec2 u) {
 }
 
 // The rotation of the map about +Y, right-handed: world = R(angle) map.
-Vec3 RotateY(Vec3 d, float cos_a, float sin_a) {
+Vec3f RotateY(Vec3f d, float cos_a, float sin_a) {
   return {cos_a * d.x + sin_a * d.z, d.y, -sin_a * d.x + cos_a * d.z};
 }
 
 // Draws n_shade at an SVO hit (SampleHitNormal), with three uniforms for the Gauss and two for
 // the others.
-Vec3 SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
-  const Vec2 u = rng.Uniform2();
+Vec3f SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
+  const Vec2f u = rng.Uniform2();
   return SampleHitNormal(
       h, {u.x, u.y, h.distribution == format::Distribution::kGauss ? rng.Uniform() : 0.0f});
 }
@@ -62,10 +62,10 @@ Vec3 SampleSvoNormal(const SceneHit& h, Pcg32& rng) {
 // Rejection sampling: a draw m (mirrored to the front, as the surface is two-sided) is kept
 // with probability max(0, wo . m) <= 1; after two rejections (grazing views) the mean normal,
 // which keeps the cost of a hit near one draw (more tries cost rays on every SVO hit).
-Vec3 SampleVisibleSvoNormal(const SceneHit& h, Vec3 wo, Vec3 n_front, Pcg32& rng) {
+Vec3f SampleVisibleSvoNormal(const SceneHit& h, Vec3f wo, Vec3f n_front, Pcg32& rng) {
   constexpr int kTries = 2;
   for (int i = 0; i < kTries; ++i) {
-    Vec3 m = SampleSvoNormal(h, rng);
+    Vec3f m = SampleSvoNormal(h, rng);
     if (Dot(m, n_front) < 0) m = -m;
     const float c = Dot(m, wo);
     if (c > 0 && rng.Uniform() < c) return m;
@@ -75,7 +75,7 @@ Vec3 SampleVisibleSvoNormal(const SceneHit& h, Vec3 wo, Vec3 n_front, Pcg32& rng
 
 }  // namespace
 
-Environment Environment::Constant(Vec3 constant_radiance) {
+Environment Environment::Constant(Vec3f constant_radiance) {
   return Environment(constant_radiance);
 }
 
@@ -93,13 +93,13 @@ bool Environment::IsBlack() const {
   return map->LooksBlack() || !(intensity > 0);
 }
 
-Vec3 Environment::Le(Vec3 direction) const {
+Vec3f Environment::Le(Vec3f direction) const {
   if (!map) return radiance;
   const float a = rotation_degrees * kPi / 180;
   return map->Lookup(RotateY(direction, std::cos(a), -std::sin(a))) * intensity;
 }
 
-EnvironmentSample Environment::Sample(Vec2 u) const {
+EnvironmentSample Environment::Sample(Vec2f u) const {
   if (!map) return {UniformSphere(u), 1 / (4 * kPi)};
   EnvironmentSample s = map->Sample(u);
   const float a = rotation_degrees * kPi / 180;
@@ -107,7 +107,7 @@ EnvironmentSample Environment::Sample(Vec2 u) const {
   return s;
 }
 
-float Environment::Pdf(Vec3 direction) const {
+float Environment::Pdf(Vec3f direction) const {
   if (!map) return 1 / (4 * kPi);
   const float a = rotation_degrees * kPi / 180;
   return map->Pdf(RotateY(direction, std::cos(a), -std::sin(a)));
@@ -118,7 +118,7 @@ float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon) {
   return (flipped ? 0.0f : std::max(0.0f, hit.exit_offset)) + 0.01f * hit.node_size + epsilon;
 }
 
-SceneRay SpawnRay(const SceneHit& hit, Vec3 n_facing, bool flipped, float epsilon) {
+SceneRay SpawnRay(const SceneHit& hit, Vec3f n_facing, bool flipped, float epsilon) {
   SceneRay r;
   r.origin = hit.p + n_facing * SpawnOffset(hit, flipped, epsilon);
   r.leaves_surface = hit.svo;
@@ -166,7 +166,7 @@ class PathIntegrator {
         pinhole_(camera, settings.width, settings.height),
         epsilon_(1e-5f * std::max(Length(scene.bounds_max() - scene.bounds_min()), 1e-3f)),
         sun_dir_(Dot(sun.irradiance, sun.irradiance) > 0 ? Normalize(sun.towards_sun)
-                                                         : Vec3{0, 0, 0}),
+                                                         : Vec3f{0, 0, 0}),
         has_env_(!environment.IsBlack()),
         sample_env_(has_env_ && settings.light_sampling),
         sample_emitters_(scene.emitter_count() > 0 && settings.light_sampling),
@@ -175,12 +175,12 @@ class PathIntegrator {
                                                   : Length(camera.target - camera.eye)) {}
 
   // The radiance of one sample of pixel (px, py); ray_count counts the rays it casts.
-  Vec3 Trace(int px, int py, int sample, std::uint64_t& ray_count) const {
+  Vec3f Trace(int px, int py, int sample, std::uint64_t& ray_count) const {
     Pcg32 rng(settings_.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sample),
               static_cast<std::uint64_t>(py) * static_cast<std::uint64_t>(settings_.width) +
                   static_cast<std::uint64_t>(px));
     SceneRay ray = CameraRay(px, py, rng);
-    Vec3 radiance{0, 0, 0}, throughput{1, 1, 1};
+    Vec3f radiance{0, 0, 0}, throughput{1, 1, 1};
     float previous_pdf = 0;  // 0: the previous vertex was the camera (no MIS)
     for (int bounce = 0; bounce <= settings_.max_bounces; ++bounce) {
       ++ray_count;
@@ -203,9 +203,9 @@ class PathIntegrator {
   // A path vertex as shading sees it: two-sided, so the normals face the incoming ray.
   struct Vertex {
     const SceneHit& hit;
-    Vec3 n_geom;
+    Vec3f n_geom;
     Frame frame;
-    Vec3 wo;                // towards the previous vertex, in the shading frame
+    Vec3f wo;               // towards the previous vertex, in the shading frame
     SceneRay leaving;       // a ray leaving the surface (SpawnRay), without a direction yet
     float footprint;        // the cone's width here
     float incoming_spread;  // the cone's spread on arrival
@@ -215,12 +215,12 @@ class PathIntegrator {
   // towards where the pinhole ray meets the plane of focus (PBR 4th ed. Section 5.2.3): every
   // lens point sees that point of the plane in the same pixel, so the plane is sharp.
   SceneRay CameraRay(int px, int py, Pcg32& rng) const {
-    const Vec2 jitter = rng.Uniform2();
+    const Vec2f jitter = rng.Uniform2();
     SceneRay ray =
         pinhole_.Through(static_cast<float>(px) + jitter.x, static_cast<float>(py) + jitter.y);
     if (lens_radius_ > 0) {
-      const Vec2 lens = SampleUniformDiskConcentric(rng.Uniform2());
-      const Vec3 focus =
+      const Vec2f lens = SampleUniformDiskConcentric(rng.Uniform2());
+      const Vec3f focus =
           camera_.eye + ray.direction * (focus_distance_ / Dot(ray.direction, pinhole_.forward));
       ray.origin = camera_.eye + (pinhole_.right * lens.x + pinhole_.up * lens.y) * lens_radius_;
       ray.direction = Normalize(focus - ray.origin);
@@ -233,8 +233,8 @@ class PathIntegrator {
   // radiance, in that order), weighted against the light sampling that could have drawn its
   // direction. Each Add* adds its terms to radiance as the products they are, so that the sums
   // round the same whatever the phases.
-  void AddEnvironmentFound(const SceneRay& ray, float previous_pdf, Vec3 throughput,
-                           Vec3& radiance) const {
+  void AddEnvironmentFound(const SceneRay& ray, float previous_pdf, Vec3f throughput,
+                           Vec3f& radiance) const {
     if (!has_env_) return;
     const float w = previous_pdf > 0 && sample_env_
                         ? PowerHeuristic(previous_pdf, environment_.Pdf(ray.direction))
@@ -246,8 +246,8 @@ class PathIntegrator {
   // sampling, whose density converts from area to solid angle by t^2 / |cos| at the emitter
   // (dw = |cos| dA / t^2).
   void AddEmissionFound(const SceneHit& hit, const SceneRay& ray, float previous_pdf,
-                        Vec3 throughput, Vec3& radiance) const {
-    const Vec3 le = hit.material.emission;
+                        Vec3f throughput, Vec3f& radiance) const {
+    const Vec3f le = hit.material.emission;
     if (!(MaxComponent(le) > 0)) return;
     float w = 1;
     const float pdf_area = sample_emitters_ ? scene_.EmitterPdfArea(hit) : 0;
@@ -260,13 +260,14 @@ class PathIntegrator {
   // The shading frame at a hit (at SVO hits a normal drawn from the voxel's distribution), or
   // none when the shading normal faces away from the viewer: no response.
   std::optional<Vertex> ShadingVertex(const SceneHit& hit, const SceneRay& ray, Pcg32& rng) const {
-    Vec3 n_geom = hit.n_geom;
+    Vec3f n_geom = hit.n_geom;
     const bool flipped = Dot(n_geom, ray.direction) > 0;
     if (flipped) n_geom = -n_geom;
-    Vec3 n_shade = hit.svo ? SampleVisibleSvoNormal(hit, -ray.direction, n_geom, rng) : hit.n_shade;
+    Vec3f n_shade =
+        hit.svo ? SampleVisibleSvoNormal(hit, -ray.direction, n_geom, rng) : hit.n_shade;
     if (Dot(n_shade, n_geom) < 0) n_shade = -n_shade;
     const Frame frame = Frame::FromNormal(n_shade);
-    const Vec3 wo = frame.ToLocal(-ray.direction);
+    const Vec3f wo = frame.ToLocal(-ray.direction);
     if (wo.z <= 0) return std::nullopt;
     return Vertex{hit,
                   n_geom,
@@ -277,7 +278,7 @@ class PathIntegrator {
                   ray.spread};
   }
 
-  bool Shadowed(const Vertex& v, Vec3 wi, float tmax, std::uint64_t& ray_count) const {
+  bool Shadowed(const Vertex& v, Vec3f wi, float tmax, std::uint64_t& ray_count) const {
     SceneRay s = v.leaving;
     s.direction = wi;
     s.tmax = tmax;
@@ -289,23 +290,23 @@ class PathIntegrator {
 
   // Next-event estimation: the sun (a delta light), the environment (its own sampling, MIS with
   // the BRDF's) and a point on the emissive triangles (MIS likewise).
-  void AddDirectLight(const Vertex& v, Pcg32& rng, Vec3 throughput, Vec3& radiance,
+  void AddDirectLight(const Vertex& v, Pcg32& rng, Vec3f throughput, Vec3f& radiance,
                       std::uint64_t& ray_count) const {
     const DisneyMaterial& m = v.hit.material;
     if (Dot(sun_dir_, v.n_geom) > 0) {
-      const Vec3 wi = v.frame.ToLocal(sun_dir_);
+      const Vec3f wi = v.frame.ToLocal(sun_dir_);
       if (wi.z > 0) {
-        const Vec3 f = DisneyEval(m, v.wo, wi);
+        const Vec3f f = DisneyEval(m, v.wo, wi);
         if (MaxComponent(f) > 0 && !Shadowed(v, sun_dir_, 1e30f, ray_count))
           radiance += throughput * f * sun_.irradiance * wi.z;
       }
     }
     if (sample_env_) {
       const EnvironmentSample ls = environment_.Sample(rng.Uniform2());
-      const Vec3 wi_world = ls.direction;
-      const Vec3 wi = v.frame.ToLocal(wi_world);
+      const Vec3f wi_world = ls.direction;
+      const Vec3f wi = v.frame.ToLocal(wi_world);
       if (ls.pdf > 0 && wi.z > 0 && Dot(wi_world, v.n_geom) > 0) {
-        const Vec3 f = DisneyEval(m, v.wo, wi);
+        const Vec3f f = DisneyEval(m, v.wo, wi);
         const float light_pdf = ls.pdf;
         const float bsdf_pdf = DisneyPdf(m, v.wo, wi);
         if (MaxComponent(f) > 0 && !Shadowed(v, wi_world, 1e30f, ray_count))
@@ -316,14 +317,14 @@ class PathIntegrator {
     if (sample_emitters_) {
       const float u_choice = rng.Uniform();
       const auto ls = scene_.SampleEmitter(u_choice, rng.Uniform2());
-      const Vec3 to_light = ls ? ls->p - v.leaving.origin : Vec3{0, 0, 0};
+      const Vec3f to_light = ls ? ls->p - v.leaving.origin : Vec3f{0, 0, 0};
       const float distance = Length(to_light);
       if (ls && distance > 0) {
-        const Vec3 wi_world = to_light / distance;
-        const Vec3 wi = v.frame.ToLocal(wi_world);
+        const Vec3f wi_world = to_light / distance;
+        const Vec3f wi = v.frame.ToLocal(wi_world);
         const float cos_light = std::abs(Dot(ls->n, wi_world));
         if (wi.z > 0 && cos_light > 0 && Dot(wi_world, v.n_geom) > 0) {
-          const Vec3 f = DisneyEval(m, v.wo, wi);
+          const Vec3f f = DisneyEval(m, v.wo, wi);
           // The area density as a solid-angle density at the shading point.
           const float light_pdf = ls->pdf_area * distance * distance / cos_light;
           const float bsdf_pdf = DisneyPdf(m, v.wo, wi);
@@ -340,12 +341,12 @@ class PathIntegrator {
   // The BRDF's sample for the next segment, with Russian roulette from roulette_start; false
   // ends the path. The bounce ray's cone starts at the footprint here and widens with the lobe:
   // glossy lobes by their roughness, diffuse ones widely.
-  bool Bounce(const Vertex& v, int bounce, Pcg32& rng, SceneRay& ray, Vec3& throughput,
+  bool Bounce(const Vertex& v, int bounce, Pcg32& rng, SceneRay& ray, Vec3f& throughput,
               float& previous_pdf) const {
     const DisneyMaterial& m = v.hit.material;
     const auto s = SampleDisney(m, v.wo, rng.Uniform(), rng.Uniform2());
     if (!s || !(s->pdf > 0)) return false;
-    const Vec3 wi_world = v.frame.ToWorld(s->wi);
+    const Vec3f wi_world = v.frame.ToWorld(s->wi);
     if (Dot(wi_world, v.n_geom) <= 0) return false;  // below the geometric surface
     throughput *= s->f * (s->wi.z / s->pdf);
     previous_pdf = s->pdf;
@@ -372,7 +373,7 @@ class PathIntegrator {
   const RenderSettings& settings_;
   const PinholeRays pinhole_;
   const float epsilon_;
-  const Vec3 sun_dir_;
+  const Vec3f sun_dir_;
   const bool has_env_, sample_env_, sample_emitters_;
   const float lens_radius_, focus_distance_;
 };
@@ -400,9 +401,9 @@ Image RenderImage(const RenderScene& scene, const Camera& camera, const Environm
     std::uint64_t ray_count = 0;
     for (int y = y0; y < std::min(y0 + kTile, settings.height); ++y)
       for (int x = x0; x < std::min(x0 + kTile, settings.width); ++x) {
-        Vec3 sum{0, 0, 0};
+        Vec3f sum{0, 0, 0};
         for (int s = 0; s < settings.spp; ++s) {
-          const Vec3 l = integrator.Trace(x, y, s, ray_count);
+          const Vec3f l = integrator.Trace(x, y, s, ray_count);
           if (std::isfinite(l.x) && std::isfinite(l.y) && std::isfinite(l.z)) sum += l;
         }
         float* out = &image.rgb[3 * (static_cast<std::size_t>(y) * settings.width + x)];

@@ -25,7 +25,7 @@ class Pcg32 {
     return (xorshifted >> rot) | (xorshifted << ((32 - rot) & 31));
   }
   float Uniform() { return std::min(0.99999994f, static_cast<float>(Next()) * 0x1p-32f); }
-  Vec2 Uniform2() { return {Uniform(), Uniform()}; }
+  Vec2f Uniform2() { return {Uniform(), Uniform()}; }
 
  private:
   std::uint64_t state_ = 0, inc_;

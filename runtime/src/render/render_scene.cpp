@@ -17,29 +17,6 @@
 
 namespace svolod::runtime {
 
-Vec3 Transform::Point(Vec3 p) const {
-  return {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3],
-          m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
-          m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
-}
-
-Vec3 Transform::Vector(Vec3 v) const {
-  return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-          m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-          m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
-}
-
-Vec3 Transform::Normal(Vec3 n) const {
-  // The inverse transpose of the linear part is its cofactor matrix divided by the determinant;
-  // the common factor does not matter once normalized (its sign does: det < 0 mirrors).
-  const Vec3 c0 = {m[0][0], m[1][0], m[2][0]}, c1 = {m[0][1], m[1][1], m[2][1]},
-             c2 = {m[0][2], m[1][2], m[2][2]};
-  const Vec3 r0 = Cross(c1, c2), r1 = Cross(c2, c0), r2 = Cross(c0, c1);
-  const float det = Dot(c0, r0);
-  const Vec3 out = r0 * n.x + r1 * n.y + r2 * n.z;
-  return Normalize(det < 0 ? -out : out);
-}
-
 namespace {
 
 // What a geometry ID of the top scene is, and so which table its index points into.
@@ -86,14 +63,14 @@ struct MaterialTextureIds {
 };
 
 struct TriangleGeometry {
-  std::vector<Vec3> normals;  // world space, may be empty
+  std::vector<Vec3f> normals;  // world space, may be empty
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::vector<std::uint32_t> triangle_materials;
   std::vector<DisneyMaterial> materials;
   std::vector<int> emitter;  // per triangle: index into the light list or -1; empty: no emitters
   // Textured geometries only (else empty): 3 UVs per triangle, per triangle the UV width of a
   // unit world width (sqrt(uv area / world area)), per material its texture ids.
-  std::vector<Vec2> corner_uvs;
+  std::vector<Vec2f> corner_uvs;
   std::vector<float> uv_per_world;
   std::vector<MaterialTextureIds> material_textures;
 
@@ -102,8 +79,8 @@ struct TriangleGeometry {
     return m < materials.size() ? m : 0;
   }
   // The UV at Embree's barycentrics (p = (1 - u - v) p0 + u p1 + v p2); textured only.
-  Vec2 Uv(std::uint32_t triangle, float u, float v) const {
-    const Vec2* c = &corner_uvs[3 * static_cast<std::size_t>(triangle)];
+  Vec2f Uv(std::uint32_t triangle, float u, float v) const {
+    const Vec2f* c = &corner_uvs[3 * static_cast<std::size_t>(triangle)];
     const float w = 1 - u - v;
     return {w * c[0].x + u * c[1].x + v * c[2].x, w * c[0].y + u * c[1].y + v * c[2].y};
   }
@@ -116,7 +93,7 @@ struct TriangleGeometry {
     if (material.alpha_mode == AlphaMode::kOpaque) return true;
     float alpha = material.alpha;
     if (!corner_uvs.empty() && material_textures[m].alpha >= 0) {
-      const Vec2 uv = Uv(triangle, u, v);
+      const Vec2f uv = Uv(triangle, u, v);
       alpha *= textures.LookupAlpha(material_textures[m].alpha, uv.x, uv.y, 0,
                                     material_textures[m].alpha_from_first_channel);
     }
@@ -138,25 +115,17 @@ struct TriangleInstance {
   Transform to_world;
 };
 
-// cof(M) n for the linear part M: the world (unnormalized) normal of a triangle whose object
-// normal is n, as its transformed vertices wind; its length is the area scale for a unit n.
-Vec3 CofactorTimes(const Transform& t, Vec3 n) {
-  const Vec3 c0 = {t.m[0][0], t.m[1][0], t.m[2][0]}, c1 = {t.m[0][1], t.m[1][1], t.m[2][1]},
-             c2 = {t.m[0][2], t.m[1][2], t.m[2][2]};
-  return Cross(c1, c2) * n.x + Cross(c2, c0) * n.y + Cross(c0, c1) * n.z;
-}
-
 // An emissive triangle of the light list, in world space.
 struct Emitter {
-  Vec3 p0, p1, p2;
-  Vec3 n;  // unit geometric normal
-  Vec3 emission;
+  Vec3f p0, p1, p2;
+  Vec3f n;  // unit geometric normal
+  Vec3f emission;
   float area = 0;
   // A textured emitter: emission times its texture at the UV of the point, and the radiance its
   // power is taken from, the emission times the texture's mean over the triangle.
   int texture = -1;
-  Vec2 uv0, uv1, uv2;
-  Vec3 mean_emission;
+  Vec2f uv0, uv1, uv2;
+  Vec3f mean_emission;
 };
 
 // What the coverage filter of a triangle geometry reads: the scene's geometry tables (stable
@@ -282,9 +251,9 @@ struct RenderScene::Impl {
   AliasTable emitter_table;
   std::vector<float> emitter_pdf_area;
   std::uint64_t triangle_bytes = 0, material_bytes = 0, triangles = 0;
-  Vec3 lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
+  Vec3f lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
 
-  void Grow(Vec3 p) {
+  void Grow(Vec3f p) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
   }
@@ -306,11 +275,11 @@ struct RenderScene::Impl {
   }
   // The per-triangle tables of a geometry, normals and areas through to_world; the light list
   // too when with_emitters (needs world-space positions).
-  TriangleGeometry MakeGeometry(std::span<const Vec3> positions, std::span<const Vec3> normals,
+  TriangleGeometry MakeGeometry(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                                 std::span<const std::array<std::uint32_t, 3>> triangles,
                                 std::span<const std::uint32_t> triangle_materials,
                                 std::span<const DisneyMaterial> materials,
-                                const Transform& to_world, std::span<const Vec2> corner_uvs,
+                                const Transform& to_world, std::span<const Vec2f> corner_uvs,
                                 std::span<const DisneyTextures> texture_files, bool with_emitters);
 };
 
@@ -331,13 +300,13 @@ RenderScene::~RenderScene() {
 }
 
 TriangleGeometry RenderScene::Impl::MakeGeometry(
-    std::span<const Vec3> positions, std::span<const Vec3> normals,
+    std::span<const Vec3f> positions, std::span<const Vec3f> normals,
     std::span<const std::array<std::uint32_t, 3>> tris,
     std::span<const std::uint32_t> triangle_materials, std::span<const DisneyMaterial> materials,
-    const Transform& to_world, std::span<const Vec2> corner_uvs,
+    const Transform& to_world, std::span<const Vec2f> corner_uvs,
     std::span<const DisneyTextures> texture_files, bool with_emitters) {
   TriangleGeometry t;
-  for (const Vec3& n : normals) t.normals.push_back(to_world.Normal(n));
+  for (const Vec3f& n : normals) t.normals.push_back(to_world.Normal(n));
   t.triangles.assign(tris.begin(), tris.end());
   t.triangle_materials.assign(triangle_materials.begin(), triangle_materials.end());
   t.materials.assign(materials.begin(), materials.end());
@@ -362,10 +331,10 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
       t.uv_per_world.resize(tris.size());
       for (std::size_t i = 0; i < tris.size(); ++i) {
         const auto& tri = tris[i];
-        const Vec3 p0 = to_world.Point(positions[tri[0]]);
+        const Vec3f p0 = to_world.Point(positions[tri[0]]);
         const float area = Length(
             Cross(to_world.Point(positions[tri[1]]) - p0, to_world.Point(positions[tri[2]]) - p0));
-        const Vec2 a = corner_uvs[3 * i], b = corner_uvs[3 * i + 1], c = corner_uvs[3 * i + 2];
+        const Vec2f a = corner_uvs[3 * i], b = corner_uvs[3 * i + 1], c = corner_uvs[3 * i + 2];
         const float uv_area = std::abs((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
         t.uv_per_world[i] = area > 0 ? std::sqrt(uv_area / area) : 0;
       }
@@ -376,14 +345,14 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
   // Emissive triangles join the light list, in world space.
   for (std::size_t i = 0; with_emitters && i < t.triangles.size(); ++i) {
     const std::size_t mi = t.MaterialOf(static_cast<std::uint32_t>(i));
-    const Vec3 emission = t.materials[mi].emission;
+    const Vec3f emission = t.materials[mi].emission;
     if (!(Luminance(emission) > 0)) continue;
     Emitter e;
     const auto& tri = t.triangles[i];
     e.p0 = to_world.Point(positions[tri[0]]);
     e.p1 = to_world.Point(positions[tri[1]]);
     e.p2 = to_world.Point(positions[tri[2]]);
-    const Vec3 c = Cross(e.p1 - e.p0, e.p2 - e.p0);
+    const Vec3f c = Cross(e.p1 - e.p0, e.p2 - e.p0);
     e.area = 0.5f * Length(c);
     if (!(e.area > 0)) continue;  // degenerate: no power, and rays cannot hit it
     e.n = Normalize(c);
@@ -407,8 +376,8 @@ TriangleGeometry RenderScene::Impl::MakeGeometry(
     t.emitter[i] = static_cast<int>(emitters.size());
     emitters.push_back(e);
   }
-  triangle_bytes += positions.size() * sizeof(Vec3) + t.normals.size() * sizeof(Vec3) +
-                    tris.size() * sizeof(tris[0]) + t.corner_uvs.size() * sizeof(Vec2) +
+  triangle_bytes += positions.size() * sizeof(Vec3f) + t.normals.size() * sizeof(Vec3f) +
+                    tris.size() * sizeof(tris[0]) + t.corner_uvs.size() * sizeof(Vec2f) +
                     t.uv_per_world.size() * sizeof(float);
   material_bytes += t.triangle_materials.size() * sizeof(std::uint32_t) +
                     t.materials.size() * sizeof(DisneyMaterial) +
@@ -420,7 +389,7 @@ namespace {
 
 // A committed triangle geometry of positions through to_world, with the coverage filter when
 // `coverage` is not null; returns Embree's vertex buffer.
-const float* NewTriangleGeometry(RTCDevice device, RTCScene scene, std::span<const Vec3> positions,
+const float* NewTriangleGeometry(RTCDevice device, RTCScene scene, std::span<const Vec3f> positions,
                                  std::span<const std::array<std::uint32_t, 3>> triangles,
                                  const Transform& to_world, const CoverageTarget* coverage,
                                  unsigned* id) {
@@ -433,7 +402,7 @@ const float* NewTriangleGeometry(RTCDevice device, RTCScene scene, std::span<con
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
       g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    const Vec3 p = to_world.Point(positions[i]);
+    const Vec3f p = to_world.Point(positions[i]);
     v[3 * i] = p.x, v[3 * i + 1] = p.y, v[3 * i + 2] = p.z;
   }
   auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
@@ -447,11 +416,11 @@ const float* NewTriangleGeometry(RTCDevice device, RTCScene scene, std::span<con
 
 }  // namespace
 
-void RenderScene::AddTriangles(std::span<const Vec3> positions, std::span<const Vec3> normals,
+void RenderScene::AddTriangles(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                                std::span<const std::array<std::uint32_t, 3>> triangles,
                                std::span<const std::uint32_t> triangle_materials,
                                std::span<const DisneyMaterial> materials, const Transform& to_world,
-                               std::span<const Vec2> corner_uvs,
+                               std::span<const Vec2f> corner_uvs,
                                std::span<const DisneyTextures> textures) {
   unsigned id = 0;
   const float* v = NewTriangleGeometry(impl_->device, impl_->scene, positions, triangles, to_world,
@@ -467,11 +436,11 @@ void RenderScene::AddTriangles(std::span<const Vec3> positions, std::span<const 
                   static_cast<int>(impl_->triangle_geometries.size() - 1));
 }
 
-int RenderScene::AddTriangleMesh(std::span<const Vec3> positions, std::span<const Vec3> normals,
+int RenderScene::AddTriangleMesh(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                                  std::span<const std::array<std::uint32_t, 3>> triangles,
                                  std::span<const std::uint32_t> triangle_materials,
                                  std::span<const DisneyMaterial> materials,
-                                 std::span<const Vec2> corner_uvs,
+                                 std::span<const Vec2f> corner_uvs,
                                  std::span<const DisneyTextures> textures) {
   SharedMesh mesh;
   mesh.scene = rtcNewScene(impl_->device);
@@ -523,9 +492,9 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
   inst.svo = std::move(svo);
   inst.to_world = to_world;
   inst.scale =
-      std::cbrt(std::abs(Dot(Vec3{to_world.m[0][0], to_world.m[1][0], to_world.m[2][0]},
-                             Cross(Vec3{to_world.m[0][1], to_world.m[1][1], to_world.m[2][1]},
-                                   Vec3{to_world.m[0][2], to_world.m[1][2], to_world.m[2][2]}))));
+      std::cbrt(std::abs(Dot(Vec3f{to_world.m[0][0], to_world.m[1][0], to_world.m[2][0]},
+                             Cross(Vec3f{to_world.m[0][1], to_world.m[1][1], to_world.m[2][1]},
+                                   Vec3f{to_world.m[0][2], to_world.m[1][2], to_world.m[2][2]}))));
   RTCGeometry user = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(user, 1);
   rtcSetGeometryUserData(user, const_cast<SvoObject*>(inst.svo.get()));
@@ -636,9 +605,9 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   const TriangleGeometry& g =
       shared ? impl_->shared_meshes[static_cast<std::size_t>(inst->mesh)].geometry
              : impl_->triangle_geometries[static_cast<std::size_t>(impl_->geometry_index[top_id])];
-  const Vec3 ng = Normalize(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
+  const Vec3f ng = Normalize(Vec3f{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
   // As the transformed vertices wind (cof(M) n, no flip for det < 0), like AddTriangles.
-  const Vec3 ng_world = shared ? CofactorTimes(inst->to_world, ng) : ng;
+  const Vec3f ng_world = shared ? inst->to_world.CofactorTimes(ng) : ng;
   h.n_geom = shared ? Normalize(ng_world) : ng;
   h.n_shade = h.n_geom;
   const auto& tri = g.triangles[rh.hit.primID];
@@ -648,7 +617,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
     auto normal = [&](std::uint32_t i) {
       return shared ? inst->to_world.Normal(g.normals[i]) : g.normals[i];
     };
-    const Vec3 n = normal(tri[0]) * w + normal(tri[1]) * u + normal(tri[2]) * v;
+    const Vec3f n = normal(tri[0]) * w + normal(tri[1]) * u + normal(tri[2]) * v;
     if (Dot(n, n) > 0) h.n_shade = Normalize(n);
   }
   const std::size_t material = g.MaterialOf(rh.hit.primID);
@@ -658,7 +627,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
     if (ids.any()) {
       // The barycentric UV and the footprint's width in UV units, as the baker filters
       // (sample_six_axes.cpp: sqrt(uv area / area) x width).
-      const Vec2 uv = g.Uv(rh.hit.primID, rh.hit.u, rh.hit.v);
+      const Vec2f uv = g.Uv(rh.hit.primID, rh.hit.u, rh.hit.v);
       const float s = uv.x, r = uv.y;
       // A shared mesh's UV per object unit, over the square root of the instance's area scale.
       const float area_scale = shared ? Length(ng_world) : 1.0f;
@@ -702,7 +671,7 @@ std::size_t RenderScene::emitter_count() const {
   return impl_->emitter_pdf_area.size();
 }
 
-std::optional<EmitterSample> RenderScene::SampleEmitter(float u_choice, Vec2 u) const {
+std::optional<EmitterSample> RenderScene::SampleEmitter(float u_choice, Vec2f u) const {
   const std::size_t n = impl_->emitter_pdf_area.size();
   if (n == 0) return std::nullopt;
   if (impl_->emitter_table.size() != n) return std::nullopt;  // no emitter has power
@@ -724,8 +693,8 @@ std::optional<EmitterSample> RenderScene::SampleEmitter(float u_choice, Vec2 u) 
   s.emission = e.emission;
   float rgb[3];
   const float b2 = 1 - b0 - b1;
-  const Vec2 uv = {e.uv0.x * b0 + e.uv1.x * b1 + e.uv2.x * b2,
-                   e.uv0.y * b0 + e.uv1.y * b1 + e.uv2.y * b2};
+  const Vec2f uv = {e.uv0.x * b0 + e.uv1.x * b1 + e.uv2.x * b2,
+                    e.uv0.y * b0 + e.uv1.y * b1 + e.uv2.y * b2};
   if (e.texture >= 0 && impl_->textures.Lookup(e.texture, uv.x, uv.y, 0, 3, rgb, true))
     s.emission = {s.emission.x * rgb[0], s.emission.y * rgb[1], s.emission.z * rgb[2]};
   s.pdf_area = impl_->emitter_pdf_area[i];
@@ -738,11 +707,11 @@ float RenderScene::EmitterPdfArea(const SceneHit& hit) const {
   return impl_->emitter_pdf_area[static_cast<std::size_t>(hit.emitter)];
 }
 
-Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u) {
+Vec3f SampleHitNormal(const SceneHit& hit, Vec3f u) {
   if (!hit.svo) return hit.n_shade;
-  const Vec3 mean = hit.n_geom_object;
+  const Vec3f mean = hit.n_geom_object;
   const auto& p = hit.normal_params;
-  Vec3 n = mean;
+  Vec3f n = mean;
   switch (hit.distribution) {
     case format::Distribution::kVmf:
       n = SampleVmf(mean, p[0], {u.x, u.y});
@@ -757,10 +726,10 @@ Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u) {
   return hit.to_world ? hit.to_world->Normal(n) : n;
 }
 
-Vec3 RenderScene::bounds_min() const {
+Vec3f RenderScene::bounds_min() const {
   return impl_->lo;
 }
-Vec3 RenderScene::bounds_max() const {
+Vec3f RenderScene::bounds_max() const {
   return impl_->hi;
 }
 std::uint64_t RenderScene::triangle_count() const {

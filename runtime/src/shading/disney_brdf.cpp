@@ -16,7 +16,7 @@ using shading::Gtr2Aniso;
 using shading::SchlickWeight;
 using shading::Sqr;
 
-Vec3 Mix(Vec3 a, Vec3 b, float t) {
+Vec3f Mix(Vec3f a, Vec3f b, float t) {
   return a * (1.0f - t) + b * t;
 }
 float Mix(float a, float b, float t) {
@@ -25,7 +25,7 @@ float Mix(float a, float b, float t) {
 
 // The quantities of disney.brdf that depend on the material only.
 struct Prepared {
-  Vec3 cdlin, csheen, cspec0;
+  Vec3f cdlin, csheen, cspec0;
   float ax = 0, ay = 0;       // GTR2
   float clearcoat_alpha = 0;  // GTR1
 };
@@ -35,10 +35,10 @@ Prepared Prepare(const DisneyMaterial& m) {
   p.cdlin = {m.base_color[0], m.base_color[1], m.base_color[2]};
   // disney.brdf's luminance approximation, used only to isolate hue and saturation.
   const float cdlum = 0.3f * p.cdlin.x + 0.6f * p.cdlin.y + 0.1f * p.cdlin.z;
-  const Vec3 ctint = cdlum > 0.0f ? p.cdlin / cdlum : Vec3{1, 1, 1};
+  const Vec3f ctint = cdlum > 0.0f ? p.cdlin / cdlum : Vec3f{1, 1, 1};
   p.cspec0 =
-      Mix(m.specular * 0.08f * Mix(Vec3{1, 1, 1}, ctint, m.specular_tint), p.cdlin, m.metallic);
-  p.csheen = Mix(Vec3{1, 1, 1}, ctint, m.sheen_tint);
+      Mix(m.specular * 0.08f * Mix(Vec3f{1, 1, 1}, ctint, m.specular_tint), p.cdlin, m.metallic);
+  p.csheen = Mix(Vec3f{1, 1, 1}, ctint, m.sheen_tint);
   const float aspect = std::sqrt(1.0f - 0.9f * m.anisotropic);
   const float r2 = Sqr(m.roughness);
   p.ax = std::max(0.001f, r2 / aspect);
@@ -50,12 +50,12 @@ Prepared Prepare(const DisneyMaterial& m) {
 // Clearcoat masking: isotropic Smith GGX with alpha 0.25 ("smithG_GGX(NdotV, .25)").
 constexpr float kClearcoatGAlpha = 0.25f;
 
-DisneyLobeProbabilities Selection(const DisneyMaterial& m, const Prepared& p, Vec3 wo) {
+DisneyLobeProbabilities Selection(const DisneyMaterial& m, const Prepared& p, Vec3f wo) {
   const float fo = SchlickWeight(wo.z);
   DisneyLobeProbabilities w;
   w.diffuse = std::max(
       0.0f, (1.0f - m.metallic) * (Luminance(p.cdlin) + m.sheen * Luminance(p.csheen) * fo));
-  w.specular = std::max(0.0f, Luminance(Mix(p.cspec0, Vec3{1, 1, 1}, fo)));
+  w.specular = std::max(0.0f, Luminance(Mix(p.cspec0, Vec3f{1, 1, 1}, fo)));
   w.clearcoat = std::max(0.0f, 0.25f * m.clearcoat * Mix(0.04f, 1.0f, fo));
   const float sum = w.diffuse + w.specular + w.clearcoat;
   if (!(sum > 0.0f)) return {0.0f, 1.0f, 0.0f};
@@ -65,9 +65,9 @@ DisneyLobeProbabilities Selection(const DisneyMaterial& m, const Prepared& p, Ve
   return w;
 }
 
-Vec3 Eval(const DisneyMaterial& m, const Prepared& p, Vec3 wo, Vec3 wi) {
+Vec3f Eval(const DisneyMaterial& m, const Prepared& p, Vec3f wo, Vec3f wi) {
   if (wo.z <= 0.0f || wi.z <= 0.0f) return {};
-  const Vec3 h = Normalize(wi + wo);
+  const Vec3f h = Normalize(wi + wo);
   const float cos_d = std::clamp(Dot(wi, h), 0.0f, 1.0f);  // LdotH = VdotH
   const float fl = SchlickWeight(wi.z), fv = SchlickWeight(wo.z);
   const float fh = SchlickWeight(cos_d);
@@ -79,12 +79,12 @@ Vec3 Eval(const DisneyMaterial& m, const Prepared& p, Vec3 wo, Vec3 wi) {
   const float fss90 = cos_d * cos_d * m.roughness;
   const float fss = Mix(1.0f, fss90, fl) * Mix(1.0f, fss90, fv);
   const float ss = 1.25f * (fss * (1.0f / (wi.z + wo.z) - 0.5f) + 0.5f);
-  const Vec3 diffuse = p.cdlin * ((1.0f / kPi) * Mix(fd, ss, m.subsurface));
-  const Vec3 sheen = p.csheen * (fh * m.sheen);
+  const Vec3f diffuse = p.cdlin * ((1.0f / kPi) * Mix(fd, ss, m.subsurface));
+  const Vec3f sheen = p.csheen * (fh * m.sheen);
 
   // Anisotropic GTR2 specular; the two Smith terms carry the 1 / (4 cos_i cos_o).
   const float ds = Gtr2Aniso(h, p.ax, p.ay);
-  const Vec3 fs = Mix(p.cspec0, Vec3{1, 1, 1}, fh);
+  const Vec3f fs = Mix(p.cspec0, Vec3f{1, 1, 1}, fh);
   const float gs =
       shading::SmithG1GgxOver2Cos(wi, p.ax, p.ay) * shading::SmithG1GgxOver2Cos(wo, p.ax, p.ay);
 
@@ -95,12 +95,12 @@ Vec3 Eval(const DisneyMaterial& m, const Prepared& p, Vec3 wo, Vec3 wi) {
                    shading::SmithG1GgxOver2Cos(wo, kClearcoatGAlpha, kClearcoatGAlpha);
 
   return (diffuse + sheen) * (1.0f - m.metallic) + fs * (gs * ds) +
-         Vec3{1, 1, 1} * (0.25f * m.clearcoat * gr * fr * dr);
+         Vec3f{1, 1, 1} * (0.25f * m.clearcoat * gr * fr * dr);
 }
 
-float Pdf(const Prepared& p, const DisneyLobeProbabilities& w, Vec3 wo, Vec3 wi) {
+float Pdf(const Prepared& p, const DisneyLobeProbabilities& w, Vec3f wo, Vec3f wi) {
   if (wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
-  const Vec3 h = Normalize(wi + wo);
+  const Vec3f h = Normalize(wi + wo);
   const float wo_h = Dot(wo, h);
   if (!(wo_h > 0.0f)) return 0.0f;
   float pdf = 0.0f;
@@ -119,21 +119,21 @@ float Pdf(const Prepared& p, const DisneyLobeProbabilities& w, Vec3 wo, Vec3 wi)
 
 }  // namespace
 
-DisneyLobeProbabilities DisneyLobeSelection(const DisneyMaterial& m, Vec3 wo) {
+DisneyLobeProbabilities DisneyLobeSelection(const DisneyMaterial& m, Vec3f wo) {
   return Selection(m, Prepare(m), wo);
 }
 
-Vec3 DisneyEval(const DisneyMaterial& m, Vec3 wo, Vec3 wi) {
+Vec3f DisneyEval(const DisneyMaterial& m, Vec3f wo, Vec3f wi) {
   return Eval(m, Prepare(m), wo, wi);
 }
 
-float DisneyPdf(const DisneyMaterial& m, Vec3 wo, Vec3 wi) {
+float DisneyPdf(const DisneyMaterial& m, Vec3f wo, Vec3f wi) {
   if (wo.z <= 0.0f) return 0.0f;
   const Prepared p = Prepare(m);
   return Pdf(p, Selection(m, p, wo), wo, wi);
 }
 
-std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float u_lobe, Vec2 u) {
+std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3f wo, float u_lobe, Vec2f u) {
   if (wo.z <= 0.0f) return std::nullopt;
   const Prepared p = Prepare(m);
   const DisneyLobeProbabilities w = Selection(m, p, wo);
@@ -145,7 +145,7 @@ std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float
     s.lobe = DisneyLobe::kDiffuse;
     s.wi = shading::SampleCosineHemisphere(u);
   } else {
-    Vec3 h;
+    Vec3f h;
     if (u_lobe < w.diffuse + w.specular || w.clearcoat <= 0.0f) {
       s.lobe = DisneyLobe::kSpecular;
       h = shading::SampleGgxVisibleNormal(wo, p.ax, p.ay, u);

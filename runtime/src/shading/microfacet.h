@@ -40,7 +40,7 @@ inline float Gtr1(float cos_theta_h, float alpha) {
 // Anisotropic GTR2 (= GGX / Trowbridge-Reitz), Burley 2012 appendix B, "GTR2_aniso" in
 // disney.brdf:
 //   D(h) = 1 / (pi ax ay ((hx/ax)^2 + (hy/ay)^2 + hz^2)^2).
-inline float Gtr2Aniso(Vec3 h, float ax, float ay) {
+inline float Gtr2Aniso(Vec3f h, float ax, float ay) {
   const float d = Sqr(h.x / ax) + Sqr(h.y / ay) + h.z * h.z;
   return 1.0f / (kPi * ax * ay * d * d);
 }
@@ -48,14 +48,14 @@ inline float Gtr2Aniso(Vec3 h, float ax, float ay) {
 // The Smith masking function for anisotropic GGX (Heitz 2014, "Understanding the
 // Masking-Shadowing Function", Eq. 86 with Lambda of the GGX distribution):
 //   G1(v) = 2 vz / (vz + sqrt((ax vx)^2 + (ay vy)^2 + vz^2)),   vz > 0.
-inline float SmithG1Ggx(Vec3 v, float ax, float ay) {
+inline float SmithG1Ggx(Vec3f v, float ax, float ay) {
   return 2.0f * v.z / (v.z + std::sqrt(Sqr(ax * v.x) + Sqr(ay * v.y) + v.z * v.z));
 }
 
 // G1(v) / (2 cos theta_v), the form disney.brdf uses ("smithG_GGX_aniso"): the product of this
 // term for l and v is G(l, v) / (4 cos theta_l cos theta_v), the whole Cook-Torrance
 // denominator, without dividing by a cosine that can be 0.
-inline float SmithG1GgxOver2Cos(Vec3 v, float ax, float ay) {
+inline float SmithG1GgxOver2Cos(Vec3f v, float ax, float ay) {
   return 1.0f / (v.z + std::sqrt(Sqr(ax * v.x) + Sqr(ay * v.y) + v.z * v.z));
 }
 
@@ -63,14 +63,14 @@ inline float SmithG1GgxOver2Cos(Vec3 v, float ax, float ay) {
 // "Sampling the GGX Distribution of Visible Normals", JCGT 7(4), Appendix A). The density of
 // h is D_wo(h) = G1(wo) max(0, wo.h) D(h) / wo.z, so after mirroring wo about h the solid-angle
 // density of wi is D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 wo.z). Requires wo.z > 0.
-inline Vec3 SampleGgxVisibleNormal(Vec3 wo, float ax, float ay, Vec2 u) {
+inline Vec3f SampleGgxVisibleNormal(Vec3f wo, float ax, float ay, Vec2f u) {
   // Stretch the view direction to the configuration where the distribution is the unit
   // hemisphere.
-  const Vec3 vh = Normalize(Vec3{ax * wo.x, ay * wo.y, wo.z});
+  const Vec3f vh = Normalize(Vec3f{ax * wo.x, ay * wo.y, wo.z});
   // Orthonormal basis around vh (T1 is undefined at normal incidence).
   const float lensq = vh.x * vh.x + vh.y * vh.y;
-  const Vec3 t1 = lensq > 0.0f ? Vec3{-vh.y, vh.x, 0.0f} / std::sqrt(lensq) : Vec3{1, 0, 0};
-  const Vec3 t2 = Cross(vh, t1);
+  const Vec3f t1 = lensq > 0.0f ? Vec3f{-vh.y, vh.x, 0.0f} / std::sqrt(lensq) : Vec3f{1, 0, 0};
+  const Vec3f t2 = Cross(vh, t1);
   // Uniform point on the projected area: a disk, its lower half squeezed towards the horizon.
   const float r = std::sqrt(u.x);
   const float phi = 2.0f * kPi * u.y;
@@ -79,8 +79,8 @@ inline Vec3 SampleGgxVisibleNormal(Vec3 wo, float ax, float ay, Vec2 u) {
   const float s = 0.5f * (1.0f + vh.z);
   p2 = (1.0f - s) * std::sqrt(std::max(0.0f, 1.0f - p1 * p1)) + s * p2;
   // Reproject onto the hemisphere and unstretch.
-  const Vec3 nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.0f, 1.0f - p1 * p1 - p2 * p2));
-  return Normalize(Vec3{ax * nh.x, ay * nh.y, std::max(1e-7f, nh.z)});
+  const Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.0f, 1.0f - p1 * p1 - p2 * p2));
+  return Normalize(Vec3f{ax * nh.x, ay * nh.y, std::max(1e-7f, nh.z)});
 }
 
 // Samples h with density D_GTR1(h) cos(theta_h) (Burley 2012, appendix B): inverting the
@@ -88,7 +88,7 @@ inline Vec3 SampleGgxVisibleNormal(Vec3 wo, float ax, float ay, Vec2 u) {
 //   cos^2 theta_h = (1 - alpha^(2 (1 - u))) / (1 - alpha^2),   phi_h = 2 pi u'.
 // The solid-angle density of the mirrored wi is then D(h) cos(theta_h) / (4 |wo.h|): do not
 // forget the 1 / (4 wo.h) Jacobian of the reflection.
-inline Vec3 SampleGtr1(float alpha, Vec2 u) {
+inline Vec3f SampleGtr1(float alpha, Vec2f u) {
   const float a2 = alpha * alpha;
   const float cos2 = alpha >= 1.0f ? 1.0f - u.x : (1.0f - std::pow(a2, 1.0f - u.x)) / (1.0f - a2);
   const float cos_theta = std::sqrt(std::clamp(cos2, 0.0f, 1.0f));
@@ -99,7 +99,7 @@ inline Vec3 SampleGtr1(float alpha, Vec2 u) {
 
 // Cosine-weighted hemisphere sampling (Malley's method on Shirley and Chiu's concentric disk
 // mapping, pbrt-v3 section 13.6.3): density cos(theta) / pi.
-inline Vec3 SampleCosineHemisphere(Vec2 u) {
+inline Vec3f SampleCosineHemisphere(Vec2f u) {
   const float ox = 2.0f * u.x - 1.0f, oy = 2.0f * u.y - 1.0f;
   float r = 0, theta = 0;
   if (ox != 0.0f || oy != 0.0f) {
@@ -116,7 +116,7 @@ inline Vec3 SampleCosineHemisphere(Vec2 u) {
 }
 
 // Mirror reflection of w about the unit vector h.
-inline Vec3 Reflect(Vec3 w, Vec3 h) {
+inline Vec3f Reflect(Vec3f w, Vec3f h) {
   return h * (2.0f * Dot(w, h)) - w;
 }
 

@@ -18,7 +18,7 @@ double OpenUnit(float u) {
   return std::clamp(static_cast<double>(u), kTiny, 1.0 - kTiny);
 }
 
-Vec3 FromLocal(Vec3 mean, double x, double y, double z) {
+Vec3f FromLocal(Vec3f mean, double x, double y, double z) {
   const Frame f = Frame::FromNormal(mean);
   return f.ToWorld({static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
 }
@@ -43,7 +43,7 @@ double MillsRatio(double x) {
 
 // ---- vMF ----------------------------------------------------------------------------------
 
-Vec3 SampleVmf(Vec3 mean, float kappa, Vec2 u) {
+Vec3f SampleVmf(Vec3f mean, float kappa, Vec2f u) {
   const double k = std::max(0.0, static_cast<double>(kappa));
   const double ux = std::clamp(static_cast<double>(u.x), 0.0, 1.0 - 0x1p-32);
   // Jakob 2012, Eq. 8: W = 1 + log(xi + (1 - xi) exp(-2 kappa)) / kappa with xi = 1 - ux, written
@@ -58,7 +58,7 @@ Vec3 SampleVmf(Vec3 mean, float kappa, Vec2 u) {
   return FromLocal(mean, sin_theta * std::cos(phi), sin_theta * std::sin(phi), 1 - q);
 }
 
-float VmfPdf(Vec3 mean, float kappa, Vec3 n) {
+float VmfPdf(Vec3f mean, float kappa, Vec3f n) {
   const double k = std::max(0.0, static_cast<double>(kappa));
   if (k == 0) return static_cast<float>(1 / (4 * kPiD));
   // cos(theta) - 1 = -|n - mean|^2 / 2 for unit vectors: exact where the two are close, which is
@@ -83,7 +83,7 @@ double KeptMass(double s1_cos, double s2_sin) {
 
 }  // namespace
 
-Vec3 SampleEllipse(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec2 u) {
+Vec3f SampleEllipse(Vec3f mean, float alpha, float sigma_major, float sigma_minor, Vec2f u) {
   // Polar Box-Muller in the normalized coordinates, the radius truncated to the unit disk of the
   // tangent plane along each direction: inverting the truncated Rayleigh CDF,
   // rho^2 = -2 ln(1 - u.x * kept).
@@ -105,7 +105,7 @@ Vec3 SampleEllipse(Vec3 mean, float alpha, float sigma_major, float sigma_minor,
   return FromLocal(mean, pu / len, pv / len, z / len);
 }
 
-float EllipsePdf(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec3 n) {
+float EllipsePdf(Vec3f mean, float alpha, float sigma_major, float sigma_minor, Vec3f n) {
   const Frame f = Frame::FromNormal(mean);
   double nt = Dot(n, f.t), nb = Dot(n, f.b), nn = Dot(n, f.n);
   if (!(nn > 0)) return 0;
@@ -259,7 +259,7 @@ double NormalQuantile(double p) {
   return x - u / (1 + 0.5 * x * u);
 }
 
-Vec3 SampleGauss(Vec3 mean, const GaussCovariance& cov, Vec3 u3) {
+Vec3f SampleGauss(Vec3f mean, const GaussCovariance& cov, Vec3f u3) {
   const double z[3] = {NormalQuantile(OpenUnit(u3.x)), NormalQuantile(OpenUnit(u3.y)),
                        NormalQuantile(OpenUnit(u3.z))};
   const double* l = cov.l;
@@ -271,11 +271,11 @@ Vec3 SampleGauss(Vec3 mean, const GaussCovariance& cov, Vec3 u3) {
   return {static_cast<float>(x / len), static_cast<float>(y / len), static_cast<float>(w / len)};
 }
 
-Vec3 SampleGauss(Vec3 mean, const float cov[6], Vec3 u3) {
+Vec3f SampleGauss(Vec3f mean, const float cov[6], Vec3f u3) {
   return SampleGauss(mean, GaussCovariance::FromStored(cov), u3);
 }
 
-float GaussPdf(Vec3 mean, const GaussCovariance& cov, Vec3 n) {
+float GaussPdf(Vec3f mean, const GaussCovariance& cov, Vec3f n) {
   const double nd[3] = {n.x, n.y, n.z}, md[3] = {mean.x, mean.y, mean.z};
   double yn[3], ym[3];
   ForwardSolve(cov.l, nd, yn);
@@ -308,7 +308,7 @@ float GaussPdf(Vec3 mean, const GaussCovariance& cov, Vec3 n) {
   return static_cast<float>(s * s * s / (std::pow(kTwoPi, 1.5) * sqrt_det) * bracket);
 }
 
-float GaussPdf(Vec3 mean, const float cov[6], Vec3 n) {
+float GaussPdf(Vec3f mean, const float cov[6], Vec3f n) {
   return GaussPdf(mean, GaussCovariance::FromStored(cov), n);
 }
 

@@ -126,7 +126,7 @@ Json NodeJson(const detail::Node& node, std::size_t& nodes, std::size_t& instanc
   Json j;
   j["name"] = node.name;
   if (!node.mesh.empty()) j["mesh"] = node.mesh, ++instances;
-  if (node.translate != detail::Vec3{0, 0, 0})
+  if (node.translate != Vec3d{0, 0, 0})
     j["translate"] = Array3(node.translate[0], node.translate[1], node.translate[2]);
   if (node.yaw_degrees != 0) j["rotate"] = Json::array({0, 1, 0, node.yaw_degrees});
   if (node.lambda >= 0) j["lambda"] = node.lambda;

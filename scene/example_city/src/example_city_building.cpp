@@ -13,7 +13,7 @@
 namespace svolod::example_city::detail {
 namespace {
 
-constexpr Vec3 kSideNormal[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
+constexpr Vec3d kSideNormal[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
 
 // One cell of a facade: solid wall, or a window (or door) recessed by `depth`, inset from the
 // cell's edges by the given margins (metres).
@@ -33,8 +33,8 @@ template <typename CellFn>
 void AddFacadeBody(Cage& cage, double x0, double x1, double z0, double z1,
                    const std::vector<double>& y, const int (&columns)[4], CellFn cell) {
   const std::size_t first_face = cage.face_count();
-  const Vec3 corners[4] = {{x0, 0, z1}, {x1, 0, z1}, {x1, 0, z0}, {x0, 0, z0}};
-  std::vector<Vec3> ring;
+  const Vec3d corners[4] = {{x0, 0, z1}, {x1, 0, z1}, {x1, 0, z0}, {x0, 0, z0}};
+  std::vector<Vec3d> ring;
   std::vector<int> ring_side, ring_column;
   for (int side = 0; side < 4; ++side)
     for (int c = 0; c < columns[side]; ++c) {
@@ -46,13 +46,13 @@ void AddFacadeBody(Cage& cage, double x0, double x1, double z0, double z1,
   const std::size_t ring_size = ring.size(), rows = y.size() - 1;
   std::vector<std::vector<std::uint32_t>> grid(y.size());
   for (std::size_t r = 0; r < y.size(); ++r)
-    for (const Vec3& p : ring) grid[r].push_back(cage.AddVertex({p[0], y[r], p[2]}));
+    for (const Vec3d& p : ring) grid[r].push_back(cage.AddVertex({p[0], y[r], p[2]}));
 
   for (std::size_t r = 0; r < rows; ++r)
     for (std::size_t c = 0; c < ring_size; ++c) {
       const std::size_t next = (c + 1) % ring_size;
       const int side = ring_side[c];
-      const Vec3 n = kSideNormal[side];
+      const Vec3d n = kSideNormal[side];
       const Cell spec = cell(side, ring_column[c], static_cast<int>(r));
       const std::uint32_t c00 = grid[r][c], c10 = grid[r][next], c11 = grid[r + 1][next],
                           c01 = grid[r + 1][c];
@@ -61,11 +61,11 @@ void AddFacadeBody(Cage& cage, double x0, double x1, double z0, double z1,
         cage.AddFaceFacing({c00, c10, c11, c01}, n);
         continue;
       }
-      const Vec3 a = ring[c], edge = ring[next] - ring[c];
+      const Vec3d a = ring[c], edge = ring[next] - ring[c];
       const double length = std::sqrt(Dot(edge, edge));
-      const Vec3 u = (1 / length) * edge;
+      const Vec3d u = (1 / length) * edge;
       const auto at = [&](double t, double height, double inset) {
-        return cage.AddVertex(a + t * u + Vec3{0, height, 0} - inset * n);
+        return cage.AddVertex(a + t * u + Vec3d{0, height, 0} - inset * n);
       };
       const double lo = y[r] + spec.bottom, hi = y[r + 1] - spec.top;
       const double t0 = spec.left, t1 = length - spec.right;
@@ -88,8 +88,9 @@ void AddFacadeBody(Cage& cage, double x0, double x1, double z0, double z1,
       cage.AddFaceFacing({b00, b10, b11, b01}, n);
       if (spec.sill_out > 0) {  // a stone sill under the opening, throwing a small shadow
         cage.UseMaterial("trim");
-        const Vec3 s0 = a + (t0 - 0.08) * u + Vec3{0, lo - 0.07, 0} - 0.03 * n;
-        AddBox(cage, s0, s0 + (t1 - t0 + 0.16) * u + Vec3{0, 0.07, 0} + (spec.sill_out + 0.03) * n);
+        const Vec3d s0 = a + (t0 - 0.08) * u + Vec3d{0, lo - 0.07, 0} - 0.03 * n;
+        AddBox(cage, s0,
+               s0 + (t1 - t0 + 0.16) * u + Vec3d{0, 0.07, 0} + (spec.sill_out + 0.03) * n);
       }
     }
 
@@ -120,24 +121,24 @@ void AddParapet(Cage& cage, double x0, double x1, double z0, double z1, double y
 }
 
 // A slanted awning over a shop window of the given side: a box leaning out from the wall.
-void AddAwning(Cage& cage, const Vec3& left, const Vec3& right, const Vec3& n, double depth,
+void AddAwning(Cage& cage, const Vec3d& left, const Vec3d& right, const Vec3d& n, double depth,
                double drop) {
-  const Vec3 down{0, -drop, 0}, thick{0, 0.12, 0};
-  const Vec3 p[8] = {left,
-                     right,
-                     right + depth * n + down,
-                     left + depth * n + down,
-                     left + thick,
-                     right + thick,
-                     right + depth * n + down + thick,
-                     left + depth * n + down + thick};
+  const Vec3d down{0, -drop, 0}, thick{0, 0.12, 0};
+  const Vec3d p[8] = {left,
+                      right,
+                      right + depth * n + down,
+                      left + depth * n + down,
+                      left + thick,
+                      right + thick,
+                      right + depth * n + down + thick,
+                      left + depth * n + down + thick};
   std::uint32_t v[8];
   for (int k = 0; k < 8; ++k) v[k] = cage.AddVertex(p[k]);
-  const Vec3 side = Normalize(right - left), outward = Normalize(n + Vec3{0, 0.5, 0});
+  const Vec3d side = NormalizeOrZero(right - left), outward = NormalizeOrZero(n + Vec3d{0, 0.5, 0});
   const std::vector<std::vector<std::uint32_t>> faces = {
       {v[0], v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]}, {v[0], v[1], v[5], v[4]},
       {v[3], v[2], v[6], v[7]}, {v[0], v[3], v[7], v[4]}, {v[1], v[2], v[6], v[5]}};
-  const Vec3 facing[6] = {{0, -1, 0}, {0, 1, 0}, -1.0 * n, outward, -1.0 * side, side};
+  const Vec3d facing[6] = {{0, -1, 0}, {0, 1, 0}, -1.0 * n, outward, -1.0 * side, side};
   for (int f = 0; f < 6; ++f) {
     cage.AddFaceFacing(faces[f], facing[f]);
     cage.CreaseLoop(faces[f]);
@@ -251,13 +252,13 @@ Cage MakeBuilding(std::uint64_t seed, const BuildingStyle& style) {
     if (shops && has_awnings)
       for (int side = 0; side < 4; ++side) {
         if (!on_street[side] || side == style.blank_side) continue;
-        const Vec3 corners[4] = {{x0, 0, z1}, {x1, 0, z1}, {x1, 0, z0}, {x0, 0, z0}};
-        const Vec3 a = corners[side], edge = corners[(side + 1) % 4] - corners[side];
+        const Vec3d corners[4] = {{x0, 0, z1}, {x1, 0, z1}, {x1, 0, z0}, {x0, 0, z0}};
+        const Vec3d a = corners[side], edge = corners[(side + 1) % 4] - corners[side];
         cage.UseMaterial("awning");
         for (int column = 0; column < columns[side]; ++column) {
           if (column % door_every == door_every / 2) continue;
           const double t0 = (column + 0.1) / columns[side], t1 = (column + 0.9) / columns[side];
-          const Vec3 lift{0, ground_height - 0.35, 0};
+          const Vec3d lift{0, ground_height - 0.35, 0};
           AddAwning(cage, a + t0 * edge + lift, a + t1 * edge + lift, kSideNormal[side], 1.3, 0.45);
         }
       }

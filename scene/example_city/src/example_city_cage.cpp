@@ -20,7 +20,7 @@ std::uint64_t HashSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std
   return h;
 }
 
-Vec3 Normalize(const Vec3& a) {
+Vec3d NormalizeOrZero(const Vec3d& a) {
   const double length = std::sqrt(Dot(a, a));
   return length > 0 ? (1 / length) * a : a;
 }
@@ -37,7 +37,7 @@ std::string FormatNumber(double value, int decimals) {
   return s;
 }
 
-std::uint32_t Cage::AddVertex(const Vec3& p) {
+std::uint32_t Cage::AddVertex(const Vec3d& p) {
   positions_.push_back(p);
   if (!uvs_.empty()) uvs_.push_back({0, 0});
   return static_cast<std::uint32_t>(positions_.size() - 1);
@@ -61,14 +61,14 @@ void Cage::AddFace(const std::vector<std::uint32_t>& vertices) {
   face_materials_.push_back(current_material_);
 }
 
-void Cage::AddFaceFacing(std::vector<std::uint32_t> vertices, const Vec3& outward) {
+void Cage::AddFaceFacing(std::vector<std::uint32_t> vertices, const Vec3d& outward) {
   // Newell's normal: robust for any planar polygon, whatever its first corner looks like.
-  Vec3 normal{0, 0, 0};
+  Vec3d normal{0, 0, 0};
   for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const Vec3& p = positions_[vertices[i]];
-    const Vec3& q = positions_[vertices[(i + 1) % vertices.size()]];
-    normal = normal + Vec3{(p[1] - q[1]) * (p[2] + q[2]), (p[2] - q[2]) * (p[0] + q[0]),
-                           (p[0] - q[0]) * (p[1] + q[1])};
+    const Vec3d& p = positions_[vertices[i]];
+    const Vec3d& q = positions_[vertices[(i + 1) % vertices.size()]];
+    normal = normal + Vec3d{(p[1] - q[1]) * (p[2] + q[2]), (p[2] - q[2]) * (p[0] + q[0]),
+                            (p[0] - q[0]) * (p[1] + q[1])};
   }
   if (Dot(normal, outward) < 0) std::reverse(vertices.begin(), vertices.end());
   AddFace(vertices);
@@ -111,7 +111,7 @@ std::string Cage::ToObj(const std::string& comment) const {
   std::string out;
   out.reserve(positions_.size() * 28 + face_vertices_.size() * 8 + creases_.size() * 12 + 256);
   out += "# " + comment + "\n";
-  for (const Vec3& p : positions_)
+  for (const Vec3d& p : positions_)
     out += "v " + FormatNumber(p[0]) + ' ' + FormatNumber(p[1]) + ' ' + FormatNumber(p[2]) + '\n';
   const bool has_uvs = !uvs_.empty();
   for (std::size_t v = 0; has_uvs && v < positions_.size(); ++v)
@@ -168,9 +168,9 @@ std::string Cage::ToObj(const std::string& comment) const {
   return out;
 }
 
-void AddBox(Cage& cage, const Vec3& p, const Vec3& q, double sharpness) {
-  const Vec3 lo{std::min(p[0], q[0]), std::min(p[1], q[1]), std::min(p[2], q[2])};
-  const Vec3 hi{std::max(p[0], q[0]), std::max(p[1], q[1]), std::max(p[2], q[2])};
+void AddBox(Cage& cage, const Vec3d& p, const Vec3d& q, double sharpness) {
+  const Vec3d lo{std::min(p[0], q[0]), std::min(p[1], q[1]), std::min(p[2], q[2])};
+  const Vec3d hi{std::max(p[0], q[0]), std::max(p[1], q[1]), std::max(p[2], q[2])};
   std::uint32_t v[8];
   for (int k = 0; k < 8; ++k)
     v[k] = cage.AddVertex({k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]});
@@ -180,7 +180,7 @@ void AddBox(Cage& cage, const Vec3& p, const Vec3& q, double sharpness) {
       std::vector<std::uint32_t> face;
       const int b = 1 << ((axis + 1) % 3), c = 1 << ((axis + 2) % 3), a = side << axis;
       for (int corner : {0, b, b | c, c}) face.push_back(v[a | corner]);
-      Vec3 outward{0, 0, 0};
+      Vec3d outward{0, 0, 0};
       outward[axis] = side ? 1 : -1;
       cage.AddFaceFacing(face, outward);
       cage.CreaseLoop(face, sharpness);
@@ -191,7 +191,7 @@ namespace {
 
 // A prism along `axis` from `base`, rings of the given radii at the given offsets; u and v span
 // the ring plane.
-void AddPrism(Cage& cage, const Vec3& base, const Vec3& axis, const Vec3& u, const Vec3& v,
+void AddPrism(Cage& cage, const Vec3d& base, const Vec3d& axis, const Vec3d& u, const Vec3d& v,
               int sides, const std::vector<double>& offsets, const std::vector<double>& radii,
               double rim_sharpness) {
   if (offsets.size() < 2 || radii.size() != offsets.size() || sides < 3)
@@ -219,19 +219,19 @@ void AddPrism(Cage& cage, const Vec3& base, const Vec3& axis, const Vec3& u, con
 
 }  // namespace
 
-void AddCylinder(Cage& cage, const Vec3& base, int sides, const std::vector<double>& heights,
+void AddCylinder(Cage& cage, const Vec3d& base, int sides, const std::vector<double>& heights,
                  const std::vector<double>& radii, double rim_sharpness) {
   AddPrism(cage, base, {0, 1, 0}, {1, 0, 0}, {0, 0, -1}, sides, heights, radii, rim_sharpness);
 }
 
-void AddCylinderX(Cage& cage, const Vec3& start, int sides, const std::vector<double>& offsets,
+void AddCylinderX(Cage& cage, const Vec3d& start, int sides, const std::vector<double>& offsets,
                   const std::vector<double>& radii, double rim_sharpness) {
   AddPrism(cage, start, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, sides, offsets, radii, rim_sharpness);
 }
 
 std::vector<std::uint32_t> AddLatticeSurface(
     Cage& cage, const std::array<int, 3>& n, const std::function<bool(int, int, int)>& occupied,
-    const std::function<Vec3(int, int, int)>& place,
+    const std::function<Vec3d(int, int, int)>& place,
     const std::function<std::string(int, int, int, int, int)>& material) {
   const auto point_index = [&](int i, int j, int k) {
     return (static_cast<std::size_t>(k) * (n[1] + 1) + j) * (n[0] + 1) + i;

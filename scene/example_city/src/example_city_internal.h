@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "svolod/math/vecmath.h"
+
 namespace svolod::example_city::detail {
 
 // splitmix64 (Steele et al. 2014): tiny, fixed and identical on every standard library, unlike
@@ -41,23 +43,8 @@ class Rng {
 std::uint64_t HashSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0,
                        std::uint64_t c = 0);
 
-using Vec3 = std::array<double, 3>;
-inline Vec3 operator+(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-inline Vec3 operator-(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-inline Vec3 operator*(double s, const Vec3& a) {
-  return {s * a[0], s * a[1], s * a[2]};
-}
-inline double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-inline Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 Normalize(const Vec3& a);
+// The unit vector along a, or a itself when it is zero (a degenerate cage edge stays degenerate).
+Vec3d NormalizeOrZero(const Vec3d& a);
 
 // OpenSubdiv's Sdc::Crease::SHARPNESS_INFINITE: an edge that stays sharp at every level.
 inline constexpr double kSharp = 10;
@@ -67,7 +54,7 @@ inline constexpr double kSharp = 10;
 // OpenSubdiv crease sharpness (written as "t crease" tags with 0-based vertex indices).
 class Cage {
  public:
-  std::uint32_t AddVertex(const Vec3& p);
+  std::uint32_t AddVertex(const Vec3d& p);
   // Optional per-vertex UVs (written as vt with the vertex's index): all vertices or none.
   void SetUv(std::uint32_t v, double u, double w);
   void UseMaterial(const std::string& name);
@@ -75,7 +62,7 @@ class Cage {
   void AddFace(const std::vector<std::uint32_t>& vertices);
   // Appends a planar face, reversing the order when its normal points away from `outward`,
   // so that builders state which way a face looks instead of tracking winding by hand.
-  void AddFaceFacing(std::vector<std::uint32_t> vertices, const Vec3& outward);
+  void AddFaceFacing(std::vector<std::uint32_t> vertices, const Vec3d& outward);
   void AddCrease(std::uint32_t a, std::uint32_t b, double sharpness = kSharp);
   // Creases the edges of the face loop a-b-c-...-a.
   void CreaseLoop(const std::vector<std::uint32_t>& loop, double sharpness = kSharp);
@@ -86,7 +73,7 @@ class Cage {
 
   std::size_t vertex_count() const { return positions_.size(); }
   std::size_t face_count() const { return face_sizes_.size(); }
-  const Vec3& position(std::uint32_t v) const { return positions_[v]; }
+  const Vec3d& position(std::uint32_t v) const { return positions_[v]; }
   // Material names in first-use order (what the scene's "materials" map must cover).
   const std::vector<std::string>& materials() const { return material_names_; }
 
@@ -97,7 +84,7 @@ class Cage {
   std::string ToObj(const std::string& comment) const;
 
  private:
-  std::vector<Vec3> positions_;
+  std::vector<Vec3d> positions_;
   std::vector<std::array<double, 2>> uvs_;
   std::vector<std::uint32_t> face_sizes_, face_vertices_, face_materials_;
   std::vector<std::string> material_names_;
@@ -116,17 +103,17 @@ std::string FormatNumber(double value, int decimals = 3);
 
 // An axis-aligned box with opposite corners p and q (in any order), 6 quads, every edge creased
 // with `sharpness` (kSharp: a box that subdivision keeps a box).
-void AddBox(Cage& cage, const Vec3& p, const Vec3& q, double sharpness = kSharp);
+void AddBox(Cage& cage, const Vec3d& p, const Vec3d& q, double sharpness = kSharp);
 
 // A vertical prism around `base` (bottom centre): `sides`-gon rings at the given heights above
 // base with the given radii (two rings or more), closed with n-gon caps. The cap rims are
 // creased with rim_sharpness; the vertical edges are left smooth, so Catmull-Clark rounds the
 // polygon into a circle (a 12-gon pole at level 2 is visually round).
-void AddCylinder(Cage& cage, const Vec3& base, int sides, const std::vector<double>& heights,
+void AddCylinder(Cage& cage, const Vec3d& base, int sides, const std::vector<double>& heights,
                  const std::vector<double>& radii, double rim_sharpness = kSharp);
 
 // A cylinder along x (a wheel, a tube): like AddCylinder but the axis is +x from `start`.
-void AddCylinderX(Cage& cage, const Vec3& start, int sides, const std::vector<double>& offsets,
+void AddCylinderX(Cage& cage, const Vec3d& start, int sides, const std::vector<double>& offsets,
                   const std::vector<double>& radii, double rim_sharpness);
 
 // The boundary of a set of cells of an n[0] x n[1] x n[2] lattice as a closed quad mesh with
@@ -136,7 +123,7 @@ void AddCylinderX(Cage& cage, const Vec3& start, int sides, const std::vector<do
 // looking along +/- axis. Returns the vertex of each lattice point (UINT32_MAX where unused).
 std::vector<std::uint32_t> AddLatticeSurface(
     Cage& cage, const std::array<int, 3>& n, const std::function<bool(int, int, int)>& occupied,
-    const std::function<Vec3(int, int, int)>& place,
+    const std::function<Vec3d(int, int, int)>& place,
     const std::function<std::string(int, int, int, int, int)>& material);
 
 // --- assets (example_city_building.cpp, example_city_props.cpp) -----------------------------
@@ -172,7 +159,7 @@ inline constexpr double kLightArmReach = 1.6, kLightHeight = 7.0;
 // A node of the scene's hierarchy; transforms are a translation and a rotation about +y.
 struct Node {
   std::string name, mesh;  // mesh empty: a group
-  Vec3 translate{0, 0, 0};
+  Vec3d translate{0, 0, 0};
   double yaw_degrees = 0;
   double lambda = -1;  // < 0: inherited
   std::vector<Node> children;
@@ -196,8 +183,8 @@ struct City {
   Node root;
   std::vector<MeshAsset> meshes;
   std::vector<OutputFile> files;  // meshes/*.obj and textures/*.png
-  Vec3 eye, target;
-  Vec3 ground_size{0, 0, 0};  // x and z extent of the ground plane, which covers the whole city
+  Vec3d eye, target;
+  Vec3d ground_size{0, 0, 0};  // x and z extent of the ground plane, which covers the whole city
 };
 
 // Lays out blocks, buildings, props and traffic and generates every asset's file. Throws

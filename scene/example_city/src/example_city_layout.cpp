@@ -20,7 +20,7 @@ constexpr double kBlockX = 40, kBlockZ = 56;  // block size, sidewalks included
 constexpr double kSidewalk = 4, kSlabHeight = 0.15;
 constexpr double kMainRoad = 14, kRoad = 10;
 constexpr const char* kSideName[4] = {"south", "east", "north", "west"};  // +z, +x, -z, -x
-constexpr Vec3 kSideNormal[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
+constexpr Vec3d kSideNormal[4] = {{0, 0, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 0, 0}};
 
 double SideLength(int side) {
   return side % 2 == 0 ? kBlockX : kBlockZ;
@@ -29,7 +29,7 @@ double SideLength(int side) {
 // A point of block-local space: `t` metres along the block's edge on `side` (walked in the order
 // of the building facades: +z edge west to east, +x edge south to north, ...), `inset` metres
 // inside the edge (negative: out on the road).
-Vec3 AlongSide(int side, double t, double inset, double y) {
+Vec3d AlongSide(int side, double t, double inset, double y) {
   const double hx = 0.5 * kBlockX, hz = 0.5 * kBlockZ;
   switch (side) {
     case 0:
@@ -52,7 +52,7 @@ double Round(double x) {
   return std::round(x * 1000) / 1000;
 }
 
-Node Instance(std::string name, std::string mesh, const Vec3& at, double yaw = 0) {
+Node Instance(std::string name, std::string mesh, const Vec3d& at, double yaw = 0) {
   Node node;
   node.name = std::move(name);
   node.mesh = std::move(mesh);
@@ -61,7 +61,7 @@ Node Instance(std::string name, std::string mesh, const Vec3& at, double yaw = 0
   return node;
 }
 
-Node Group(std::string name, const Vec3& at = {0, 0, 0}) {
+Node Group(std::string name, const Vec3d& at = {0, 0, 0}) {
   return Instance(std::move(name), "", at);
 }
 
@@ -167,7 +167,7 @@ class Planner {
   }
 
   // A random car instance; `yaw` turns its front (local -z).
-  Node Car(Rng& rng, const Vec3& at, double yaw) {
+  Node Car(Rng& rng, const Vec3d& at, double yaw) {
     const double pick = rng.Uniform();
     const int kind = pick < 0.5 ? 0 : pick < 0.8 ? 1 : 2;
     const int paint = rng.Int(0, 5);
@@ -198,7 +198,7 @@ class Planner {
     int trees = 0, benches = 0;
     for (double x = -12; x <= 12; x += 8)
       for (double z = -18; z <= 18; z += 9) {
-        const Vec3 at{x + rng.Uniform(-2, 2), kSlabHeight + 0.15, z + rng.Uniform(-2, 2)};
+        const Vec3d at{x + rng.Uniform(-2, 2), kSlabHeight + 0.15, z + rng.Uniform(-2, 2)};
         if (rng.Chance(0.75))
           block.children.push_back(Instance("tree_" + std::to_string(trees++),
                                             "tree_" + std::to_string(rng.Int(0, 2)), at,

@@ -37,7 +37,7 @@ Cage MakeCar(CarKind kind) {
         }
         if (j == 2 && k == 0) y -= 0.1;               // the bonnet drops towards the front
         if (j == 1 && (k == 0 || k == 8)) z *= 0.97;  // bumpers tuck in
-        return Vec3{x, y, z};
+        return Vec3d{x, y, z};
       },
       [&](int i, int j, int k, int axis, int sign) -> std::string {
         if (j == 2 && axis != 1) return "glass";
@@ -55,12 +55,12 @@ Cage MakeCar(CarKind kind) {
     for (double sz : {-1.0, 1.0}) {
       const double outer = sx * (0.5 * shape.width + 0.01);
       const double start = sx > 0 ? outer - tyre : outer;
-      const Vec3 hub{start, radius, sz * (0.5 * shape.length - 0.85)};
+      const Vec3d hub{start, radius, sz * (0.5 * shape.length - 0.85)};
       cage.UseMaterial("tyre");
       AddCylinderX(cage, hub, 12, {0, 0.04, tyre - 0.04, tyre},
                    {0.7 * radius, radius, radius, 0.7 * radius}, 2);
       cage.UseMaterial("hubcap");
-      AddCylinderX(cage, hub + Vec3{-0.01, 0, 0}, 8, {0, tyre + 0.02},
+      AddCylinderX(cage, hub + Vec3d{-0.01, 0, 0}, 8, {0, tyre + 0.02},
                    {0.45 * radius, 0.45 * radius}, kSharp);
     }
   return cage;
@@ -88,15 +88,15 @@ Cage MakeLampHead() {
 namespace {
 
 // A blob: a 2 x 2 x 2 lattice box pushed onto a jittered ellipsoid; smooth, no creases.
-void AddBlob(Cage& cage, Rng& rng, const Vec3& centre, const Vec3& radii, int cells) {
+void AddBlob(Cage& cage, Rng& rng, const Vec3d& centre, const Vec3d& radii, int cells) {
   AddLatticeSurface(
       cage, {cells, cells, cells}, [](int, int, int) { return true; },
       [&](int i, int j, int k) {
         const double h = 0.5 * cells;
-        const Vec3 d = Normalize({i - h, j - h, k - h});
+        const Vec3d d = NormalizeOrZero({i - h, j - h, k - h});
         const double jitter = rng.Uniform(0.85, 1.15);
         return centre +
-               Vec3{jitter * radii[0] * d[0], jitter * radii[1] * d[1], jitter * radii[2] * d[2]};
+               Vec3d{jitter * radii[0] * d[0], jitter * radii[1] * d[1], jitter * radii[2] * d[2]};
       },
       [](int, int, int, int, int) { return std::string("leaves"); });
 }
@@ -151,26 +151,26 @@ Cage MakeMonumentRock(std::uint64_t seed) {
   Rng rng(seed);
   Cage cage;
   const int cells = 4;
-  const Vec3 radii{2.0, 1.5, 1.7};
+  const Vec3d radii{2.0, 1.5, 1.7};
   // Low-frequency shape: each cage vertex on a jittered ellipsoid, the bottom cut flat (the
   // flat part stays flat under subdivision, so the rock stands on its plinth).
   AddLatticeSurface(
       cage, {cells, cells, cells}, [](int, int, int) { return true; },
       [&](int i, int j, int k) {
         const double h = 0.5 * cells;
-        const Vec3 d = Normalize({i - h, j - h + 0.8, k - h});
+        const Vec3d d = NormalizeOrZero({i - h, j - h + 0.8, k - h});
         const double jitter = rng.Uniform(0.82, 1.12);
-        Vec3 p{jitter * radii[0] * d[0], jitter * radii[1] * d[1] + 1.1, jitter * radii[2] * d[2]};
+        Vec3d p{jitter * radii[0] * d[0], jitter * radii[1] * d[1] + 1.1, jitter * radii[2] * d[2]};
         p[1] = std::max(p[1], 0.0);
         return p;
       },
       [](int, int, int, int, int) { return std::string("rock"); });
   // UVs: one planar projection along the (1, 1, 1) diagonal, continuous everywhere (no seams)
   // and an affine map of the positions, so the displacement map tiles over the whole rock.
-  const Vec3 e1 = Normalize({1, -1, 0}), e2 = Normalize({1, 1, -2});
+  const Vec3d e1 = NormalizeOrZero({1, -1, 0}), e2 = NormalizeOrZero({1, 1, -2});
   const double tile = 4.0;  // metres per repeat of the map
   for (std::uint32_t v = 0; v < cage.vertex_count(); ++v) {
-    const Vec3& p = cage.position(v);
+    const Vec3d& p = cage.position(v);
     cage.SetUv(v, Dot(p, e1) / tile + 0.5, Dot(p, e2) / tile + 0.5);
   }
   return cage;

@@ -10,9 +10,8 @@
 namespace svolod::tools {
 
 using baker::TriangleMesh;
-using baker::Vec3;
 
-TriangleMesh Box(Vec3 lo, Vec3 hi, bool inward) {
+TriangleMesh Box(Vec3f lo, Vec3f hi, bool inward) {
   TriangleMesh m;
   for (int i = 0; i < 8; ++i)
     m.positions.push_back(
@@ -54,9 +53,9 @@ TriangleMesh UvSphere(float radius, int rings, int segments) {
     const double theta = M_PI * i / rings;
     for (int j = 0; j <= segments; ++j) {
       const double phi = 2 * M_PI * j / segments;
-      const Vec3 n = {static_cast<float>(std::sin(theta) * std::cos(phi)),
-                      static_cast<float>(std::sin(theta) * std::sin(phi)),
-                      static_cast<float>(std::cos(theta))};
+      const Vec3f n = {static_cast<float>(std::sin(theta) * std::cos(phi)),
+                       static_cast<float>(std::sin(theta) * std::sin(phi)),
+                       static_cast<float>(std::cos(theta))};
       m.positions.push_back({radius * n[0], radius * n[1], radius * n[2]});
       m.normals.push_back(n);
     }

@@ -35,7 +35,6 @@ namespace {
 
 using baker::TriangleMesh;
 using runtime::RenderScene;
-using runtime::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -43,14 +42,14 @@ std::unique_ptr<RenderScene> TriangleScene(const TriangleMesh& mesh) {
   auto scene = std::make_unique<RenderScene>();
   const scene::RuntimeMesh rm = scene::ToRuntimeMesh(mesh);
   scene->AddTriangles(rm.positions, rm.normals, mesh.triangles, mesh.triangle_materials,
-                      rm.materials, runtime::Transform::Identity(), rm.corner_uvs, rm.textures);
+                      rm.materials, Transform::Identity(), rm.corner_uvs, rm.textures);
   scene->Commit();
   return scene;
 }
 
 std::unique_ptr<RenderScene> SvoScene(const std::filesystem::path& svo) {
   auto scene = std::make_unique<RenderScene>();
-  scene->AddSvo(runtime::SvoObject::Open(svo), runtime::Transform::Identity());
+  scene->AddSvo(runtime::SvoObject::Open(svo), Transform::Identity());
   scene->Commit();
   return scene;
 }
@@ -70,7 +69,7 @@ std::filesystem::path Bake(const TriangleMesh& mesh, std::uint32_t depth,
                            const std::filesystem::path& dir, const std::string& name,
                            const Variant& variant = {}) {
   std::filesystem::create_directories(dir);
-  const baker::Bounds3 b = baker::ComputeBounds(mesh.positions);
+  const Box3f b = baker::ComputeBounds(mesh.positions);
   float lo = std::min({b.min[0], b.min[1], b.min[2]});
   float hi = std::max({b.max[0], b.max[1], b.max[2]});
   const float pad = 0.01f * (hi - lo);
@@ -80,7 +79,7 @@ std::filesystem::path Bake(const TriangleMesh& mesh, std::uint32_t depth,
                           variant.distribution);
 }
 
-runtime::Camera LookAt(Vec3 eye, Vec3 target, float fov) {
+runtime::Camera LookAt(Vec3f eye, Vec3f target, float fov) {
   runtime::Camera c;
   c.eye = eye, c.target = target, c.vertical_fov_degrees = fov;
   return c;
@@ -112,12 +111,12 @@ double MeanValue(const runtime::Image& image) {
 }
 
 // A height field y = height(x, z) over [-1, 1]^2 on an n x n grid, with analytic normals.
-TriangleMesh HeightField(int n, double (*height)(double, double), Vec3 (*normal)(double, double)) {
+TriangleMesh HeightField(int n, double (*height)(double, double), Vec3f (*normal)(double, double)) {
   TriangleMesh m;
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) {
       const double x = -1 + 2.0 * i / n, z = -1 + 2.0 * j / n;
-      const Vec3 nn = normal(x, z);
+      const Vec3f nn = normal(x, z);
       m.positions.push_back(
           {static_cast<float>(x), static_cast<float>(height(x, z)), static_cast<float>(z)});
       m.normals.push_back({nn.x, nn.y, nn.z});
@@ -137,9 +136,8 @@ constexpr double kGrooveK = 16 * kPi, kGrooveA = 0.6 / kGrooveK;
 double GrooveHeight(double x, double) {
   return kGrooveA * std::sin(kGrooveK * x);
 }
-Vec3 GrooveNormal(double x, double) {
-  return runtime::Normalize(
-      Vec3{static_cast<float>(-kGrooveA * kGrooveK * std::cos(kGrooveK * x)), 1, 0});
+Vec3f GrooveNormal(double x, double) {
+  return Normalize(Vec3f{static_cast<float>(-kGrooveA * kGrooveK * std::cos(kGrooveK * x)), 1, 0});
 }
 
 // The tangent-plane histogram of Figure 4: the gnomonic coordinates (n.x, n.y) / n.z of normals
@@ -147,7 +145,7 @@ Vec3 GrooveNormal(double x, double) {
 struct TangentHistogram {
   static constexpr int kSide = 32;
   std::vector<std::uint32_t> counts = std::vector<std::uint32_t>(kSide * kSide + 1, 0);
-  void Add(Vec3 n) {
+  void Add(Vec3f n) {
     const double u = n.x / n.z, v = n.y / n.z;
     if (!(n.z > 0) || std::abs(u) >= 1 || std::abs(v) >= 1) {
       ++counts.back();
@@ -177,22 +175,22 @@ StabilityCase AnisotropicVoxel(runtime::Image* figure4) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uniform(0, 1);
   constexpr int kNormals = 40000;
-  std::vector<Vec3> input;
+  std::vector<Vec3f> input;
   baker::NormalMoments moments;
   for (int i = 0; i < kNormals; ++i) {
     const double slope = 0.6 * std::cos(2 * kPi * uniform(rng));
-    const Vec3 n = runtime::Normalize(
-        Vec3{static_cast<float>(-slope), static_cast<float>(0.04 * (uniform(rng) - 0.5)), 1});
+    const Vec3f n = Normalize(
+        Vec3f{static_cast<float>(-slope), static_cast<float>(0.04 * (uniform(rng) - 0.5)), 1});
     input.push_back(n);
-    moments.Add(baker::Normal3{n.x, n.y, n.z});
+    moments.Add(Vec3f{n.x, n.y, n.z});
   }
-  const baker::Normal3 mu = {0, 0, 1};
-  const Vec3 mean = {0, 0, 1};
+  const Vec3f mu = {0, 0, 1};
+  const Vec3f mean = {0, 0, 1};
   const float kappa = baker::VmfKappaAround(moments, mu);
   const baker::EllipseFit ellipse = baker::FitEllipse(moments, mu);
   const std::array<float, 6> cov = baker::GaussCovarianceAround(moments, mu);
   TangentHistogram h_input, h_vmf, h_ellipse, h_gauss;
-  for (const Vec3& n : input) h_input.Add(n);
+  for (const Vec3f& n : input) h_input.Add(n);
   const auto u = [&]() { return static_cast<float>(uniform(rng)); };
   for (int i = 0; i < kNormals; ++i) {
     h_vmf.Add(runtime::SampleVmf(mean, kappa, {u(), u()}));
@@ -251,11 +249,11 @@ StabilityCase ThinSheets(const std::filesystem::path& dir) {
   std::uniform_real_distribution<float> u(-1, 1);
   TriangleMesh leaves;
   for (int i = 0; i < 12; ++i) {
-    const Vec3 c = {0.7f * u(rng), 0.7f * u(rng), 0.7f * u(rng)};
-    const Vec3 a = runtime::Normalize(Vec3{u(rng), u(rng), u(rng)}) * 0.3f;
-    const Vec3 b = runtime::Normalize(runtime::Cross(a, Vec3{u(rng), u(rng), u(rng)})) * 0.12f;
+    const Vec3f c = {0.7f * u(rng), 0.7f * u(rng), 0.7f * u(rng)};
+    const Vec3f a = Normalize(Vec3f{u(rng), u(rng), u(rng)}) * 0.3f;
+    const Vec3f b = Normalize(Cross(a, Vec3f{u(rng), u(rng), u(rng)})) * 0.12f;
     const auto base = static_cast<std::uint32_t>(leaves.positions.size());
-    for (const Vec3& p : {c - a - b, c + a - b, c + a + b, c - a + b})
+    for (const Vec3f& p : {c - a - b, c + a - b, c + a + b, c - a + b})
       leaves.positions.push_back({p.x, p.y, p.z});
     leaves.triangles.push_back({base, base + 1, base + 2});
     leaves.triangles.push_back({base, base + 2, base + 3});
@@ -299,11 +297,11 @@ StabilityCase ClosedSurfaces(const std::filesystem::path& dir) {
     constexpr int kLines = 20000;
     int passed = 0;
     for (int i = 0; i < kLines; ++i) {
-      const Vec3 from = runtime::Normalize(Vec3{u(rng), u(rng), u(rng)}) * 3.0f;
-      const Vec3 to = Vec3{u(rng), u(rng), u(rng)} * 0.25f;
+      const Vec3f from = Normalize(Vec3f{u(rng), u(rng), u(rng)}) * 3.0f;
+      const Vec3f to = Vec3f{u(rng), u(rng), u(rng)} * 0.25f;
       runtime::SceneRay ray;
       ray.origin = from;
-      ray.direction = runtime::Normalize(to - from);
+      ray.direction = Normalize(to - from);
       passed += !svo->Occluded(ray);
     }
     c.figures.push_back({std::string("holes_") + v.name, static_cast<double>(passed) / kLines});
@@ -374,7 +372,7 @@ StabilityCase Cavity() {
 namespace {
 
 // A UV sphere of `radius` centred at `c`.
-TriangleMesh SphereAt(float radius, int rings, int segments, baker::Vec3 c) {
+TriangleMesh SphereAt(float radius, int rings, int segments, Vec3f c) {
   TriangleMesh m = UvSphere(radius, rings, segments);
   for (auto& p : m.positions)
     for (int a = 0; a < 3; ++a) p[a] += c[a];
@@ -399,7 +397,7 @@ StabilityCase OverOcclusion(const std::filesystem::path& dir) {
   const auto triangles = TriangleScene(mesh);
   const auto svo = SvoScene(Bake(mesh, 6, dir, "sphere_on_ground"));
   const runtime::Camera camera = LookAt({0, 2, 3}, {0, 0.3f, 0}, 45);
-  const Vec3 sun = runtime::Normalize(Vec3{0.6f, 0.5f, 0.3f});
+  const Vec3f sun = Normalize(Vec3f{0.6f, 0.5f, 0.3f});
   const auto fractions = [&](const RenderScene& scene, double* bounce, double* shadow) {
     const runtime::PinholeRays pinhole(camera, 64, 48);
     std::mt19937 rng(5);
@@ -412,9 +410,9 @@ StabilityCase OverOcclusion(const std::filesystem::path& dir) {
             pinhole.Through(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
         const auto hit = scene.Intersect(camera_ray);
         if (!hit) continue;
-        const Vec3 d = camera_ray.direction;
-        const bool flipped = runtime::Dot(hit->n_geom, d) > 0;
-        const Vec3 n = flipped ? -hit->n_geom : hit->n_geom;
+        const Vec3f d = camera_ray.direction;
+        const bool flipped = Dot(hit->n_geom, d) > 0;
+        const Vec3f n = flipped ? -hit->n_geom : hit->n_geom;
         // A cosine-weighted bounce direction around n.
         const float r = std::sqrt(u(rng)), phi = static_cast<float>(2 * kPi) * u(rng);
         const runtime::Frame frame = runtime::Frame::FromNormal(n);
@@ -423,7 +421,7 @@ StabilityCase OverOcclusion(const std::filesystem::path& dir) {
             {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1 - r * r))});
         ++hits;
         bounce_hits += scene.Occluded(ray);
-        if (runtime::Dot(n, sun) > 0) {
+        if (Dot(n, sun) > 0) {
           ray.direction = sun;
           shadow_hits += scene.Occluded(ray);
         }

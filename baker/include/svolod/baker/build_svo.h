@@ -21,9 +21,9 @@ class TextureCache;
 
 struct SvoBuildOptions {
   std::uint32_t depth = 8;  // vres = 2^depth
-  Vec3 root_min{0, 0, 0};
+  Vec3f root_min{0, 0, 0};
   float root_size = 1;
-  Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
+  Vec3f bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
   format::Distribution distribution = format::Distribution::kVmf;
   bool contours = true;  // false: slabs span whole voxels (the paper's Figure 2, middle)
   // With contours: one plane per node instead of two, at the samples' mean offset along n_geom

@@ -11,7 +11,7 @@ class TextureCache;
 
 // footprint: the UV-space width the lookup filters over. textures may be null when the material
 // has none. Results are clamped to the parameters' ranges ([0, 1]).
-DisneyParams EvaluateMaterial(const Material& material, const Vec2& uv, float footprint,
+DisneyParams EvaluateMaterial(const Material& material, const Vec2f& uv, float footprint,
                               TextureCache* textures);
 
 }  // namespace svolod::baker

@@ -8,11 +8,9 @@
 #include <vector>
 
 #include "svolod/baker/material.h"
+#include "svolod/math/vecmath.h"
 
 namespace svolod::baker {
-
-using Vec2 = std::array<float, 2>;
-using Vec3 = std::array<float, 3>;
 
 // A sharp edge or vertex for subdivision (OpenSubdiv's "t crease" / "t corner" OBJ tags).
 struct Crease {
@@ -27,11 +25,11 @@ struct Corner {
 // An imported polygon mesh: the subdivision cage.
 struct PolyMesh {
   std::string source;                        // file it came from, for messages
-  std::vector<Vec3> positions;               // one per vertex
+  std::vector<Vec3f> positions;              // one per vertex
   std::vector<std::uint32_t> face_sizes;     // vertices per face (3 or more)
   std::vector<std::uint32_t> face_vertices;  // indices into positions, concatenated per face
   // Face-varying UVs: a value table and one index per face corner (empty: no UVs).
-  std::vector<Vec2> uvs;
+  std::vector<Vec2f> uvs;
   std::vector<std::uint32_t> face_uvs;
   std::vector<std::uint32_t> face_materials;  // one per face into materials (empty: all 0)
   std::vector<Material> materials;            // at least one
@@ -45,17 +43,14 @@ struct PolyMesh {
 
 // The tessellated, displaced mesh that sampling casts rays at.
 struct TriangleMesh {
-  std::vector<Vec3> positions;
-  std::vector<Vec3> normals;  // shading normal n_shade per vertex (empty: use n_geom)
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;  // shading normal n_shade per vertex (empty: use n_geom)
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<Vec2> corner_uvs;                   // 3 per triangle, face-varying (empty: no UVs)
+  std::vector<Vec2f> corner_uvs;                  // 3 per triangle, face-varying (empty: no UVs)
   std::vector<std::uint32_t> triangle_materials;  // one per triangle (empty: all 0)
   std::vector<Material> materials;                // at least one
 };
 
-struct Bounds3 {
-  Vec3 min{0, 0, 0}, max{0, 0, 0};
-};
-Bounds3 ComputeBounds(const std::vector<Vec3>& positions);
+Box3f ComputeBounds(const std::vector<Vec3f>& positions);
 
 }  // namespace svolod::baker

@@ -5,9 +5,9 @@
 #include <cstddef>
 #include <span>
 
-namespace svolod::baker {
+#include "svolod/math/vecmath.h"
 
-using Normal3 = std::array<float, 3>;
+namespace svolod::baker {
 
 // Largest kappa stored: the largest finite half float, so a voxel of identical normals (mean
 // resultant length 1, kappa -> infinity) stays representable.
@@ -18,11 +18,11 @@ inline constexpr float kMaxKappa = 65504.0f;
 // coth(kappa) - 1/kappa = R from Banerjee et al. 2005's closed form R (3 - R^2) / (1 - R^2) with
 // two Newton steps, clamped to [0, kMaxKappa]. An empty set gives +z and 0.
 struct VmfFit {
-  Normal3 mean_direction{0, 0, 1};
+  Vec3f mean_direction{0, 0, 1};
   float mean_resultant_length = 0;
   float kappa = 0;
 };
-VmfFit FitVmf(std::span<const Normal3> normals);
+VmfFit FitVmf(std::span<const Vec3f> normals);
 
 // Kappa from a mean resultant length alone (the same estimate).
 float VmfKappaFromMeanResultant(float r);
@@ -33,13 +33,13 @@ struct NormalMoments {
   double count = 0;
   double sum[3] = {0, 0, 0};              // sum of n
   double second[6] = {0, 0, 0, 0, 0, 0};  // sum of n n^T: xx, xy, xz, yy, yz, zz
-  void Add(const Normal3& n);
+  void Add(const Vec3f& n);
   void Add(const NormalMoments& other);
 };
 
 // vMF concentration around a given mean direction mu (the paper fixes mu = n_geom): the ML
 // estimate for fixed mu uses R = mean(mu . n) in place of the mean resultant length.
-float VmfKappaAround(const NormalMoments& m, const Normal3& mu);
+float VmfKappaAround(const NormalMoments& m, const Vec3f& mu);
 
 // The paper's ellipse (Section 5.3, Figure 3): normals projected onto the tangent plane of mu,
 // a PCA of the projected normals in the frame of format/frame.h. The second moment is taken about
@@ -50,9 +50,9 @@ struct EllipseFit {
   float sigma_major = 0;
   float sigma_minor = 0;
 };
-EllipseFit FitEllipse(const NormalMoments& m, const Normal3& mu);
+EllipseFit FitEllipse(const NormalMoments& m, const Vec3f& mu);
 
 // 3D Gauss: covariance of the normals about mu, E[(n - mu)(n - mu)^T] (xx, xy, xz, yy, yz, zz).
-std::array<float, 6> GaussCovarianceAround(const NormalMoments& m, const Normal3& mu);
+std::array<float, 6> GaussCovarianceAround(const NormalMoments& m, const Vec3f& mu);
 
 }  // namespace svolod::baker

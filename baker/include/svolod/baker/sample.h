@@ -24,7 +24,7 @@ bool ParseSamplingMode(std::string_view name, SamplingMode* out);
 
 struct SampleOptions {
   std::uint32_t vres = 256;
-  Vec3 root_min{0, 0, 0};
+  Vec3f root_min{0, 0, 0};
   float root_size = 1;
   std::uint32_t samples_per_voxel = 4;  // rays per voxel face; rounded up to a square n x n
   SamplingMode mode = SamplingMode::kFirstHit;
@@ -43,10 +43,10 @@ struct SampleOptions {
 // What one ray hit: position p, the micro-triangle's geometric normal n_geom (as wound), the
 // shading normal n_shade (interpolated, normal-mapped, turned to n_geom's side), UV and material.
 struct SurfaceSample {
-  Vec3 p;
-  Vec3 n_geom;
-  Vec3 n_shade;
-  Vec2 uv;
+  Vec3f p;
+  Vec3f n_geom;
+  Vec3f n_shade;
+  Vec2f uv;
   float uv_footprint;  // width in UV space of the surface this sample stands for
   std::uint32_t material;
 };
@@ -59,7 +59,7 @@ struct SurfaceSample {
 // ask for vres; rounding it up to a power of two gave about 2.2x the voxels). The cube starts
 // where a cube of the padded extent centred on the bounds would. root_size is 0 for bounds
 // without extent.
-void FitRootCube(const Bounds3& bounds, std::uint32_t vres, SampleOptions& options);
+void FitRootCube(const Box3f& bounds, std::uint32_t vres, SampleOptions& options);
 
 // The smallest power of two >= v, at most 2^format::kMaxDepth: the octree resolution that holds
 // voxels of 1 / v of an extent (FitRootCube).
@@ -76,7 +76,7 @@ std::uint64_t LeafVoxelLowerBound(const TriangleMesh& mesh, const SampleOptions&
 // The rays SampleSixAxes casts for a mesh with these bounds (one per grid cell its bounds'
 // projection overlaps, on each of the six faces): a first-hit bake stores at most one sample
 // per ray, so this bounds its memory before any work.
-std::uint64_t SixAxisRayCount(const Bounds3& bounds, const SampleOptions& options);
+std::uint64_t SixAxisRayCount(const Box3f& bounds, const SampleOptions& options);
 
 struct SampleSet {
   std::vector<SurfaceSample> samples;  // in a fixed order: axis, direction, row, column, hit

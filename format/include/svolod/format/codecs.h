@@ -8,11 +8,9 @@
 
 #include <Imath/half.h>
 
-namespace svolod::format {
+#include "svolod/math/vecmath.h"
 
-struct Vec3f {
-  float x = 0, y = 0, z = 0;
-};
+namespace svolod::format {
 
 // IEEE binary16 through Imath::half: relative error <= 2^-11 for |v| in [6.1e-5, 65504]. The
 // decoder is inline (Imath's table or F16C): shading decodes five halves at every SVO hit.

@@ -16,7 +16,7 @@ namespace svolod::runtime {
 // aperture_radius |z - focus| / z on the plane of focus. aperture_radius = 0 is the pinhole
 // camera, and the same image bit for bit.
 struct Camera {
-  Vec3 eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
+  Vec3f eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
   float vertical_fov_degrees = 40;
   float aperture_radius = 0;
   float focus_distance = 0;
@@ -29,6 +29,6 @@ struct Camera {
 std::string CameraProblem(const Camera& camera);
 
 // A camera that frames the scene's bounds from the front-right-above.
-Camera FrameBounds(Vec3 lo, Vec3 hi, float vertical_fov_degrees = 40);
+Camera FrameBounds(Vec3f lo, Vec3f hi, float vertical_fov_degrees = 40);
 
 }  // namespace svolod::runtime

@@ -54,7 +54,7 @@ enum class AlphaMode : std::uint8_t {
 // lights. Neither is the coverage (alpha_mode, alpha, alpha_cutoff), which decides whether a ray
 // meets the surface.
 struct DisneyMaterial : format::DisneyParams {
-  Vec3 emission{0, 0, 0};
+  Vec3f emission{0, 0, 0};
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha = 1;
   float alpha_cutoff = 0.5f;
@@ -92,8 +92,8 @@ enum class DisneyLobe : std::uint8_t {
 // of the whole one-sample mixture (not of the chosen lobe alone), so f wi.z / pdf is an
 // unbiased estimator and pdf can be used for MIS against light sampling.
 struct DisneySample {
-  Vec3 wi;
-  Vec3 f;
+  Vec3f wi;
+  Vec3f f;
   float pdf = 0;
   DisneyLobe lobe = DisneyLobe::kDiffuse;
 };
@@ -108,22 +108,22 @@ struct DisneySample {
 struct DisneyLobeProbabilities {
   float diffuse = 0, specular = 0, clearcoat = 0;
 };
-DisneyLobeProbabilities DisneyLobeSelection(const DisneyMaterial& m, Vec3 wo);
+DisneyLobeProbabilities DisneyLobeSelection(const DisneyMaterial& m, Vec3f wo);
 
 // The BRDF value f(wo, wi), without the cosine; 0 when wo.z <= 0 or wi.z <= 0.
-Vec3 DisneyEval(const DisneyMaterial& m, Vec3 wo, Vec3 wi);
+Vec3f DisneyEval(const DisneyMaterial& m, Vec3f wo, Vec3f wi);
 
 // The solid-angle density with which SampleDisney produces wi:
 //   p(wi) = P_d wi.z / pi + P_s G1(wo) D_GTR2(h) / (4 wo.z) + P_c D_GTR1(h) h.z / (4 wo.h)
 // with the probabilities of DisneyLobeSelection; 0 when wo.z <= 0 or wi.z <= 0. It integrates to
 // less than 1 over the hemisphere where the specular or clearcoat reflection of a sampled
 // microfacet normal falls below the horizon (SampleDisney then returns nullopt).
-float DisneyPdf(const DisneyMaterial& m, Vec3 wo, Vec3 wi);
+float DisneyPdf(const DisneyMaterial& m, Vec3f wo, Vec3f wi);
 
 // Samples wi: u_lobe in [0, 1) picks the lobe, u in [0, 1)^2 the direction within it (cosine-
 // weighted hemisphere for the diffuse and sheen, Heitz 2018 visible-normal sampling of GTR2 for
 // the specular, Burley 2012's half-vector sampling of GTR1 for the clearcoat). nullopt when
 // wo.z <= 0 or the sampled direction is below the horizon.
-std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3 wo, float u_lobe, Vec2 u);
+std::optional<DisneySample> SampleDisney(const DisneyMaterial& m, Vec3f wo, float u_lobe, Vec2f u);
 
 }  // namespace svolod::runtime

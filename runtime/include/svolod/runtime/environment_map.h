@@ -28,8 +28,8 @@ namespace svolod::runtime {
 
 // A direction drawn from an environment with its density in solid angle.
 struct EnvironmentSample {
-  Vec3 direction;  // unit length, towards the environment
-  float pdf = 0;   // per steradian
+  Vec3f direction;  // unit length, towards the environment
+  float pdf = 0;    // per steradian
 };
 
 class EnvironmentMap {
@@ -50,20 +50,20 @@ class EnvironmentMap {
 
   // The radiance arriving from `direction` (unit length), bilinearly interpolated between texel
   // centres: periodic in u, clamped at the poles.
-  Vec3 Lookup(Vec3 direction) const;
+  Vec3f Lookup(Vec3f direction) const;
   // A direction with probability proportional to (a bilinear-consistent average of) the map's
   // luminance; u in [0, 1)^2. pdf 0 only for an all-black map, which LooksBlack() reports.
-  EnvironmentSample Sample(Vec2 u) const;
+  EnvironmentSample Sample(Vec2f u) const;
   // The density with which Sample produces `direction`, per steradian.
-  float Pdf(Vec3 direction) const;
+  float Pdf(Vec3f direction) const;
 
   bool LooksBlack() const;  // no texel above 0: no light, nothing to sample
   int width() const;
   int height() const;
 
   // The mapping of the header comment and its inverse.
-  static Vec2 DirectionToUv(Vec3 direction);
-  static Vec3 UvToDirection(Vec2 uv);
+  static Vec2f DirectionToUv(Vec3f direction);
+  static Vec3f UvToDirection(Vec2f uv);
 
  private:
   struct Impl;

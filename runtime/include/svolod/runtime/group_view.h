@@ -9,7 +9,7 @@
 namespace svolod::runtime {
 
 // A fixed, well-separated palette (golden-angle hues); index i of AddSvo's order.
-Vec3 GroupColour(int index);
+Vec3f GroupColour(int index);
 
 // Primary rays only, `spp` jittered samples per pixel, footprint LOD on.
 Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width, int height,

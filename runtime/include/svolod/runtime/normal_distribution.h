@@ -17,8 +17,8 @@ namespace svolod::runtime {
 // Sampling inverts the CDF of cos theta in the numerically stable form of Jakob 2012,
 // "Numerically stable sampling of the von Mises Fisher distribution on S2": no exp(kappa), so any
 // finite kappa works; kappa = 0 is the uniform sphere and a huge kappa returns `mean`.
-Vec3 SampleVmf(Vec3 mean, float kappa, Vec2 u);
-float VmfPdf(Vec3 mean, float kappa, Vec3 n);
+Vec3f SampleVmf(Vec3f mean, float kappa, Vec2f u);
+float VmfPdf(Vec3f mean, float kappa, Vec3f n);
 
 // ---- ellipse ------------------------------------------------------------------------------
 // (u, v) ~ N(0, R(alpha) diag(sigma_major^2, sigma_minor^2) R(alpha)^T) in the tangent frame
@@ -26,14 +26,14 @@ float VmfPdf(Vec3 mean, float kappa, Vec3 n);
 // n = u t + v b + sqrt(1 - u^2 - v^2) mean (an orthographic projection, the one the baker's PCA
 // of n - (n.mean) mean fits, so that fitted and sampled sigmas agree). Drawn by polar Box-Muller
 // from u, the radius truncated per direction (u.y the angle), so two uniforms suffice.
-Vec3 SampleEllipse(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec2 u);
+Vec3f SampleEllipse(Vec3f mean, float alpha, float sigma_major, float sigma_minor, Vec2f u);
 // The solid-angle density of SampleEllipse: with (u, v) = (n.t, n.b) and dA = cos(theta) domega
 // (cos theta = n.mean), p(n) = p_2D(u, v) cos(theta) / K(phi), K the mass the Gaussian keeps
 // inside the disk along the polar angle phi of (u, v) in the ellipse's normalized coordinates;
 // 0 on the far hemisphere (n.mean <= 0), which the map never reaches. Zero sigmas make the
 // distribution singular (a curve or a point); they are floored at 1e-6 here, so the density is
 // finite but very large on that set.
-float EllipsePdf(Vec3 mean, float alpha, float sigma_major, float sigma_minor, Vec3 n);
+float EllipsePdf(Vec3f mean, float alpha, float sigma_major, float sigma_minor, Vec3f n);
 
 // ---- 3D Gauss -----------------------------------------------------------------------------
 // The covariance of a Gauss normal distribution, ready to sample and evaluate: Sigma is
@@ -52,8 +52,8 @@ struct GaussCovariance {
 // n = normalize(mean + L z), z ~ N(0, I). Each component of z comes from one uniform through the
 // inverse normal CDF (Acklam's rational approximation refined by one Halley step), so three
 // uniforms suffice and stratified uniforms stay stratified.
-Vec3 SampleGauss(Vec3 mean, const float cov[6], Vec3 u3);
-Vec3 SampleGauss(Vec3 mean, const GaussCovariance& cov, Vec3 u3);
+Vec3f SampleGauss(Vec3f mean, const float cov[6], Vec3f u3);
+Vec3f SampleGauss(Vec3f mean, const GaussCovariance& cov, Vec3f u3);
 // The density of n = X / |X| for X ~ N(mean, Sigma'): the radial integral
 // p(n) = int_0^inf t^2 N(t n; mean, Sigma') dt, in closed form. With a = n' S n, b = n' S mean,
 // c = mean' S mean (S = Sigma'^-1), s = a^-1/2, beta = b s:
@@ -63,8 +63,8 @@ Vec3 SampleGauss(Vec3 mean, const GaussCovariance& cov, Vec3 u3);
 // cancels; it is evaluated there as exp(-c/2) ((beta^2 + 1) M(-beta) + beta) with the Mills ratio
 // M(x) = (1 - Phi(x)) / phi(x) (a continued fraction for large x), which loses at most
 // log10(x^4 / 2) digits, and is 0 once exp(-c/2) <= exp(-beta^2/2) underflows.
-float GaussPdf(Vec3 mean, const float cov[6], Vec3 n);
-float GaussPdf(Vec3 mean, const GaussCovariance& cov, Vec3 n);
+float GaussPdf(Vec3f mean, const float cov[6], Vec3f n);
+float GaussPdf(Vec3f mean, const GaussCovariance& cov, Vec3f n);
 
 // The standard normal quantile Phi^-1(p) for p in (0, 1); +-infinity at 0 and 1.
 double NormalQuantile(double p);

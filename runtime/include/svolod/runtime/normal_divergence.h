@@ -26,10 +26,10 @@ struct NormalHistogram {
   static constexpr int kMissCell = kCells - 1;
   std::array<std::uint32_t, kCells> counts{};
 
-  void Add(Vec3 direction);  // need not be normalized; a zero vector counts as +z
+  void Add(Vec3f direction);  // need not be normalized; a zero vector counts as +z
   void AddMiss() { ++counts[kMissCell]; }
   std::uint64_t total() const;
-  static int CellOf(Vec3 direction);
+  static int CellOf(Vec3f direction);
 };
 
 // The Jensen-Shannon divergence of two histograms over the same cells, each normalized, in bits:

@@ -28,7 +28,7 @@ struct PinholeRays {
   // differential).
   SceneRay Through(float x, float y) const;
 
-  Vec3 eye, forward, right, up;
+  Vec3f eye, forward, right, up;
   float tan_half = 0, aspect = 1;
   float pixel_spread = 0;
   int width = 0, height = 0;
@@ -39,31 +39,31 @@ struct PinholeRays {
 // (right-handed: at 90 degrees what the map shows towards -Z is seen towards -X, and +Z towards
 // +X). Copies share the map.
 struct Environment {
-  Vec3 radiance{1, 1, 1};  // without a map; ignored with one
+  Vec3f radiance{1, 1, 1};  // without a map; ignored with one
   std::shared_ptr<const EnvironmentMap> map;
   float intensity = 1;
   float rotation_degrees = 0;
 
   Environment() = default;
-  explicit Environment(Vec3 constant_radiance) : radiance(constant_radiance) {}
-  static Environment Constant(Vec3 constant_radiance);
+  explicit Environment(Vec3f constant_radiance) : radiance(constant_radiance) {}
+  static Environment Constant(Vec3f constant_radiance);
   // EnvironmentMap::Load's errors (std::runtime_error naming the file) pass through.
   static Environment FromFile(const std::filesystem::path& path, float map_intensity = 1,
                               float map_rotation_degrees = 0);
 
   bool IsBlack() const;  // no light at all: next-event estimation skips it
   // The radiance arriving along -direction, i.e. seen looking towards `direction` (unit).
-  Vec3 Le(Vec3 direction) const;
+  Vec3f Le(Vec3f direction) const;
   // Light sampling: the map's importance sampling, or the uniform sphere (pdf 1 / (4 pi)) for
   // the constant environment; u in [0, 1)^2. pdf 0: no sample.
-  EnvironmentSample Sample(Vec2 u) const;
-  float Pdf(Vec3 direction) const;  // the density of Sample, per steradian
+  EnvironmentSample Sample(Vec2f u) const;
+  float Pdf(Vec3f direction) const;  // the density of Sample, per steradian
 };
 
 // A distant sun: irradiance `irradiance` from direction `towards_sun` (no light when zero).
 struct Sun {
-  Vec3 towards_sun{0.3f, 1.0f, 0.4f};
-  Vec3 irradiance{0, 0, 0};
+  Vec3f towards_sun{0.3f, 1.0f, 0.4f};
+  Vec3f irradiance{0, 0, 0};
 };
 
 struct RenderSettings {
@@ -98,7 +98,7 @@ float SpawnOffset(const SceneHit& hit, bool flipped, float epsilon);
 // The start of a ray leaving `hit` on the side of n_facing (n_geom turned towards the incoming
 // ray; flipped: it was turned): the origin offset along n_facing by SpawnOffset, and
 // leaves_surface set for an SVO hit. The caller sets the direction, tmax and the cone.
-SceneRay SpawnRay(const SceneHit& hit, Vec3 n_facing, bool flipped, float epsilon);
+SceneRay SpawnRay(const SceneHit& hit, Vec3f n_facing, bool flipped, float epsilon);
 
 // Ray cones (footprint LOD): what a scattering event adds to the spread, in radians. A diffuse
 // bounce widens the cone by kDiffuseBounceSpread (glossy lobes by that times roughness^2); a

@@ -16,18 +16,9 @@
 
 namespace svolod::runtime {
 
-// Affine object-to-world transform, row-major 3x4: world = M * (x, y, z, 1).
-struct Transform {
-  float m[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
-  Vec3 Point(Vec3 p) const;
-  Vec3 Vector(Vec3 v) const;
-  Vec3 Normal(Vec3 n) const;  // by the inverse transpose, normalized
-  static Transform Identity() { return {}; }
-};
-
 // A ray with its cone (footprint width at distance t: width + t * spread).
 struct SceneRay {
-  Vec3 origin, direction;  // direction of unit length
+  Vec3f origin, direction;  // direction of unit length
   float tmin = 0, tmax = 1e30f;
   float width = 0, spread = 0;
   // Spawned at an SVO hit (a bounce or shadow ray): SVO slabs next to the origin whose layer
@@ -38,9 +29,9 @@ struct SceneRay {
 // What shading needs at the nearest hit, in world space.
 struct SceneHit {
   float t = 0;
-  Vec3 p;
-  Vec3 n_geom;   // oriented as authored (triangles: counter-clockwise front; SVO: n_geom)
-  Vec3 n_shade;  // triangles: interpolated normal; SVOs: n_geom (sample the distribution)
+  Vec3f p;
+  Vec3f n_geom;   // oriented as authored (triangles: counter-clockwise front; SVO: n_geom)
+  Vec3f n_shade;  // triangles: interpolated normal; SVOs: n_geom (sample the distribution)
   DisneyMaterial material;
   bool svo = false;
   int svo_index = -1;  // SVO hits: which AddSvo call (0, 1, ...) the hit belongs to
@@ -49,7 +40,7 @@ struct SceneHit {
   std::array<float, 6> normal_params{};
   float node_size = 0;    // world units
   float exit_offset = 0;  // world units along n_geom to the slab's far plane
-  Vec3 n_geom_object;     // n_geom in the SVO's object space, where its distribution lives
+  Vec3f n_geom_object;    // n_geom in the SVO's object space, where its distribution lives
   const Transform* to_world = nullptr;  // null: the SVO is in world space
   int emitter = -1;  // emissive triangles: the index in the scene's light list (EmitterPdfArea)
 };
@@ -57,13 +48,13 @@ struct SceneHit {
 // The shading normal a hit shows, in world space: a triangle's n_shade; at an SVO hit one drawn
 // from the voxel's normal distribution (the paper's Section 5.3) with the uniforms u (the Gauss
 // uses all three, vMF and ellipse u.x and u.y).
-Vec3 SampleHitNormal(const SceneHit& hit, Vec3 u);
+Vec3f SampleHitNormal(const SceneHit& hit, Vec3f u);
 
 // A point drawn on the scene's emissive triangles (RenderScene::SampleEmitter).
 struct EmitterSample {
-  Vec3 p;              // world space
-  Vec3 n;              // the triangle's unit geometric normal (either side: emission is two-sided)
-  Vec3 emission;       // radiance leaving p (DisneyMaterial::emission)
+  Vec3f p;             // world space
+  Vec3f n;             // the triangle's unit geometric normal (either side: emission is two-sided)
+  Vec3f emission;      // radiance leaving p (DisneyMaterial::emission)
   float pdf_area = 0;  // density of p per unit area: P(triangle) / area(triangle)
 };
 
@@ -87,21 +78,21 @@ class RenderScene {
   // hit's interpolated UV, filtered over the ray cone's footprint, in the order the baker applies
   // them (base_color, metallic_roughness, roughness, metallic), and clamps the results to [0, 1].
   // Files that cannot be read, and failed lookups, keep the material's constants.
-  void AddTriangles(std::span<const Vec3> positions, std::span<const Vec3> normals,
+  void AddTriangles(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                     std::span<const std::array<std::uint32_t, 3>> triangles,
                     std::span<const std::uint32_t> triangle_materials,
                     std::span<const DisneyMaterial> materials, const Transform& to_world,
-                    std::span<const Vec2> corner_uvs = {},
+                    std::span<const Vec2f> corner_uvs = {},
                     std::span<const DisneyTextures> textures = {});
   // A triangle mesh in object space that several instances share (Embree instancing: one BVH
   // for all of them). Same arguments as AddTriangles less the transform; returns the handle for
   // AddTriangleInstance. Emissive materials do not join the light list here: meshes that emit
   // belong in AddTriangles, whose world-space triangles light sampling needs.
-  int AddTriangleMesh(std::span<const Vec3> positions, std::span<const Vec3> normals,
+  int AddTriangleMesh(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                       std::span<const std::array<std::uint32_t, 3>> triangles,
                       std::span<const std::uint32_t> triangle_materials,
                       std::span<const DisneyMaterial> materials,
-                      std::span<const Vec2> corner_uvs = {},
+                      std::span<const Vec2f> corner_uvs = {},
                       std::span<const DisneyTextures> textures = {});
   void AddTriangleInstance(int mesh, const Transform& to_world);
   void AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& to_world);
@@ -118,11 +109,11 @@ class RenderScene {
   // light list is empty. EmitterPdfArea is SampleEmitter's density per area at a hit (0 for a
   // hit on no light), for the MIS weight of a BRDF-sampled ray that hits an emitter.
   std::size_t emitter_count() const;
-  std::optional<EmitterSample> SampleEmitter(float u_choice, Vec2 u) const;
+  std::optional<EmitterSample> SampleEmitter(float u_choice, Vec2f u) const;
   float EmitterPdfArea(const SceneHit& hit) const;
 
-  Vec3 bounds_min() const;
-  Vec3 bounds_max() const;
+  Vec3f bounds_min() const;
+  Vec3f bounds_max() const;
   SceneMemory memory() const;
   std::uint64_t triangle_count() const;  // as rendered: a shared mesh once per instance
 

@@ -28,7 +28,7 @@ LodView MakeLodView(const runtime::Camera& camera, int width, int height);
 
 // True when the box lies entirely outside the view frustum (behind the eye or beyond one of the
 // four side planes). Conservative: a box that straddles a plane corner may count as inside.
-bool OutsideFrustum(const LodView& view, const Box3& box);
+bool OutsideFrustum(const LodView& view, const Box3d& box);
 
 struct LodSettings {
   double lambda = 1;  // the user's LOD tolerance, voxel extent in pixels; 0: all triangles
@@ -47,13 +47,13 @@ struct LodNode {
 // One piece of geometry: its world box, and whether it may be baked at all (emissive geometry
 // may not: an SVO stores no emission).
 struct LodItem {
-  Box3 box;
+  Box3d box;
   bool bakeable = true;
 };
 
 struct LodGroup {
   std::vector<int> items;  // replaced by one SVO
-  Box3 box;
+  Box3d box;
   double vres = 0;    // Eq. (1) for the group's box
   double lambda = 0;  // the lambda it was tested with, off-screen multiplier included
   std::uint32_t bake_vres = 1;

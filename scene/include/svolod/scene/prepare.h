@@ -78,30 +78,29 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
                            const BakePlan* plan = nullptr);
 
 // The renderer's material for a scene material.
-runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, runtime::Vec3 emission);
+runtime::DisneyMaterial RuntimeMaterial(const baker::Material& material, Vec3f emission);
 
 // A tessellated mesh as RenderScene::AddTriangles and AddTriangleMesh take it (the triangles and
 // triangle_materials arrays are the TriangleMesh's own): positions, normals and corner UVs in the
 // runtime's types, and per material its DisneyMaterial with emission[i] (materials beyond
 // emission.size() emit their own baker::Material::emission) and its texture paths.
 struct RuntimeMesh {
-  std::vector<runtime::Vec3> positions, normals;
-  std::vector<runtime::Vec2> corner_uvs;
+  std::vector<Vec3f> positions, normals;
+  std::vector<Vec2f> corner_uvs;
   std::vector<runtime::DisneyMaterial> materials;
   std::vector<runtime::DisneyTextures> textures;
 };
-RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh,
-                          std::span<const runtime::Vec3> emission = {});
+RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh, std::span<const Vec3f> emission = {});
 
 // "Model no more than the image needs", for geometry rendered as triangles: the subdivision
 // level whose micro-edges are about one pixel footprint (Eq. 1's ray diameter) at the point of
 // `world_bounds` nearest the eye, in object units (`object_to_world_scale` converts), never finer
 // (baker::ChooseSubdivLevel, so a cage already finer renders as it is), at most max_level. The
 // eye inside the bounds gets max_level.
-int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3& world_bounds,
+int PixelSubdivLevel(const baker::PolyMesh& cage, const LodView& view, const Box3d& world_bounds,
                      double object_to_world_scale, int max_level);
 // The same for a cage whose baker::MedianEdgeLength is known (MeshAsset::median_edge_length).
-int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3& world_bounds,
+int PixelSubdivLevel(double median_edge_length, const LodView& view, const Box3d& world_bounds,
                      double object_to_world_scale, int max_level);
 
 // The cache key of a group bake: the cages (geometry, UVs, creases), their materials and the

@@ -4,28 +4,25 @@
 
 #include <cstdint>
 
+#include "svolod/math/vecmath.h"
+
 namespace svolod::scene {
 
-struct Box3 {
-  double min[3] = {0, 0, 0};
-  double max[3] = {0, 0, 0};
-};
-
 struct PinholeView {
-  double eye[3] = {0, 0, 0};
+  Vec3d eye;
   double vertical_fov_radians = 0.8;
   std::uint32_t image_height = 512;
 };
 
 // Shortest distance between a point and a box (0 inside): ||e - b|| of Eq. (1).
-double DistanceToBox(const double point[3], const Box3& box);
+double DistanceToBox(Vec3d point, const Box3d& box);
 
 // The ray diameter d(t) at distance t: the footprint of one pixel, the isotropic approximation of
 // ray differentials (Igehy 1999) used by the paper after Yoon et al. 2006.
 double RayDiameter(const PinholeView& view, double distance);
 
 // Eq. (1): vres = max(bx, by, bz) / d(||e - b||). Infinite when the eye is inside the box.
-double RequiredResolution(const PinholeView& view, const Box3& box);
+double RequiredResolution(const PinholeView& view, const Box3d& box);
 
 // Eq. (2): vres <= lambda * vmax. lambda is the largest voxel extent in pixels the user accepts
 // (0 keeps everything as triangles). Off-screen nodes pass lambda * offscreen_multiplier.

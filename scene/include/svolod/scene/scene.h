@@ -28,9 +28,9 @@ struct MeshAsset {
   int subdiv = -1;     // -1: auto (view-dependent as triangles, voxel-dependent when baked)
   int max_subdiv = 6;  // cap of auto
   // Linear emitted radiance per cage material (same order as cage->materials).
-  std::vector<runtime::Vec3> emission;
+  std::vector<Vec3f> emission;
   // Object-space bounds of anything tessellation and displacement can make of the cage.
-  Box3 bounds;
+  Box3d bounds;
   // baker::MedianEdgeLength of the cage, once: every instance's level is chosen by it.
   double median_edge_length = 0;
   // The cage's surface area (CageArea, resource_estimate.h), once: a group's bake estimate sums
@@ -41,7 +41,7 @@ struct MeshAsset {
 
 struct SceneNode {
   std::string name;
-  runtime::Transform local;
+  Transform local;
   int mesh = -1;  // into Scene::meshes, or -1
   std::vector<int> children;
   LodMode lod = LodMode::kInherit;
@@ -49,7 +49,7 @@ struct SceneNode {
 };
 
 struct EnvironmentSpec {
-  runtime::Vec3 color{1, 1, 1};
+  Vec3f color{1, 1, 1};
   std::filesystem::path map;  // empty: the constant colour
   float intensity = 1, rotation_degrees = 0;
 };
@@ -116,8 +116,8 @@ Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& optio
 struct Instance {
   int node = -1;
   int mesh = -1;
-  runtime::Transform to_world;
-  Box3 world_bounds;
+  Transform to_world;
+  Box3d world_bounds;
   std::string path;  // node names from the root, "city/block_0/tower_1"
 };
 std::vector<Instance> FlattenInstances(const Scene& scene);
@@ -127,9 +127,9 @@ std::vector<Instance> FlattenInstances(const Scene& scene);
 std::vector<std::string> NodePaths(const Scene& scene);
 
 // a * b: apply b, then a.
-runtime::Transform Compose(const runtime::Transform& a, const runtime::Transform& b);
-Box3 TransformBox(const runtime::Transform& t, const Box3& box);
+Transform Compose(const Transform& a, const Transform& b);
+Box3d TransformBox(const Transform& t, const Box3d& box);
 // Uniform part of a transform: the cube root of |det|, world units per object unit.
-double UniformScale(const runtime::Transform& t);
+double UniformScale(const Transform& t);
 
 }  // namespace svolod::scene

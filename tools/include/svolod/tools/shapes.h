@@ -12,7 +12,7 @@
 namespace svolod::tools {
 
 // An axis-aligned box [lo, hi], 12 triangles. inward = true flips the winding (a cavity wall).
-baker::TriangleMesh Box(baker::Vec3 lo, baker::Vec3 hi, bool inward = false);
+baker::TriangleMesh Box(Vec3f lo, Vec3f hi, bool inward = false);
 // A UV sphere of `rings` x `segments` quads (split into triangles) with smooth normals and UVs.
 baker::TriangleMesh UvSphere(float radius, int rings, int segments);
 // The square [-1, 1]^2 in the plane z = 0, facing +z: two triangles with UVs from (0, 0) at
