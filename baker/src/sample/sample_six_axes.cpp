@@ -179,6 +179,335 @@ struct RayGrid {
   }
 };
 
+// The rows of the stage: for each of the six faces (axis a, sign), one row per cell along the
+// first transverse axis b, each row's rays stepping along the second, c. Ray k of row r (its
+// column j = lo[c] + k) is ray row_first[r] + k of the stage.
+struct Row {
+  int axis, sign;
+  std::uint32_t i;  // index along the row's first transverse axis
+};
+struct RayRows {
+  std::vector<Row> rows;
+  std::vector<std::uint64_t> row_first;  // rows.size() + 1 entries
+  std::uint64_t ray_count() const { return row_first.back(); }
+};
+
+RayRows LayOutRows(const RayGrid& grid) {
+  RayRows out;
+  for (int face = 0; face < 6; ++face) {
+    const int axis = face / 2;
+    const int b = (axis + 1) % 3;
+    for (std::uint32_t i = grid.lo[b]; i <= grid.hi[b]; ++i)
+      out.rows.push_back({axis, face % 2 ? -1 : 1, i});
+  }
+  out.row_first.assign(out.rows.size() + 1, 0);
+  for (std::size_t r = 0; r < out.rows.size(); ++r) {
+    const int c = (out.rows[r].axis + 2) % 3;
+    out.row_first[r + 1] = out.row_first[r] + (grid.hi[c] - grid.lo[c] + 1);
+  }
+  return out;
+}
+
+// How many parts the BVH is built in. A mesh with four times more triangles than rays (a dense
+// scan at a low vres): its BVH, whose build peaks at about kBvhBuildBytesPerTriangle, would be
+// the bake's largest array (several times the mesh itself) and most of it never hit. Parts whose
+// build peaks under the mesh's own bytes keep the stage within the memory budget of twice the
+// mesh and samples, each part one more cast of every ray, cheap since the rays are few. The
+// fewest such parts, not small ones: each build has a cost of its own.
+std::size_t BvhPartCount(const TriangleMesh& mesh, const SampleOptions& options,
+                         std::uint64_t ray_count) {
+  const std::size_t triangles = mesh.triangles.size();
+  std::size_t parts = options.bvh_parts;
+  if (options.mode == SamplingMode::kAllHits) {
+    parts = 1;
+  } else if (parts == 0) {
+    constexpr std::size_t kMinPartTriangles = std::size_t{1} << 18;
+    const std::size_t mesh_bytes = sizeof(Vec3f) * (mesh.positions.size() + mesh.normals.size()) +
+                                   sizeof(mesh.triangles[0]) * triangles +
+                                   sizeof(Vec2f) * mesh.corner_uvs.size() +
+                                   sizeof(std::uint32_t) * mesh.triangle_materials.size();
+    const std::size_t bvh_bytes = kBvhBuildBytesPerTriangle * triangles;
+    parts = ray_count * 4 < triangles && triangles > kMinPartTriangles
+                ? (bvh_bytes + mesh_bytes - 1) / mesh_bytes
+                : 1;
+  }
+  return std::clamp<std::size_t>(parts, 1, triangles);
+}
+
+// Packet j0 of a row: 16 neighbouring rays (Embree wants them 64-byte aligned and valid = -1),
+// jittered by the seed, starting outside the root cube.
+struct Packet {
+  alignas(64) RTCRayHit16 rays;
+  alignas(64) int valid[16];
+  float origin_b[16], origin_c[16];
+  float start_a;
+};
+
+class PacketMaker {
+ public:
+  PacketMaker(const SampleOptions& options, const RayGrid& grid)
+      : far(1.02f * options.root_size), options_(options), grid_(grid) {}
+
+  void Make(const Row& row, std::uint32_t j0, Packet& packet) const {
+    const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    packet.start_a = row.sign > 0 ? options_.root_min[a] - 0.01f * options_.root_size
+                                  : options_.root_min[a] + 1.01f * options_.root_size;
+    for (int k = 0; k < 16; ++k) {
+      const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
+      packet.valid[k] = j <= grid_.hi[c] ? -1 : 0;
+      const std::uint64_t id =
+          SplitMix64(options_.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
+                     (std::uint64_t(row.i) << 29) ^ j);
+      packet.origin_b[k] =
+          options_.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * grid_.spacing;
+      packet.origin_c[k] = options_.root_min[c] +
+                           (static_cast<float>(j) + UnitFloat(SplitMix64(id))) * grid_.spacing;
+      RTCRay16& ray = packet.rays.ray;
+      float* org[3] = {ray.org_x, ray.org_y, ray.org_z};
+      float* dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
+      org[a][k] = packet.start_a, org[b][k] = packet.origin_b[k], org[c][k] = packet.origin_c[k];
+      dir[a][k] = static_cast<float>(row.sign), dir[b][k] = 0, dir[c][k] = 0;
+      ray.tnear[k] = 0;
+      ray.tfar[k] = far;
+      ray.time[k] = 0;
+      ray.mask[k] = ~0u;
+      ray.id[k] = static_cast<unsigned>(k);
+      ray.flags[k] = 0;
+      packet.rays.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
+  }
+
+  static RTCIntersectContext CoherentContext() {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays, neighbours in a packet
+    return context;
+  }
+
+  const float far;  // a ray's length: from its start outside the root cube past the far side
+
+ private:
+  const SampleOptions& options_;
+  const RayGrid& grid_;
+};
+
+// The Embree scene of the stage and the time its builds took: one BVH alive at a time.
+struct StageBvh {
+  const TriangleMesh& mesh;
+  TextureCache* textures;
+  std::unique_ptr<EmbreeScene> scene;
+  double seconds = 0;
+
+  void Build(std::size_t first, std::size_t count) {
+    const auto start = std::chrono::steady_clock::now();
+    if (scene)
+      scene->Rebuild(first, count);
+    else
+      scene = std::make_unique<EmbreeScene>(mesh, textures, first, count);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  // Freed memory stays resident in the heap (glibc's raised mmap threshold) unless returned.
+  void Release() {
+    if (!scene) return;
+    scene.reset();
+    ReleaseFreedMemory();
+  }
+};
+
+// A ray's nearest hit over the BVH parts cast so far.
+struct NearestHit {
+  float t = std::numeric_limits<float>::infinity();
+  std::uint32_t triangle = 0;
+  float u = 0, v = 0;
+  float ng[3] = {0, 0, 0};
+};
+
+// With parts: every ray's nearest hit over all parts (a strictly nearer hit replaces it, so ties
+// keep the earlier part's), one BVH alive at a time. Shading then reads these instead of casting.
+std::vector<NearestHit> CastNearestOverParts(StageBvh& bvh, std::size_t parts, const RayRows& rays,
+                                             const RayGrid& grid, const PacketMaker& packets,
+                                             const ProgressCallback& progress) {
+  const std::size_t triangles = bvh.mesh.triangles.size();
+  std::vector<NearestHit> nearest(rays.ray_count());
+  for (std::size_t part = 0; part < parts; ++part) {
+    const std::size_t first = triangles * part / parts;
+    const std::size_t count = triangles * (part + 1) / parts - first;
+    bvh.Build(first, count);
+    oneapi::tbb::parallel_for(std::size_t{0}, rays.rows.size(), [&](std::size_t r) {
+      const int c = (rays.rows[r].axis + 2) % 3;
+      RTCIntersectContext context = PacketMaker::CoherentContext();
+      for (std::uint32_t j0 = grid.lo[c]; j0 <= grid.hi[c]; j0 += 16) {
+        alignas(64) Packet packet;
+        packets.Make(rays.rows[r], j0, packet);
+        NearestHit* best = &nearest[rays.row_first[r] + (j0 - grid.lo[c])];
+        for (int k = 0; k < 16; ++k)
+          if (packet.valid[k]) packet.rays.ray.tfar[k] = std::min(packets.far, best[k].t);
+        rtcIntersect16(packet.valid, bvh.scene->scene(), &context, &packet.rays);
+        const RTCHit16& hit = packet.rays.hit;
+        for (int k = 0; k < 16; ++k) {
+          if (!packet.valid[k] || hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+          if (!(packet.rays.ray.tfar[k] < best[k].t)) continue;
+          best[k] = {packet.rays.ray.tfar[k],
+                     static_cast<std::uint32_t>(first + hit.primID[k]),
+                     hit.u[k],
+                     hit.v[k],
+                     {hit.Ng_x[k], hit.Ng_y[k], hit.Ng_z[k]}};
+        }
+      }
+    });
+    if (progress) progress(0.5 * static_cast<double>(part + 1) / static_cast<double>(parts));
+  }
+  bvh.Release();
+  return nearest;
+}
+
+// The samples of each row (spans into the threads' chunks) and its ray and hit counts.
+struct RowSamples {
+  std::vector<std::span<const SurfaceSample>> samples;
+  std::vector<std::uint64_t> rays, hits;
+  oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread;
+  RowSamples(std::size_t rows, const SampleChunks& empty_chunks)
+      : samples(rows), rays(rows, 0), hits(rows, 0), chunks_per_thread(empty_chunks) {}
+};
+
+// What the rows' casts share.
+struct RowCaster {
+  const RayRows& rays;
+  const RayGrid& grid;
+  const PacketMaker& packets;
+  const SampleOptions& options;
+  const HitShader& shader;
+  RTCScene scene;             // null when the BVH came in parts
+  const NearestHit* nearest;  // the parts' nearest hits, or null
+
+  // Casts row r's packets (or reads their nearest hits) and shades every hit into `hits`. Each
+  // pass casts the rays still active; all-hits re-casts past each hit.
+  void CastAndShade(std::size_t r, std::vector<SurfaceSample>& hits, RowSamples& out) const {
+    const Row row = rays.rows[r];
+    const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    const float far = packets.far;
+    const float step = 1e-6f * options.root_size;  // past a hit, for the next one (all-hits)
+    RTCIntersectContext context = PacketMaker::CoherentContext();
+    for (std::uint32_t j0 = grid.lo[c]; j0 <= grid.hi[c]; j0 += 16) {
+      alignas(64) Packet storage;
+      packets.Make(row, j0, storage);
+      RTCRayHit16& packet = storage.rays;
+      int* valid = storage.valid;
+      const float start_a = storage.start_a;
+      const float* origin_b = storage.origin_b;
+      const float* origin_c = storage.origin_c;
+      const NearestHit* best = nearest ? nearest + rays.row_first[r] + (j0 - grid.lo[c]) : nullptr;
+      for (int pass = 0; pass < 256; ++pass) {
+        int active = 0;
+        for (int k = 0; k < 16; ++k) {
+          if (!valid[k]) continue;
+          ++active;
+          packet.ray.tfar[k] = far;
+          packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (active == 0) break;
+        if (best) {
+          for (int k = 0; k < 16; ++k) {
+            if (!valid[k] || !(best[k].t < std::numeric_limits<float>::infinity())) continue;
+            packet.ray.tfar[k] = best[k].t;
+            packet.hit.geomID[k] = 0;
+            packet.hit.primID[k] = best[k].triangle;
+            packet.hit.u[k] = best[k].u, packet.hit.v[k] = best[k].v;
+            packet.hit.Ng_x[k] = best[k].ng[0], packet.hit.Ng_y[k] = best[k].ng[1];
+            packet.hit.Ng_z[k] = best[k].ng[2];
+          }
+        } else {
+          rtcIntersect16(valid, scene, &context, &packet);
+        }
+        out.rays[r] += static_cast<std::uint64_t>(active);
+        if (options.record_hits) {
+          for (int k = 0; k < 16; ++k)
+            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+              shader.PrefetchTriangle(packet.hit.primID[k]);
+          for (int k = 0; k < 16; ++k)
+            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+              shader.PrefetchAttributes(packet.hit.primID[k]);
+        }
+        for (int k = 0; k < 16; ++k) {
+          if (!valid[k]) continue;
+          if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+            valid[k] = 0;
+            continue;
+          }
+          const float t = packet.ray.tfar[k];
+          ++out.hits[r];
+          if (options.record_hits) {
+            Vec3f p;
+            p[a] = start_a + static_cast<float>(row.sign) * t;
+            p[b] = origin_b[k];
+            p[c] = origin_c[k];
+            const Vec3f ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
+            hits.push_back(
+                shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p, ng));
+          }
+          if (options.mode == SamplingMode::kFirstHit)
+            valid[k] = 0;
+          else
+            packet.ray.tnear[k] = t + step;
+        }
+      }
+    }
+  }
+};
+
+// Every row in parallel. A row's hits gather in its thread's scratch buffer (hot in cache), then
+// are copied once into that thread's current chunk. Chunks are large (operator new gives such
+// blocks huge pages, tools/src/huge_page_new.cpp) and never reallocated, so a row's span stays
+// valid: with a vector per row, every sample would go to freshly faulted 4 KiB pages, which cost
+// more than shading the samples. The loop body must not start TBB work of its own: a thread
+// waiting on it could take another row, which would reuse the scratch.
+void CastAndShadeRows(const RowCaster& caster, const ProgressCallback& progress, RowSamples& out) {
+  std::atomic<std::size_t> rows_done{0};
+  std::mutex progress_mutex;
+  const std::size_t row_count = caster.rays.rows.size();
+  oneapi::tbb::parallel_for(std::size_t{0}, row_count, [&](std::size_t r) {
+    SampleChunks& chunks = out.chunks_per_thread.local();
+    std::vector<SurfaceSample>& hits = chunks.scratch;
+    hits.clear();
+    caster.CastAndShade(r, hits, out);
+    out.samples[r] = chunks.Append(r, hits);
+    const std::size_t done = ++rows_done;
+    if (progress && (done % 64 == 0 || done == row_count)) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      const double f = static_cast<double>(done) / static_cast<double>(row_count);
+      progress(caster.nearest ? 0.5 + 0.5 * f : f);  // after the parts' casts
+    }
+  });
+}
+
+// Copies the rows' samples into one array in row order, freeing each chunk once its last row is
+// copied (threads take contiguous runs of rows, so chunks go about as fast as the copy grows):
+// the mesh, the BVH and two copies of the samples are never held at once.
+void GatherRows(RowSamples& rows, SampleSet& result) {
+  std::vector<SampleChunks::Chunk*> by_last_row;
+  for (SampleChunks& thread : rows.chunks_per_thread)
+    for (SampleChunks::Chunk& chunk : thread.chunks) by_last_row.push_back(&chunk);
+  std::sort(by_last_row.begin(), by_last_row.end(),
+            [](const auto* x, const auto* y) { return x->last_row < y->last_row; });
+  std::size_t total = 0;
+  for (const auto& v : rows.samples) total += v.size();
+  result.samples.reserve(total);
+  std::size_t next_free = 0;
+  for (std::size_t r = 0; r < rows.samples.size(); ++r) {
+    result.samples.insert(result.samples.end(), rows.samples[r].begin(), rows.samples[r].end());
+    result.rays += rows.rays[r];
+    result.hits += rows.hits[r];
+    bool freed = false;
+    for (; next_free < by_last_row.size() && by_last_row[next_free]->last_row <= r; ++next_free) {
+      std::vector<SurfaceSample>().swap(by_last_row[next_free]->samples);
+      freed = true;
+    }
+    // Returned as it goes, or the gathered copy grows over chunks that are free but resident,
+    // and both copies of the samples stand at the peak.
+    if (freed) ReleaseFreedMemory();
+  }
+}
+
 }  // namespace
 
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
@@ -225,294 +554,50 @@ bool ParseSamplingMode(std::string_view name, SamplingMode* out) {
   return false;
 }
 
+// The stage: lay out the rays, build the BVH (in parts when it would outgrow the mesh), cast and
+// shade every row, then gather the rows' samples in order.
 SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
                         TextureCache* textures, const ProgressCallback& progress) {
   SampleSet result;
   if (mesh.triangles.empty()) return result;
-  using Clock = std::chrono::steady_clock;
-  const auto stage_start = Clock::now();
-  const RayGrid ray_grid(ComputeBounds(mesh.positions), options);
-  const float spacing = ray_grid.spacing;
-  result.sample_spacing = spacing;
-  const HitShader shader(mesh, textures, spacing);
-  const std::uint32_t* lo = ray_grid.lo;
-  const std::uint32_t* hi = ray_grid.hi;
-  struct Row {
-    int axis, sign;
-    std::uint32_t i;  // index along the row's first transverse axis
-  };
-  std::vector<Row> rows;
-  for (int face = 0; face < 6; ++face) {
-    const int axis = face / 2;
-    const int b = (axis + 1) % 3;
-    for (std::uint32_t i = lo[b]; i <= hi[b]; ++i) rows.push_back({axis, face % 2 ? -1 : 1, i});
-  }
-  // Ray k of row r (its column j = lo[c] + k) is ray row_first[r] + k of the stage.
-  std::vector<std::uint64_t> row_first(rows.size() + 1, 0);
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const int c = (rows[r].axis + 2) % 3;
-    row_first[r + 1] = row_first[r] + (hi[c] - lo[c] + 1);
-  }
-  const std::uint64_t ray_count = row_first.back();
-  const std::size_t triangles = mesh.triangles.size();
-  std::size_t parts = options.bvh_parts;
-  if (options.mode == SamplingMode::kAllHits) {
-    parts = 1;
-  } else if (parts == 0) {
-    // A mesh with four times more triangles than rays (a dense scan at a low vres): its BVH,
-    // whose build peaks at about kBvhBuildBytesPerTriangle, would be the bake's largest array
-    // (several times the mesh itself) and most of it never hit. Parts whose build peaks under
-    // the mesh's own bytes keep the stage within the memory budget of twice the mesh and
-    // samples, each part one more cast of every ray, cheap since the rays are few. The fewest
-    // such parts, not small ones: each build has a cost of its own.
-    constexpr std::size_t kMinPartTriangles = std::size_t{1} << 18;
-    const std::size_t mesh_bytes = sizeof(Vec3f) * (mesh.positions.size() + mesh.normals.size()) +
-                                   sizeof(mesh.triangles[0]) * triangles +
-                                   sizeof(Vec2f) * mesh.corner_uvs.size() +
-                                   sizeof(std::uint32_t) * mesh.triangle_materials.size();
-    const std::size_t bvh_bytes = kBvhBuildBytesPerTriangle * triangles;
-    parts = ray_count * 4 < triangles && triangles > kMinPartTriangles
-                ? (bvh_bytes + mesh_bytes - 1) / mesh_bytes
-                : 1;
-  }
-  parts = std::clamp<std::size_t>(parts, 1, triangles);
+  const auto stage_start = std::chrono::steady_clock::now();
+  const RayGrid grid(ComputeBounds(mesh.positions), options);
+  result.sample_spacing = grid.spacing;
+  const RayRows rays = LayOutRows(grid);
+  const std::size_t parts = BvhPartCount(mesh, options, rays.ray_count());
   result.bvh_parts = static_cast<std::uint32_t>(parts);
+  const PacketMaker packets(options, grid);
 
-  const float far = 1.02f * options.root_size;
-  const float step = 1e-6f * options.root_size;  // past a hit, for the next one (all-hits)
-  // Packet j0 of a row: 16 neighbouring rays (Embree wants them 64-byte aligned and valid = -1),
-  // jittered by the seed, starting outside the root cube.
-  struct Packet {
-    alignas(64) RTCRayHit16 rays;
-    alignas(64) int valid[16];
-    float origin_b[16], origin_c[16];
-    float start_a;
-  };
-  auto make_packet = [&](const Row& row, std::uint32_t j0, Packet& packet) {
-    const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
-    packet.start_a = row.sign > 0 ? options.root_min[a] - 0.01f * options.root_size
-                                  : options.root_min[a] + 1.01f * options.root_size;
-    for (int k = 0; k < 16; ++k) {
-      const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
-      packet.valid[k] = j <= hi[c] ? -1 : 0;
-      const std::uint64_t id =
-          SplitMix64(options.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
-                     (std::uint64_t(row.i) << 29) ^ j);
-      packet.origin_b[k] =
-          options.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * spacing;
-      packet.origin_c[k] =
-          options.root_min[c] + (static_cast<float>(j) + UnitFloat(SplitMix64(id))) * spacing;
-      RTCRay16& ray = packet.rays.ray;
-      float* org[3] = {ray.org_x, ray.org_y, ray.org_z};
-      float* dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
-      org[a][k] = packet.start_a, org[b][k] = packet.origin_b[k], org[c][k] = packet.origin_c[k];
-      dir[a][k] = static_cast<float>(row.sign), dir[b][k] = 0, dir[c][k] = 0;
-      ray.tnear[k] = 0;
-      ray.tfar[k] = far;
-      ray.time[k] = 0;
-      ray.mask[k] = ~0u;
-      ray.id[k] = static_cast<unsigned>(k);
-      ray.flags[k] = 0;
-      packet.rays.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    }
-  };
-  auto coherent_context = [] {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays, neighbours in a packet
-    return context;
-  };
-
-  // With parts: every ray's nearest hit over the parts so far (a strictly nearer hit replaces
-  // it, so ties keep the earlier part's), one BVH alive at a time. The shading below then reads
-  // these instead of casting.
-  struct NearestHit {
-    float t = std::numeric_limits<float>::infinity();
-    std::uint32_t triangle = 0;
-    float u = 0, v = 0;
-    float ng[3] = {0, 0, 0};
-  };
+  StageBvh bvh{mesh, textures, nullptr};
   std::vector<NearestHit> nearest;
-  std::unique_ptr<EmbreeScene> scene;
-  double bvh_seconds = 0;
-  auto build = [&](std::size_t first, std::size_t count) {
-    const auto start = Clock::now();
-    if (scene)
-      scene->Rebuild(first, count);
-    else
-      scene = std::make_unique<EmbreeScene>(mesh, textures, first, count);
-    bvh_seconds += std::chrono::duration<double>(Clock::now() - start).count();
-  };
-  if (parts == 1) {
-    build(0, triangles);
-  } else {
-    nearest.resize(ray_count);
-    for (std::size_t part = 0; part < parts; ++part) {
-      const std::size_t first = triangles * part / parts;
-      const std::size_t count = triangles * (part + 1) / parts - first;
-      build(first, count);
-      oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
-        const int c = (rows[r].axis + 2) % 3;
-        RTCIntersectContext context = coherent_context();
-        for (std::uint32_t j0 = lo[c]; j0 <= hi[c]; j0 += 16) {
-          alignas(64) Packet packet;
-          make_packet(rows[r], j0, packet);
-          NearestHit* best = &nearest[row_first[r] + (j0 - lo[c])];
-          for (int k = 0; k < 16; ++k)
-            if (packet.valid[k]) packet.rays.ray.tfar[k] = std::min(far, best[k].t);
-          rtcIntersect16(packet.valid, scene->scene(), &context, &packet.rays);
-          const RTCHit16& hit = packet.rays.hit;
-          for (int k = 0; k < 16; ++k) {
-            if (!packet.valid[k] || hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-            if (!(packet.rays.ray.tfar[k] < best[k].t)) continue;
-            best[k] = {packet.rays.ray.tfar[k],
-                       static_cast<std::uint32_t>(first + hit.primID[k]),
-                       hit.u[k],
-                       hit.v[k],
-                       {hit.Ng_x[k], hit.Ng_y[k], hit.Ng_z[k]}};
-          }
-        }
-      });
-      if (progress) progress(0.5 * static_cast<double>(part + 1) / static_cast<double>(parts));
-    }
-    scene.reset();
-    ReleaseFreedMemory();
-  }
+  if (parts == 1)
+    bvh.Build(0, mesh.triangles.size());
+  else
+    nearest = CastNearestOverParts(bvh, parts, rays, grid, packets, progress);
 
-  std::vector<std::span<const SurfaceSample>> per_row(rows.size());  // in the threads' chunks
-  std::vector<std::uint64_t> rays_per_row(rows.size(), 0), hits_per_row(rows.size(), 0);
-  std::atomic<std::size_t> rows_done{0};
-  std::mutex progress_mutex;
-
-  // A row's hits gather in its thread's scratch buffer (hot in cache), then are copied once into
-  // that thread's current chunk. Chunks are large (operator new gives such blocks huge pages,
-  // tools/src/huge_page_new.cpp) and never reallocated, so a row's span stays valid. Storing
-  // the samples was most of this stage's cost beyond Embree's: with a vector per row, every
-  // sample went to freshly faulted 4 KiB pages, which cost more than shading the samples. The
-  // loop body must not start TBB work of its own: a thread waiting on it could take another
-  // row, which would reuse the scratch. Full chunks unless the stage's rays (a first-hit stage
-  // makes at most a sample each) would not fill two: huge pages are what make large stages fast
-  // to fill. Each thread's SampleChunks is a copy of this one.
+  // Full chunks unless the stage's rays (a first-hit stage makes at most a sample each) would
+  // not fill two: huge pages are what make large stages fast to fill.
   SampleChunks empty_chunks;
   empty_chunks.chunk_samples =
-      ray_count >= 2 * SampleChunks::kChunkSamples
+      rays.ray_count() >= 2 * SampleChunks::kChunkSamples
           ? SampleChunks::kChunkSamples
-          : std::clamp<std::size_t>(ray_count / 16, 4096, SampleChunks::kChunkSamples);
-  oneapi::tbb::enumerable_thread_specific<SampleChunks> chunks_per_thread(empty_chunks);
-  oneapi::tbb::parallel_for(std::size_t{0}, rows.size(), [&](std::size_t r) {
-    const Row row = rows[r];
-    SampleChunks& chunks = chunks_per_thread.local();
-    std::vector<SurfaceSample>& hits = chunks.scratch;
-    hits.clear();
-    const int a = row.axis, b = (a + 1) % 3, c = (a + 2) % 3;
-    RTCIntersectContext context = coherent_context();
-    // Each pass casts the rays still active; all-hits re-casts past each hit.
-    for (std::uint32_t j0 = lo[c]; j0 <= hi[c]; j0 += 16) {
-      alignas(64) Packet storage;
-      make_packet(row, j0, storage);
-      RTCRayHit16& packet = storage.rays;
-      int* valid = storage.valid;
-      const float start_a = storage.start_a;
-      const float* origin_b = storage.origin_b;
-      const float* origin_c = storage.origin_c;
-      const NearestHit* best = nearest.empty() ? nullptr : &nearest[row_first[r] + (j0 - lo[c])];
-      for (int pass = 0; pass < 256; ++pass) {
-        int active = 0;
-        for (int k = 0; k < 16; ++k) {
-          if (!valid[k]) continue;
-          ++active;
-          packet.ray.tfar[k] = far;
-          packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        }
-        if (active == 0) break;
-        if (best) {
-          for (int k = 0; k < 16; ++k) {
-            if (!valid[k] || !(best[k].t < std::numeric_limits<float>::infinity())) continue;
-            packet.ray.tfar[k] = best[k].t;
-            packet.hit.geomID[k] = 0;
-            packet.hit.primID[k] = best[k].triangle;
-            packet.hit.u[k] = best[k].u, packet.hit.v[k] = best[k].v;
-            packet.hit.Ng_x[k] = best[k].ng[0], packet.hit.Ng_y[k] = best[k].ng[1];
-            packet.hit.Ng_z[k] = best[k].ng[2];
-          }
-        } else {
-          rtcIntersect16(valid, scene->scene(), &context, &packet);
-        }
-        rays_per_row[r] += static_cast<std::uint64_t>(active);
-        if (options.record_hits) {
-          for (int k = 0; k < 16; ++k)
-            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
-              shader.PrefetchTriangle(packet.hit.primID[k]);
-          for (int k = 0; k < 16; ++k)
-            if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
-              shader.PrefetchAttributes(packet.hit.primID[k]);
-        }
-        for (int k = 0; k < 16; ++k) {
-          if (!valid[k]) continue;
-          if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-            valid[k] = 0;
-            continue;
-          }
-          const float t = packet.ray.tfar[k];
-          ++hits_per_row[r];
-          if (options.record_hits) {
-            Vec3f p;
-            p[a] = start_a + static_cast<float>(row.sign) * t;
-            p[b] = origin_b[k];
-            p[c] = origin_c[k];
-            const Vec3f ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
-            hits.push_back(
-                shader.Shade(packet.hit.primID[k], packet.hit.u[k], packet.hit.v[k], p, ng));
-          }
-          if (options.mode == SamplingMode::kFirstHit)
-            valid[k] = 0;
-          else
-            packet.ray.tnear[k] = t + step;
-        }
-      }
-    }
-    per_row[r] = chunks.Append(r, hits);
-    const std::size_t done = ++rows_done;
-    if (progress && (done % 64 == 0 || done == rows.size())) {
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      const double f = static_cast<double>(done) / static_cast<double>(rows.size());
-      progress(nearest.empty() ? f : 0.5 + 0.5 * f);  // after the parts' casts
-    }
-  });
-
-  result.bvh_seconds = bvh_seconds;
+          : std::clamp<std::size_t>(rays.ray_count() / 16, 4096, SampleChunks::kChunkSamples);
+  RowSamples rows(rays.rows.size(), empty_chunks);
+  const HitShader shader(mesh, textures, grid.spacing);
+  const RowCaster caster{rays,
+                         grid,
+                         packets,
+                         options,
+                         shader,
+                         bvh.scene ? bvh.scene->scene() : nullptr,
+                         nearest.empty() ? nullptr : nearest.data()};
+  CastAndShadeRows(caster, progress, rows);
+  result.bvh_seconds = bvh.seconds;
   result.ray_seconds =
-      std::chrono::duration<double>(Clock::now() - stage_start).count() - bvh_seconds;
-  // Memory: Embree's BVH goes before the samples are gathered, and each chunk once its last row
-  // is copied (threads take contiguous runs of rows, so chunks go about as fast as the copy
-  // grows), so the mesh, the BVH and two copies of the samples are never held at once.
-  if (scene) {  // parts: already gone before the shading pass
-    scene.reset();
-    ReleaseFreedMemory();  // freed memory stays resident in the heap (glibc's raised mmap
-                           // threshold)
-  }
-  std::vector<SampleChunks::Chunk*> by_last_row;
-  for (SampleChunks& thread : chunks_per_thread)
-    for (SampleChunks::Chunk& chunk : thread.chunks) by_last_row.push_back(&chunk);
-  std::sort(by_last_row.begin(), by_last_row.end(),
-            [](const auto* x, const auto* y) { return x->last_row < y->last_row; });
-  std::size_t total = 0;
-  for (const auto& v : per_row) total += v.size();
-  result.samples.reserve(total);
-  std::size_t next_free = 0;
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    result.samples.insert(result.samples.end(), per_row[r].begin(), per_row[r].end());
-    result.rays += rays_per_row[r];
-    result.hits += hits_per_row[r];
-    bool freed = false;
-    for (; next_free < by_last_row.size() && by_last_row[next_free]->last_row <= r; ++next_free) {
-      std::vector<SurfaceSample>().swap(by_last_row[next_free]->samples);
-      freed = true;
-    }
-    // Returned as it goes, or the gathered copy grows over chunks that are free but resident,
-    // and both copies of the samples stand at the peak.
-    if (freed) ReleaseFreedMemory();
-  }
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count() -
+      bvh.seconds;
+  bvh.Release();  // before the samples are gathered
+  GatherRows(rows, result);
   return result;
 }
 
