@@ -164,13 +164,7 @@ int main(int argc, char** argv) {
   contents.root_size = static_cast<float>(kRootSize);
   contents.depth = depth;
   contents.distribution = fmt::Distribution::kVmf;
-  contents.level_counts = topology.level_counts;
-  contents.child_masks = topology.child_masks;
-  contents.geometry = geometry;
-  contents.normals = normals;
-  contents.brdf = brdf;
-  contents.inner_geometry = inner_geometry;
-  contents.inner_normals = inner_normals;
+  contents.SetOctree(topology, geometry, normals, brdf, inner_geometry, inner_normals);
   const std::string metadata =
       "{\"tool\": \"write_sphere_svo\", \"source\": {\"path\": "
       "\"analytic unit sphere\"}, \"bake\": {\"vres\": " +

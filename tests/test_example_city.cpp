@@ -201,29 +201,19 @@ TEST_F(ExampleCityTest, TessellatesToAtLeastFiveMillionTriangles) {
 TEST_F(ExampleCityTest, CameraSeesTheMonumentButNotTheBounceWall) {
   const json& camera = scene()["camera"];
   const auto vec = [](const json& a) {
-    return std::array<double, 3>{a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+    return Vec3d{a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
   };
-  const auto eye = vec(camera["eye"]), target = vec(camera["target"]);
-  const auto sub = [](std::array<double, 3> a, std::array<double, 3> b) {
-    return std::array<double, 3>{a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-  };
-  const auto dot = [](std::array<double, 3> a, std::array<double, 3> b) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  };
-  auto forward = sub(target, eye);
-  const double length = std::sqrt(dot(forward, forward));
-  for (double& x : forward) x /= length;
+  const Vec3d eye = vec(camera["eye"]), target = vec(camera["target"]);
+  const Vec3d forward = Normalize(target - eye);
   // Right vector of a camera with +y up: forward x up.
-  std::array<double, 3> right{-forward[2], 0, forward[0]};
-  const double right_length = std::sqrt(dot(right, right));
-  for (double& x : right) x /= right_length;
+  const Vec3d right = Normalize(Vec3d{-forward.z, 0, forward.x});
   const double half_width = std::tan(camera["fov"].get<double>() * std::numbers::pi / 360) *
                             camera["width"].get<double>() / camera["height"].get<double>();
   // Horizontal image coordinate of a point (-1..1 is in the frame), and its depth.
-  const auto project = [&](std::array<double, 3> p, double& depth) {
-    const auto d = sub(p, eye);
-    depth = dot(d, forward);
-    return dot(d, right) / (depth * half_width);
+  const auto project = [&](Vec3d p, double& depth) {
+    const Vec3d d = p - eye;
+    depth = Dot(d, forward);
+    return Dot(d, right) / (depth * half_width);
   };
 
   const json& monument = walk_->by_path.at("city/monument");
@@ -248,7 +238,7 @@ TEST_F(ExampleCityTest, CameraSeesTheMonumentButNotTheBounceWall) {
   const baker::PolyMesh cage = baker::ImportMesh(dir() / ("meshes/" + wall_mesh + ".obj"));
   const Box3f bounds = baker::ComputeBounds(cage.positions);
   for (int corner = 0; corner < 8; ++corner) {
-    std::array<double, 3> p;
+    Vec3d p;
     for (int axis = 0; axis < 3; ++axis)
       p[axis] =
           offset[axis] + local[axis] + ((corner >> axis) & 1 ? bounds.max[axis] : bounds.min[axis]);

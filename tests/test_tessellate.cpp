@@ -307,10 +307,7 @@ TEST(Tessellate, LevelZeroIsTheCageAsGiven) {
   std::vector<Vec3f> sum(mesh.positions.size(), Vec3f{0, 0, 0});
   for (const auto& t : mesh.triangles) {
     const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-    const Vec3f e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-        e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const Vec3f n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                  e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3f n = Cross(b - a, c - a);
     for (std::uint32_t v : t)
       for (int k = 0; k < 3; ++k) sum[v][k] += n[k];
   }
@@ -374,10 +371,7 @@ TEST(Tessellate, SmoothCubeLimitIsInsideAndRoughlySpherical) {
   // Every triangle faces outward (counter-clockwise seen from outside, as the cage).
   for (const auto& t : mesh.triangles) {
     const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-    const Vec3f e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-        e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const Vec3f n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                  e1[0] * e2[1] - e1[1] * e2[0]};
+    const Vec3f n = Cross(b - a, c - a);
     EXPECT_GT(Dot(n, a), 0);
   }
 }

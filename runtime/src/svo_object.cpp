@@ -275,6 +275,10 @@ bool SvoObject::Occluded(const Ray& ray) const {
   return Traverse(ray, /*any_hit=*/true).has_value();
 }
 
+// One function, not a list of phases like the rest of the library: this is the renderer's inner
+// loop, and its phases (the per-ray setup, TestSlab, footprint_stops_at, the descent with
+// child_of) share a dozen per-ray values and the stack. As lambdas they inline into the loop over
+// registers; as functions each node expansion would pass them again.
 std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   const Impl& m = *impl_;
   if (m.voxel_count == 0) return std::nullopt;
@@ -409,9 +413,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   stop_t[m.depth] = -kInf;
   // Never at an inner node the ray starts in (entered at tmin): a wide cone stopping there takes
   // that node's one coarse slab for all that lies around its origin, and from inside a concave
-  // shape (a room, a box seen from within) leaves through it. A camera inside a baked closed box,
-  // 8 bounces (PathTracer.LittleLightLeaksIntoAClosedSvo): mean radiance 0.28 with that stop,
-  // 0.144 without (triangles 0, no LOD 0.086); inside the rounded example box 0.37 and 0.047.
+  // shape (a room, a box seen from within) leaves through it: light leaks in
+  // (PathTracer.LittleLightLeaksIntoAClosedSvo; the README's runtime section has the figures).
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
     return std::max(t0, 0.0f) >= stop_t[level] && (t0 > ray.tmin || level == m.depth);
   };

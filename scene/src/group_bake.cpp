@@ -37,7 +37,7 @@ bool SvoCannotSave(const baker::TriangleMesh& merged, const baker::MeshBakeOptio
 }
 
 double Extent(const Box3d& b) {
-  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+  return MaxComponent(b.Diagonal());
 }
 
 // Baked: half a voxel of the group, never finer than a level the asset fixes.

@@ -22,8 +22,7 @@ double RayDiameter(const PinholeView& view, double distance) {
 }
 
 double RequiredResolution(const PinholeView& view, const Box3d& box) {
-  const double extent =
-      std::max({box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]});
+  const double extent = MaxComponent(box.Diagonal());
   const double d = RayDiameter(view, DistanceToBox(view.eye, box));
   if (!(d > 0)) return std::numeric_limits<double>::infinity();
   return extent / d;

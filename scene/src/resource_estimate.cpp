@@ -38,7 +38,7 @@ constexpr double kRenderBytesPerTriangle = 240;
 constexpr double kRenderBytesPerInstance = 12 << 10;
 
 double Extent(const Box3d& b) {
-  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+  return MaxComponent(b.Diagonal());
 }
 
 }  // namespace
@@ -52,11 +52,7 @@ double CageArea(const baker::PolyMesh& cage) {
     for (std::uint32_t k = 1; k + 1 < n; ++k) {
       const auto& p1 = cage.positions[cage.face_vertices[first + k]];
       const auto& p2 = cage.positions[cage.face_vertices[first + k + 1]];
-      const double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-      const double b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-      const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                           a[0] * b[1] - a[1] * b[0]};
-      area += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+      area += 0.5 * Length(Cross(Cast<double>(p1 - p0), Cast<double>(p2 - p0)));
     }
     first += n;
   }

@@ -36,7 +36,7 @@ baker::TriangleMesh TessellatedSurface(const std::string& input, int subdiv, int
                                        std::string* warning) {
   const baker::PolyMesh cage = baker::ImportMesh(input);
   const Box3f b = baker::ComputeBounds(cage.positions);
-  const float extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+  const float extent = MaxComponent(b.Diagonal());
   baker::TessellateOptions tess;
   tess.allow_nonmanifold = true;
   if (subdiv >= 0) {

@@ -134,13 +134,7 @@ format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
   c.depth = options.depth;
   c.distribution = options.distribution;
   c.contours = options.contours;
-  c.level_counts = topology.level_counts;
-  c.child_masks = topology.child_masks;
-  c.geometry = geometry;
-  c.normals = normals;
-  c.brdf = brdf;
-  c.inner_geometry = inner_geometry;
-  c.inner_normals = inner_normals;
+  c.SetOctree(topology, geometry, normals, brdf, inner_geometry, inner_normals);
   c.metadata_json = metadata_json;
   return c;
 }

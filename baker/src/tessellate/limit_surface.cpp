@@ -51,8 +51,7 @@ std::vector<Vec3f> LimitNormals(const TriangleMesh& mesh, const std::vector<Vec3
                               for (std::size_t i = range.begin(); i != range.end(); ++i) {
                                 const Vec3f& a = du[i];
                                 const Vec3f& b = dv[i];
-                                Vec3f n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                                           a[0] * b[1] - a[1] * b[0]};
+                                Vec3f n = Cross(a, b);
                                 const float len = Length(n);
                                 const float scale = Length(a) * Length(b);
                                 if (!(len > 1e-6f * scale) || !std::isfinite(len)) {

@@ -17,12 +17,9 @@ std::vector<Vec3f> AreaWeightedNormals(const std::vector<Vec3f>& positions,
     const Vec3f& a = positions[t[0]];
     const Vec3f& b = positions[t[1]];
     const Vec3f& c = positions[t[2]];
-    const double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-    const double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                         e1[0] * e2[1] - e1[1] * e2[0]};
-    for (std::uint32_t v : t)
-      for (int k = 0; k < 3; ++k) normals[v][k] += static_cast<float>(n[k]);
+    const Vec3f n =
+        Cast<float>(Cross(Cast<double>(b) - Cast<double>(a), Cast<double>(c) - Cast<double>(a)));
+    for (std::uint32_t v : t) normals[v] += n;
   }
   for (Vec3f& n : normals) {
     const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);

@@ -12,6 +12,7 @@
 #include "svolod/format/codecs.h"
 #include "svolod/format/records.h"
 #include "svolod/format/spec.h"
+#include "svolod/format/topology.h"
 
 namespace svolod::format {
 
@@ -32,6 +33,21 @@ struct SvoContents {
   std::span<const GeometryRecord> inner_geometry;
   std::span<const NormalParams> inner_normals;
   std::string_view metadata_json;  // a JSON object, or empty for none
+
+  // Views of an octree's topology and records, which must outlive the contents.
+  void SetOctree(const Topology& topology, std::span<const GeometryRecord> geometry_records,
+                 std::span<const NormalParams> normal_records,
+                 std::span<const DisneyParams> brdf_table,
+                 std::span<const GeometryRecord> inner_geometry_records,
+                 std::span<const NormalParams> inner_normal_records) {
+    level_counts = topology.level_counts;
+    child_masks = topology.child_masks;
+    geometry = geometry_records;
+    normals = normal_records;
+    brdf = brdf_table;
+    inner_geometry = inner_geometry_records;
+    inner_normals = inner_normal_records;
+  }
 };
 
 // The complete file image.
