@@ -3,7 +3,7 @@
 # what they must. Every asset and size has the four methods; the full mesh's LOD error is 0 over
 # a positive noise floor; every error is finite and not negative; each row covers some of the
 # image but not all of it (an all-black or empty render fails here); the low-poly lands within
-# 10% under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
+# 10% (at least 1.5 KB) under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
 # the low-poly of the LOD's memory; report.md holds the verdict table, the paper's Tables 1 and 2
 # and Figure 5, and the stability suite with every criterion holding.
 #   bench_quick.sh SVOLOD WORK_DIR
@@ -38,7 +38,11 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
       for (i in want) if (index(methods[key] " ", " " want[i] " ") == 0) { print key " lacks " want[i]; bad = 1 }
       target = lod_svo[key] > 0 ? lod[key] : svo[key]
       if (target > full[key]) target = full[key]
-      if (!(low[key] <= target * 1.001 && low[key] >= 0.9 * target)) {
+      # Within 10% below the target, or within the resolution of the measurement: what Embree
+      # reports for one small mesh varies run to run by about a kilobyte (its allocation blocks),
+      # more than 10% of a target of a few kilobytes.
+      slack = 0.1 * target; if (slack < 1536) slack = 1536
+      if (!(low[key] <= target * 1.001 && low[key] >= target - slack)) {
         print key ": low-poly memory " low[key] " for a target of " target; bad = 1 }
     }
     if (n != 10) { print "expected 5 assets x 2 sizes, got " n; bad = 1 }
@@ -48,11 +52,11 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   }' "$csv"
 [ "$(grep -Ec '^\| [a-z_]+ \| [0-9]+ \| .* \| >?[0-9.]+x \| [0-9.]+x \|' "$work/report.md")" -eq 10 ] ||
   { echo "bench_quick: report.md lacks the verdict rows"; exit 1; }
-# The paper's Table 1: the per-voxel sizes of the format (10 B of geometry, 2, 6 and 12 B of
-# vMF, ellipse and Gauss normals, about 4 B of links per inner node).
-for row in "vmf 2.00" "ellipse 6.00" "gauss 12.00"; do
+# The paper's Table 1: the per-voxel sizes of format 2.0 (6 B of geometry, 1, 6 and 12 B of
+# vMF, ellipse and Gauss normals, about 1.5 B of links per inner node).
+for row in "vmf 1.00" "ellipse 6.00" "gauss 12.00"; do
   set -- $row
-  grep -Eq "^\| $1 \| [0-9]+ \| [0-9]+ \| 4\.[0-9]+ \| 10\.00 \| $2 \(" "$work/report.md" ||
+  grep -Eq "^\| $1 \| [0-9]+ \| [0-9]+ \| 1\.[0-9]+ \| 6\.00 \| $2 \(" "$work/report.md" ||
     { echo "bench_quick: Table 1 lacks the $1 row of $2 B normals"; exit 1; }
 done
 # The paper's Table 2: lambda 0 to 5 of the small city; the lambda 0 row has no LOD error, the

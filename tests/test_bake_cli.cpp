@@ -72,8 +72,8 @@ TEST(BakeCli, BunnyJsonSummaryAndAValidFile) {
   EXPECT_EQ(j["triangles"], 69451);  // a dense triangle scan needs no subdivision at vres 64
   EXPECT_EQ(j["subdiv_level"], 0);
   EXPECT_GT(j["voxels"].get<int>(), 3000);
-  EXPECT_EQ(j["bytes_per_voxel"]["geometry"], 10.0);
-  EXPECT_EQ(j["bytes_per_voxel"]["normals"], 2.0);
+  EXPECT_EQ(j["bytes_per_voxel"]["geometry"], 6.0);  // format 2.0's records
+  EXPECT_EQ(j["bytes_per_voxel"]["normals"], 1.0);
   // The job's peak holds at least its tessellated mesh and samples (a farm job sizes its memory
   // request from it).
   EXPECT_GT(j["peak_rss_bytes"].get<std::uint64_t>(),

@@ -54,27 +54,26 @@ TEST(Octahedral, MillionRandomDirectionsWithinBound) {
                   static_cast<float>(z / len)};
     worst = std::max(worst, AngleDegrees(n, DecodeOctahedral(EncodeOctahedral(n))));
   }
-  EXPECT_LT(worst, 0.003);  // measured 0.00247 over these directions
+  EXPECT_LT(worst, kOctahedralMaxErrorDegrees);
   test_support::RecordFigure("worst_angle_degrees", worst);
 }
 
 TEST(Octahedral, AxesAndDegenerateInputs) {
   const Vec3f axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   for (const Vec3f& a : axes)
-    EXPECT_LT(AngleDegrees(a, DecodeOctahedral(EncodeOctahedral(a))), 1e-4);
+    EXPECT_LT(AngleDegrees(a, DecodeOctahedral(EncodeOctahedral(a))), 1e-3);
   const Vec3f up = DecodeOctahedral(EncodeOctahedral({0, 0, 0}));
   EXPECT_FLOAT_EQ(up.z, 1.0f);
   const Vec3f nan_in = DecodeOctahedral(EncodeOctahedral({std::nanf(""), 0, 1}));
   EXPECT_FLOAT_EQ(nan_in.z, 1.0f);
   // Unnormalized input encodes its direction.
-  EXPECT_LT(AngleDegrees({0, 0.6f, 0.8f}, DecodeOctahedral(EncodeOctahedral({0, 6, 8}))), 1e-3);
+  EXPECT_LT(AngleDegrees({0, 0.6f, 0.8f}, DecodeOctahedral(EncodeOctahedral({0, 6, 8}))),
+            kOctahedralMaxErrorDegrees);
 }
 
 TEST(Octahedral, EveryCodeDecodesToAUnitVector) {
-  std::mt19937 rng(3);
-  for (int i = 0; i < 1000000; ++i) {
-    const auto code =
-        static_cast<std::uint32_t>(i < 16 ? 0x80008000u + static_cast<unsigned>(i) : rng());
+  for (std::uint32_t i = 0; i <= 0xFFFFu; ++i) {
+    const auto code = static_cast<NormalCode>(i);
     const Vec3f n = DecodeOctahedral(code);
     const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
     ASSERT_NEAR(len, 1.0f, 1e-5f) << code;
@@ -92,14 +91,41 @@ TEST(ContourPlanes, ConservativeAndWithinBound) {
     const float slack = 1e-6f * r;  // float rounding of the decoded value
     EXPECT_LE(lo, d + slack);
     EXPECT_GE(hi, d - slack);
-    EXPECT_LE(d - lo, 2 * r / 65535 + slack);
-    EXPECT_LE(hi - d, 2 * r / 65535 + slack);
+    EXPECT_LE(d - lo, 2 * r / kPlaneCodeMax + slack);
+    EXPECT_LE(hi - d, 2 * r / kPlaneCodeMax + slack);
   }
   // Values outside the voxel clamp to its bounds; "no contour" spans it exactly.
   EXPECT_EQ(EncodePlaneLower(-5.0f, 1.0f), 0);
-  EXPECT_EQ(EncodePlaneUpper(5.0f, 1.0f), 65535);
+  EXPECT_EQ(EncodePlaneUpper(5.0f, 1.0f), kPlaneCodeMax);
   EXPECT_FLOAT_EQ(DecodePlane(0, 2.0f), -2.0f);
-  EXPECT_FLOAT_EQ(DecodePlane(65535, 2.0f), 2.0f);
+  EXPECT_FLOAT_EQ(DecodePlane(kPlaneCodeMax, 2.0f), 2.0f);
+}
+
+TEST(Kappa, LogScaleWithinItsRelativeBound) {
+  // 1 + kappa within a factor 2^(step / 2) of the input, step = log2(1 + kMaxKappa) / 255.
+  const double factor = std::exp2(std::log2(1.0 + kMaxKappa) / 255.0 / 2.0);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> log2_kappa(-10.0, std::log2(double{kMaxKappa}));
+  double worst = 1;
+  for (int i = 0; i < 200000; ++i) {
+    const auto kappa = static_cast<float>(std::exp2(log2_kappa(rng)));
+    const double back = DecodeKappa(EncodeKappa(kappa));
+    const double ratio = (1.0 + back) / (1.0 + kappa);
+    worst = std::max({worst, ratio, 1 / ratio});
+  }
+  EXPECT_LE(worst, factor * (1 + 1e-6));
+  EXPECT_LT(factor, 1.023);
+  test_support::RecordFigure("worst_one_plus_kappa_factor", worst);
+  // The ends: uniform stays uniform, a voxel of identical normals keeps the largest kappa.
+  EXPECT_EQ(DecodeKappa(EncodeKappa(0)), 0.0f);
+  EXPECT_EQ(DecodeKappa(EncodeKappa(std::nanf(""))), 0.0f);
+  EXPECT_EQ(DecodeKappa(EncodeKappa(-3)), 0.0f);
+  EXPECT_EQ(DecodeKappa(EncodeKappa(kMaxKappa)), kMaxKappa);
+  EXPECT_EQ(DecodeKappa(EncodeKappa(1e30f)), kMaxKappa);
+  // Monotone: a larger code is a larger kappa.
+  for (int c = 1; c < 256; ++c)
+    EXPECT_GT(DecodeKappa(static_cast<std::uint8_t>(c)),
+              DecodeKappa(static_cast<std::uint8_t>(c - 1)));
 }
 
 TEST(Morton, RoundTripAndOrder) {

@@ -125,10 +125,18 @@ TEST(Corruption, NotAnSvoFile) {
 
 TEST(Corruption, NewerMajorVersionIsRefusedByName) {
   Bytes file = ValidFile();
-  StoreU16(file.data() + 8, 2);
+  StoreU16(file.data() + header_offset::kVersionMajor, kVersionMajor + 1);
   ResealHeader(file);
   const std::string why = Reject(file);
-  EXPECT_NE(why.find("version 2.0 is newer"), std::string::npos) << why;
+  EXPECT_NE(why.find("version " + std::to_string(kVersionMajor + 1) + ".0 is newer"),
+            std::string::npos)
+      << why;
+  // An older major (a 1.0 file, 10-byte geometry records) is refused with the way out.
+  Bytes old = ValidFile();
+  StoreU16(old.data() + header_offset::kVersionMajor, 1);
+  ResealHeader(old);
+  EXPECT_NE(Reject(old).find("version 1.0 is not supported"), std::string::npos);
+  EXPECT_NE(Reject(old).find("bake the source again"), std::string::npos);
   // Even without resealing: the version is checked before the checksum.
   Bytes raw = ValidFile();
   StoreU16(raw.data() + 8, 7);
@@ -200,24 +208,33 @@ TEST(Corruption, LevelCountsAreChecked) {
 TEST(Corruption, LinksOutsideTheirLevelSharedOrCyclic) {
   const Bytes file = ValidFile();
   const std::uint64_t nodes = SectionOffset(file, SectionKind::kNodes);
+  const std::uint64_t blocks = SectionOffset(file, SectionKind::kNodeBlocks);
+  const std::uint64_t groups = SectionOffset(file, SectionKind::kNodeGroups);
   const SvoFile good = SvoFile::FromBytes(file, "good.svo");
   const std::uint64_t n = good.header().inner_node_count;
-  ASSERT_GT(n, 3u);
-  auto set_link = [&](Bytes& b, std::uint64_t node, std::uint32_t offset) {
-    const std::uint32_t d = LoadU32(b.data() + nodes + 4 * node);
-    StoreU32(b.data() + nodes + 4 * node, MakeChildDescriptor(ChildMask(d), offset));
+  ASSERT_GT(n, 2 * kNodeGroupSize);  // a second group's link to corrupt
+  // Links are stored per group of eight nodes (SPEC.md, NODES): corrupting one moves the group.
+  auto link = [&](const Bytes& b, std::uint64_t group) {
+    return LoadU32(b.data() + groups + kNodeGroupLinkSize * group);
   };
+  auto set_link = [&](Bytes& b, std::uint64_t group, std::uint32_t value) {
+    StoreU32(b.data() + groups + kNodeGroupLinkSize * group, value);
+  };
+  const std::uint64_t last = (n - 1) >> kNodeGroupShift;
   const std::vector<std::pair<const char*, std::function<void(Bytes&)>>> cases = {
-      {"outside the file", [&](Bytes& b) { set_link(b, 2, 0xFFFFFF); }},
-      {"to itself (a cycle)", [&](Bytes& b) { set_link(b, 2, 1); }},  // base 1 + 1 = node 2
-      {"back into its own level", [&](Bytes& b) { set_link(b, 1, 0); }},
-      {"shared with the previous node",
-       [&](Bytes& b) { set_link(b, 2, LinkOffset(LoadU32(b.data() + nodes + 4))); }},
-      {"empty mask",
-       [&](Bytes& b) { StoreU32(b.data() + nodes + 8, LoadU32(b.data() + nodes + 8) & ~0xFFu); }},
-      {"one past",
+      {"outside the file", [&](Bytes& b) { set_link(b, 1, 0xFFFFFFFF); }},
+      {"to itself (a cycle)", [&](Bytes& b) { StoreU64(b.data() + blocks, 0); }},  // root -> 0
+      {"back into its own level", [&](Bytes& b) { set_link(b, 1, link(b, 1) - 8); }},
+      {"shared with the previous group", [&](Bytes& b) { set_link(b, 1, link(b, 1) - 1); }},
+      {"a gap after the previous group", [&](Bytes& b) { set_link(b, 1, link(b, 1) + 1); }},
+      {"empty mask", [&](Bytes& b) { b[nodes + 2] = std::byte{0}; }},
+      {"one past", [&](Bytes& b) { set_link(b, last, link(b, last) + 1); }},
+      {"a padding mask",
        [&](Bytes& b) {
-         set_link(b, n - 1, LinkOffset(LoadU32(b.data() + nodes + 4 * (n - 1))) + 1);
+         if (n % kNodeGroupSize != 0)
+           b[nodes + n] = std::byte{1};
+         else
+           set_link(b, last, link(b, last) + 1);
        }},
   };
   for (const auto& [name, apply] : cases) {
@@ -240,23 +257,45 @@ TEST(Corruption, LinksOutsideTheirLevelSharedOrCyclic) {
 TEST(Corruption, RecordValuesAreChecked) {
   const Bytes file = ValidFile(Distribution::kVmf);
   const std::uint64_t geometry = SectionOffset(file, SectionKind::kGeometry);
-  const std::uint64_t normals = SectionOffset(file, SectionKind::kNormals);
   const std::uint64_t brdf = SectionOffset(file, SectionKind::kBrdf);
   const std::vector<std::pair<const char*, std::function<void(Bytes&)>>> cases = {
-      {"brdf index", [&](Bytes& b) { StoreU16(b.data() + geometry + 8, 5000); }},
+      {"brdf index",
+       [&](Bytes& b) { StoreU16(b.data() + geometry + geometry_offset::kBrdfIndex, 5000); }},
       {"planes inverted",
        [&](Bytes& b) {
-         StoreU16(b.data() + geometry, 60000), StoreU16(b.data() + geometry + 2, 3);
+         b[geometry + geometry_offset::kPlaneNear] = std::byte{200};
+         b[geometry + geometry_offset::kPlaneFar] = std::byte{3};
        }},
-      {"negative kappa", [&](Bytes& b) { StoreU16(b.data() + normals, EncodeHalf(-2.0f)); }},
-      {"nan kappa", [&](Bytes& b) { StoreU16(b.data() + normals, 0x7E00); }},
       {"negative colour", [&](Bytes& b) { StoreU16(b.data() + brdf, EncodeHalf(-1.0f)); }},
       {"roughness above one", [&](Bytes& b) { StoreU16(b.data() + brdf + 6, EncodeHalf(3.0f)); }},
-      {"padding", [&](Bytes& b) { b[SectionOffset(b, SectionKind::kLevels) - 1] = std::byte{1}; }},
+      {"padding",
+       [&](Bytes& b) {
+         // The first byte past a section that does not end on the 64-byte alignment.
+         const SvoFile f = SvoFile::FromBytes(b, "padding.svo");
+         for (const SectionKind kind : {SectionKind::kLevels, SectionKind::kNodeGroups,
+                                        SectionKind::kGeometry, SectionKind::kNormals}) {
+           const SectionInfo* s = f.FindSection(kind);
+           if (s && s->size % kSectionAlignment != 0) {
+             b[s->offset + s->size] = std::byte{1};
+             return;
+           }
+         }
+         FAIL() << "no section ends off the alignment";
+       }},
   };
   for (const auto& [name, apply] : cases) {
     Bytes bad = file;
     apply(bad);
+    Reseal(bad);
+    EXPECT_NE(Reject(bad), "") << name;
+  }
+  // Every vMF kappa code is a valid kappa; the halves of the other distributions are checked.
+  const Bytes ellipse = ValidFile(Distribution::kEllipse);
+  const std::uint64_t ellipse_normals = SectionOffset(ellipse, SectionKind::kNormals);
+  for (const auto& [name, sigma] : {std::pair{"negative sigma", EncodeHalf(-2.0f)},
+                                    std::pair{"nan sigma", std::uint16_t{0x7E00}}}) {
+    Bytes bad = ellipse;
+    StoreU16(bad.data() + ellipse_normals + 2, sigma);
     Reseal(bad);
     EXPECT_NE(Reject(bad), "") << name;
   }

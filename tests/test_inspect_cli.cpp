@@ -59,15 +59,15 @@ TEST_F(InspectCli, JsonHasTheDocumentedKeys) {
   for (const char* key : {"format_version", "vres", "depth", "distribution", "voxels",
                           "inner_nodes", "brdf_entries", "levels", "bytes", "metadata"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["format_version"], "1.0");
+  EXPECT_EQ(j["format_version"], "2.0");
   EXPECT_EQ(j["vres"], 32);
   EXPECT_EQ(j["verified"], true);
   for (const char* key :
        {"header", "nodes", "geometry", "normals", "brdf", "inner_attributes", "metadata", "total"})
     EXPECT_TRUE(j["bytes"].contains(key)) << key;
   EXPECT_EQ(j["bytes"]["total"], bytes_.size());
-  EXPECT_EQ(j["bytes"]["geometry"], 10 * j["voxels"].get<int>());  // Table 1: 10 B per voxel
-  EXPECT_EQ(j["bytes"]["normals"], 2 * j["voxels"].get<int>());    // vMF: 2 B
+  EXPECT_EQ(j["bytes"]["geometry"], 6 * j["voxels"].get<int>());  // format 2.0: 6 B per voxel
+  EXPECT_EQ(j["bytes"]["normals"], 1 * j["voxels"].get<int>());   // vMF: 1 B
   std::uint64_t voxels = 0, nodes = 0;
   for (const auto& l : j["levels"]) {
     voxels += l["voxels"].get<std::uint64_t>();
@@ -101,7 +101,8 @@ TEST_F(InspectCli, TruncatedFlippedAndNewer) {
   ExpectRejected(flipped, "--verify", "checksum mismatch");
 
   auto newer_bytes = bytes_;
-  format::StoreU16(newer_bytes.data() + 8, 2);
+  format::StoreU16(newer_bytes.data() + format::header_offset::kVersionMajor,
+                   format::kVersionMajor + 1);
   test_support::ResealHeader(newer_bytes);
   const auto newer = dir_.path() / "newer.svo";
   test_support::WriteFile(newer, newer_bytes);

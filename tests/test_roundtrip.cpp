@@ -55,15 +55,21 @@ void ExpectSameRecords(const SvoFile& f, const RandomOctree& t) {
     EXPECT_EQ(g.normal, t.geometry[v].normal);
     EXPECT_EQ(g.brdf_index, t.geometry[v].brdf_index);
     const NormalParams p = *f.Normal(*node);
-    for (std::size_t k = 0; k < DistributionParamCount(d); ++k)
-      EXPECT_NEAR(p[k], t.normals[v][k], std::abs(t.normals[v][k]) * std::exp2(-11.0f) + 1e-7f);
+    if (d == Distribution::kVmf) {
+      EXPECT_EQ(p[0], DecodeKappa(EncodeKappa(t.normals[v][0])));
+    } else {
+      for (std::size_t k = 0; k < DistributionParamCount(d); ++k)
+        EXPECT_NEAR(p[k], t.normals[v][k], std::abs(t.normals[v][k]) * std::exp2(-11.0f) + 1e-7f);
+    }
   }
   for (std::uint64_t i = 0; i < n; ++i) {
     if (t.inner_geometry.empty()) {
       EXPECT_FALSE(f.Geometry(i).has_value());
     } else {
       EXPECT_EQ(f.Geometry(i)->normal, t.inner_geometry[i].normal);
-      EXPECT_EQ(f.Normal(i)->at(0), DecodeHalf(EncodeHalf(t.inner_normals[i][0])));
+      EXPECT_EQ(f.Normal(i)->at(0), d == Distribution::kVmf
+                                        ? DecodeKappa(EncodeKappa(t.inner_normals[i][0]))
+                                        : DecodeHalf(EncodeHalf(t.inner_normals[i][0])));
     }
   }
   for (std::size_t b = 0; b < t.brdf.size(); ++b) {

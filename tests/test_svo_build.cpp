@@ -138,7 +138,8 @@ TEST(BuildSvo, ContourPlanesBoundEverySample) {
       EXPECT_GE(node, n);
     }
     // A plane's slabs are thin: far thinner than the voxel diagonal.
-    for (const auto& g : svo.geometry) EXPECT_LT(g.plane_far - g.plane_near, 65535 / 4);
+    for (const auto& g : svo.geometry)
+      EXPECT_LT(g.plane_far - g.plane_near, format::kPlaneCodeMax / 4);
   }
 }
 
@@ -151,10 +152,13 @@ TEST(BuildSvo, MaterialsAverageAndInnerLevelsAggregate) {
   EXPECT_NEAR(root.roughness, 0.3f, 0.01f);
   EXPECT_EQ(svo.clustering.bits, 0);  // no clustering needed
   // Voxel normals follow the plane: n = (-0.1, 0, 1) normalized.
+  // Within the stored normal's precision.
+  const auto tolerance =
+      static_cast<float>(std::sin(format::kOctahedralMaxErrorDegrees * M_PI / 180.0));
   for (const auto& g : svo.geometry) {
     const Vec3f n = format::DecodeOctahedral(g.normal);
-    EXPECT_NEAR(n.x, -0.0995f, 1e-3f);
-    EXPECT_NEAR(n.z, 0.995f, 1e-3f);
+    EXPECT_NEAR(n.x, -0.0995f, tolerance);
+    EXPECT_NEAR(n.z, 0.995f, tolerance);
   }
   // Shading normals jitter by ~0.05: a finite, positive concentration.
   for (const auto& p : svo.normals) {
@@ -169,7 +173,7 @@ TEST(BuildSvo, NoContoursSpanTheVoxel) {
   const BuiltSvo svo = BuildSvo(PlaneSamples(16, 3), TwoMaterials(), nullptr, o);
   for (const auto& g : svo.geometry) {
     EXPECT_EQ(g.plane_near, 0);
-    EXPECT_EQ(g.plane_far, 65535);
+    EXPECT_EQ(g.plane_far, format::kPlaneCodeMax);
   }
 }
 

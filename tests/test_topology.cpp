@@ -29,14 +29,18 @@ TEST(Topology, DepthTwoKnownLayout) {
   const Topology t = BuildTopology(codes, 2);
   EXPECT_EQ(t.level_counts, (std::vector<std::uint64_t>{1, 2, 3}));
   EXPECT_EQ(t.child_masks, (std::vector<std::uint8_t>{0b10000001, 0b00000011, 0b10000000}));
-  std::vector<std::uint32_t> nodes;
+  std::vector<std::uint32_t> groups;
   std::vector<std::uint64_t> blocks;
-  EncodeLinks(t.child_masks, &nodes, &blocks);
-  ASSERT_EQ(blocks, (std::vector<std::uint64_t>{1}));
-  EXPECT_EQ(LinkOffset(nodes[0]), 0u);  // root -> global 1
-  EXPECT_EQ(LinkOffset(nodes[1]), 2u);  // -> global 3 (first voxel)
-  EXPECT_EQ(LinkOffset(nodes[2]), 4u);  // -> global 5
+  EncodeLinks(t.child_masks, &groups, &blocks);
+  ASSERT_EQ(blocks, (std::vector<std::uint64_t>{1}));  // root -> global 1
+  ASSERT_EQ(groups, (std::vector<std::uint32_t>{0}));  // one group, starting at its block's base
   EXPECT_EQ(FirstChildIndices(t.child_masks), (std::vector<std::uint64_t>{1, 3, 5}));
+  // The stored links give the same: the group's link plus the masks before each node.
+  std::vector<std::byte> masks(kNodeGroupSize, std::byte{0}), links(kNodeGroupLinkSize);
+  for (std::size_t i = 0; i < t.child_masks.size(); ++i) masks[i] = std::byte{t.child_masks[i]};
+  StoreU32(links.data(), groups[0]);
+  for (std::uint64_t i = 0; i < 3; ++i)
+    EXPECT_EQ(StoredFirstChild(masks.data(), links.data(), blocks[0], i), 1 + 2 * i);
 }
 
 TEST(Topology, SingleVoxelAndEmpty) {
@@ -60,18 +64,27 @@ TEST(Topology, RejectsBadInput) {
 }
 
 TEST(Topology, LinksFollowTheIdentityAcrossBlocks) {
-  // 300,000 nodes: links must stay within 24 bits relative to each block's base.
-  std::vector<std::uint8_t> masks(300000);
+  // 300,001 nodes (a partial last group): every stored first child, from its group's link
+  // relative to its block's base, equals the breadth-first identity.
+  std::vector<std::uint8_t> masks(300001);
   for (std::size_t i = 0; i < masks.size(); ++i)
     masks[i] = static_cast<std::uint8_t>(i % 5 == 0 ? 0xFF : 1u << (i % 8));
-  std::vector<std::uint32_t> nodes;
+  std::vector<std::uint32_t> groups;
   std::vector<std::uint64_t> blocks;
-  EncodeLinks(masks, &nodes, &blocks);
+  EncodeLinks(masks, &groups, &blocks);
   ASSERT_EQ(blocks.size(), (masks.size() + kNodeBlockSize - 1) / kNodeBlockSize);
+  ASSERT_EQ(groups.size(), (masks.size() + kNodeGroupSize - 1) / kNodeGroupSize);
+  std::vector<std::byte> mask_bytes(groups.size() * kNodeGroupSize, std::byte{0});
+  for (std::size_t i = 0; i < masks.size(); ++i) mask_bytes[i] = std::byte{masks[i]};
+  std::vector<std::byte> link_bytes(groups.size() * kNodeGroupLinkSize);
+  for (std::size_t g = 0; g < groups.size(); ++g)
+    StoreU32(link_bytes.data() + kNodeGroupLinkSize * g, groups[g]);
   std::uint64_t expected = 1;
   for (std::size_t i = 0; i < masks.size(); ++i) {
-    ASSERT_EQ(ChildMask(nodes[i]), masks[i]);
-    ASSERT_EQ(blocks[i >> kNodeBlockShift] + LinkOffset(nodes[i]), expected) << i;
+    ASSERT_EQ(
+        StoredFirstChild(mask_bytes.data(), link_bytes.data(), blocks[i >> kNodeBlockShift], i),
+        expected)
+        << i;
     expected += static_cast<unsigned>(std::popcount(masks[i]));
   }
 }

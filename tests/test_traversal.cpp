@@ -1,5 +1,5 @@
 // SvoObject::Intersect against a brute-force reference: every voxel of the file, its closed box
-// clipped by its contour slab (format/SPEC.md, GEOMETRY: d = r (2 code / 65535 - 1), r = voxel
+// clipped by its contour slab (format/SPEC.md, GEOMETRY: d = r (2 code / 255 - 1), r = voxel
 // size * sqrt(3) / 2, around the voxel centre along the decoded n_geom), intersected with the ray
 // in double precision; the nearest wins. Files: random octrees (random slabs, tests/support) and
 // baked meshes (thin slabs that overlap at shared faces). Rays: from outside and inside the root,
@@ -82,8 +82,8 @@ std::vector<RefVoxel> EnumerateVoxels(const format::SvoFile& f) {
         v.centre[a] = v.lo[a] + 0.5 * voxel_size;
       }
       const double r = voxel_size * std::sqrt(3.0) / 2;
-      v.d_near = r * (2.0 * g->plane_near / 65535.0 - 1.0);
-      v.d_far = r * (2.0 * g->plane_far / 65535.0 - 1.0);
+      v.d_near = r * (2.0 * g->plane_near / 255.0 - 1.0);
+      v.d_far = r * (2.0 * g->plane_far / 255.0 - 1.0);
       voxels.push_back(v);
       continue;
     }
@@ -393,7 +393,7 @@ class Traversal : public ::testing::Test {
     struct Case {
       std::uint32_t depth;
       std::size_t voxels;
-      bool full_slabs;  // codes (0, 65535): boxes only, so neighbours tie at every shared face
+      bool full_slabs;  // codes (0, 255): boxes only, so neighbours tie at every shared face
     };
     const Case cases[] = {{0, 1, false},    {1, 5, false},   {3, 200, false},
                           {5, 3000, false}, {4, 1500, true}, {7, 3000, false}};
@@ -407,7 +407,7 @@ class Traversal : public ::testing::Test {
       if (k.full_slabs)
         for (auto& g : t.geometry) {
           g.plane_near = 0;
-          g.plane_far = 65535;
+          g.plane_far = format::kPlaneCodeMax;
         }
       const auto path = dir_->path() / ("r" + std::to_string(seed) + ".svo");
       format::WriteSvo(path, t.contents());
@@ -479,7 +479,7 @@ std::unique_ptr<SvoObject> HandMadeSvo(const std::filesystem::path& dir, const c
 TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
   const std::uint64_t codes[] = {0, 1};  // cells (0,0,0) and (1,0,0) at depth 1
   const float r = format::VoxelHalfDiagonal(1.0f);
-  const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
+  const format::NormalCode up = format::EncodeOctahedral({0, 0, 1});
   // Voxel centres are at z = -0.5: the slabs are z in [-0.95, -0.9] and [-0.1, -0.05].
   const std::vector<format::GeometryRecord> geometry = {
       {format::EncodePlaneLower(-0.45f, r), format::EncodePlaneUpper(-0.4f, r), up, 0},
@@ -489,15 +489,17 @@ TEST_F(Traversal, RayInASharedFaceFindsTheNearerOfTwoSlabs) {
   Ray ray;
   ray.origin = {0, -0.5f, -3};
   ray.direction = {0, 0, 1};
+  // The planes are stored to within 2r / 255, rounded outward.
+  const float plane_error = 2 * r / format::kPlaneCodeMax;
   const auto hit = svo->Intersect(ray);
   ASSERT_TRUE(hit.has_value());
-  EXPECT_NEAR(hit->t, 2.05f, 1e-3f);
+  EXPECT_NEAR(hit->t, 2.05f, plane_error);
   EXPECT_EQ(hit->node, 1u);  // the first voxel (global index N + 0 = 1)
   // Moved off the face into either voxel, each finds its own slab.
   ray.origin = {-0.25f, -0.5f, -3};
-  EXPECT_NEAR(svo->Intersect(ray)->t, 2.05f, 1e-3f);
+  EXPECT_NEAR(svo->Intersect(ray)->t, 2.05f, plane_error);
   ray.origin = {0.25f, -0.5f, -3};
-  EXPECT_NEAR(svo->Intersect(ray)->t, 2.9f, 1e-3f);
+  EXPECT_NEAR(svo->Intersect(ray)->t, 2.9f, plane_error);
 }
 
 // Ray::leaves_surface. Three voxels of size 1 in a row along x at depth 2 (cells x = 0, 1 and 3),
@@ -510,7 +512,7 @@ TEST_F(Traversal, RayLeavingASurfacePassesTheNeighbouringSlabsItStartsIn) {
   const std::uint64_t codes[] = {format::MortonEncode(0, 0, 0), format::MortonEncode(1, 0, 0),
                                  format::MortonEncode(3, 0, 0)};
   const float r = format::VoxelHalfDiagonal(1.0f);
-  const std::uint32_t up = format::EncodeOctahedral({0, 0, 1});
+  const format::NormalCode up = format::EncodeOctahedral({0, 0, 1});
   // Voxel centres are at z = 0.5.
   const std::vector<format::GeometryRecord> geometry = {
       {format::EncodePlaneLower(-0.1f, r), format::EncodePlaneUpper(0.0f, r), up, 0},

@@ -26,37 +26,38 @@ float SignNotZero(float v) {
   return v < 0.0f ? -1.0f : 1.0f;
 }
 
-std::uint32_t PackSnorm16(int qx, int qy) {
-  return static_cast<std::uint32_t>(static_cast<std::uint16_t>(static_cast<std::int16_t>(qx))) |
-         (static_cast<std::uint32_t>(static_cast<std::uint16_t>(static_cast<std::int16_t>(qy)))
-          << 16);
+NormalCode PackSnorm8(int qx, int qy) {
+  return static_cast<NormalCode>(static_cast<std::uint8_t>(static_cast<std::int8_t>(qx)) |
+                                 static_cast<std::uint8_t>(static_cast<std::int8_t>(qy)) << 8);
 }
+
+// log2(1 + kappa) per kappa code.
+const double kKappaLog2Step = std::log2(1.0 + static_cast<double>(kMaxKappa)) / 255.0;
 
 }  // namespace
 
-std::uint32_t EncodeOctahedral(Vec3f n) {
+Vec2f OctahedralProjection(Vec3f n) {
   const float l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
-  if (!(l1 > 0.0f) || !std::isfinite(l1)) return PackSnorm16(0, 0);  // +z
-  float u = n.x / l1, v = n.y / l1;
-  if (n.z < 0.0f) {
-    const float fu = (1.0f - std::abs(v)) * SignNotZero(u);
-    const float fv = (1.0f - std::abs(u)) * SignNotZero(v);
-    u = fu;
-    v = fv;
-  }
+  if (!(l1 > 0.0f) || !std::isfinite(l1)) return {0, 0};  // +z
+  const float u = n.x / l1, v = n.y / l1;
+  if (n.z >= 0.0f) return {u, v};
+  return {(1.0f - std::abs(v)) * SignNotZero(u), (1.0f - std::abs(u)) * SignNotZero(v)};
+}
+
+NormalCode EncodeOctahedral(Vec3f n) {
+  const auto [u, v] = OctahedralProjection(n);
   const Vec3f target = Normalize(n);
   // Cigolle et al. 2014, "precise" encoding: try floor/ceil in both coordinates.
-  const float su = u * 32767.0f, sv = v * 32767.0f;
-  std::uint32_t best = 0;
+  const float su = u * kOctahedralMax, sv = v * kOctahedralMax;
+  NormalCode best = 0;
   double best_error = 1e30;
   for (int i = 0; i < 4; ++i) {
-    const int qx =
-        std::clamp(static_cast<int>((i & 1) ? std::ceil(su) : std::floor(su)), -32767, 32767);
-    const int qy =
-        std::clamp(static_cast<int>((i & 2) ? std::ceil(sv) : std::floor(sv)), -32767, 32767);
-    const std::uint32_t code = PackSnorm16(qx, qy);
-    // Compare squared distances, not dot products: near 1 a float dot cannot tell candidates
-    // a few 1e-5 radians apart.
+    const int qx = std::clamp(static_cast<int>((i & 1) ? std::ceil(su) : std::floor(su)),
+                              -kOctahedralMax, kOctahedralMax);
+    const int qy = std::clamp(static_cast<int>((i & 2) ? std::ceil(sv) : std::floor(sv)),
+                              -kOctahedralMax, kOctahedralMax);
+    const NormalCode code = PackSnorm8(qx, qy);
+    // Squared distances, not dot products: near 1 a float dot loses the small differences.
     const Vec3f d = DecodeOctahedral(code);
     const double ex = d.x - target.x, ey = d.y - target.y, ez = d.z - target.z;
     const double error = ex * ex + ey * ey + ez * ez;
@@ -74,22 +75,33 @@ float VoxelHalfDiagonal(float size) {
 
 namespace {
 
-// d / r mapped from [-1, 1] to [0, 65535], unrounded.
+// d / r mapped from [-1, 1] to [0, kPlaneCodeMax], unrounded.
 double PlaneScale(float d, float r) {
-  const double t = (static_cast<double>(d) / r + 1.0) * 0.5 * 65535.0;
-  return std::clamp(t, 0.0, 65535.0);
+  const double t = (static_cast<double>(d) / r + 1.0) * 0.5 * kPlaneCodeMax;
+  return std::clamp(t, 0.0, static_cast<double>(kPlaneCodeMax));
 }
 
 }  // namespace
 
-std::uint16_t EncodePlaneLower(float d, float r) {
+PlaneCode EncodePlaneLower(float d, float r) {
   if (!(r > 0.0f) || std::isnan(d)) return 0;
-  return static_cast<std::uint16_t>(std::floor(PlaneScale(d, r)));
+  return static_cast<PlaneCode>(std::floor(PlaneScale(d, r)));
 }
 
-std::uint16_t EncodePlaneUpper(float d, float r) {
-  if (!(r > 0.0f) || std::isnan(d)) return 65535;
-  return static_cast<std::uint16_t>(std::ceil(PlaneScale(d, r)));
+PlaneCode EncodePlaneUpper(float d, float r) {
+  if (!(r > 0.0f) || std::isnan(d)) return kPlaneCodeMax;
+  return static_cast<PlaneCode>(std::ceil(PlaneScale(d, r)));
+}
+
+std::uint8_t EncodeKappa(float kappa) {
+  if (!(kappa > 0.0f)) return 0;  // also NaN
+  const double code =
+      std::log2(1.0 + std::min(static_cast<double>(kappa), double{kMaxKappa})) / kKappaLog2Step;
+  return static_cast<std::uint8_t>(std::min(255L, std::lround(code)));
+}
+
+float DecodeKappa(std::uint8_t code) {
+  return code == 255 ? kMaxKappa : static_cast<float>(std::exp2(code * kKappaLog2Step) - 1.0);
 }
 
 }  // namespace svolod::format

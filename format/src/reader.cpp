@@ -57,6 +57,7 @@ SvoFile& SvoFile::operator=(SvoFile&& o) noexcept {
     level_begin_ = std::move(o.level_begin_);
     nodes_ = o.nodes_;
     node_blocks_ = o.node_blocks_;
+    node_groups_ = o.node_groups_;
     geometry_ = o.geometry_;
     normals_ = o.normals_;
     brdf_ = o.brdf_;
@@ -170,7 +171,8 @@ void SvoFile::CheckVersion() {
     if (header_.version_major > kVersionMajor)
       Fail("format version " + theirs + " is newer than this reader (" + ours +
            "); upgrade svolod to read it");
-    Fail("format version " + theirs + " is not supported (this reader reads " + ours + ")");
+    Fail("format version " + theirs + " is not supported (this reader reads " + ours +
+         "); bake the source again");
   }
 }
 
@@ -279,6 +281,7 @@ void SvoFile::MapSections() {
   const std::uint64_t n = header_.inner_node_count, v = header_.voxel_count;
   const std::size_t normal_size = DistributionRecordSize(header_.distribution);
   const bool inner = header_.has_inner_attributes();
+  const std::uint64_t groups = (n + kNodeGroupSize - 1) / kNodeGroupSize;
   struct Expected {
     SectionKind kind;
     std::uint64_t count, record_size;
@@ -287,8 +290,9 @@ void SvoFile::MapSections() {
   };
   const Expected expected[] = {
       {SectionKind::kLevels, std::uint64_t{header_.depth} + 1, 8, true, nullptr},
-      {SectionKind::kNodes, n, kChildDescriptorSize, true, &nodes_},
+      {SectionKind::kNodes, groups * kNodeGroupSize, 1, true, &nodes_},
       {SectionKind::kNodeBlocks, (n + kNodeBlockSize - 1) / kNodeBlockSize, 8, true, &node_blocks_},
+      {SectionKind::kNodeGroups, groups, kNodeGroupLinkSize, true, &node_groups_},
       {SectionKind::kGeometry, v, kGeometryRecordSize, true, &geometry_},
       {SectionKind::kNormals, v, normal_size, true, &normals_},
       {SectionKind::kBrdf, header_.brdf_entry_count, kBrdfEntrySize, true, &brdf_},
@@ -353,17 +357,15 @@ std::span<const std::byte> SvoFile::SectionBytes(const SectionInfo& s) const {
 }
 
 std::uint64_t SvoFile::FirstChild(std::uint64_t node) const noexcept {
-  const std::uint64_t base = LoadU64(node_blocks_.data() + 8 * (node >> kNodeBlockShift));
-  const std::uint32_t offset = LinkOffset(LoadU32(nodes_.data() + kChildDescriptorSize * node));
-  // Saturate instead of wrapping so that a corrupted base cannot alias a valid index.
-  return base > UINT64_MAX - offset ? UINT64_MAX : base + offset;
+  return StoredFirstChild(nodes_.data(), node_groups_.data(),
+                          LoadU64(node_blocks_.data() + 8 * (node >> kNodeBlockShift)), node);
 }
 
 std::optional<NodeChildren> SvoFile::Children(std::uint64_t node,
                                               std::uint32_t level) const noexcept {
   if (level >= header_.depth || node < level_begin_[level] || node >= level_begin_[level + 1])
     return std::nullopt;
-  const std::uint8_t mask = ChildMask(LoadU32(nodes_.data() + kChildDescriptorSize * node));
+  const auto mask = static_cast<std::uint8_t>(nodes_[node]);
   const std::uint64_t first = FirstChild(node);
   const auto count = static_cast<std::uint64_t>(std::popcount(mask));
   if (mask == 0 || first < level_begin_[level + 1] || first > level_begin_[level + 2] ||

@@ -10,15 +10,16 @@ static_assert(std::endian::native == std::endian::little,
               "svolod maps files in place and assumes a little-endian host");
 
 void EncodeGeometry(const GeometryRecord& g, std::byte* out) {
-  StoreU16(out + geometry_offset::kPlaneNear, g.plane_near);
-  StoreU16(out + geometry_offset::kPlaneFar, g.plane_far);
-  StoreU32(out + geometry_offset::kNormal, g.normal);
+  out[geometry_offset::kPlaneNear] = static_cast<std::byte>(g.plane_near);
+  out[geometry_offset::kPlaneFar] = static_cast<std::byte>(g.plane_far);
+  StoreU16(out + geometry_offset::kNormal, g.normal);
   StoreU16(out + geometry_offset::kBrdfIndex, g.brdf_index);
 }
 
 GeometryRecord DecodeGeometry(const std::byte* in) {
-  return {LoadU16(in + geometry_offset::kPlaneNear), LoadU16(in + geometry_offset::kPlaneFar),
-          LoadU32(in + geometry_offset::kNormal), LoadU16(in + geometry_offset::kBrdfIndex)};
+  return {static_cast<PlaneCode>(in[geometry_offset::kPlaneNear]),
+          static_cast<PlaneCode>(in[geometry_offset::kPlaneFar]),
+          LoadU16(in + geometry_offset::kNormal), LoadU16(in + geometry_offset::kBrdfIndex)};
 }
 
 constexpr std::size_t StoredBytes(ParamStorage s) {
@@ -58,12 +59,20 @@ DisneyParams DecodeBrdf(const std::byte* in) {
 }
 
 void EncodeNormalParams(Distribution d, const NormalParams& p, std::byte* out) {
+  if (d == Distribution::kVmf) {
+    out[0] = static_cast<std::byte>(EncodeKappa(p[0]));
+    return;
+  }
   for (std::size_t i = 0; i < DistributionParamCount(d); ++i)
     StoreU16(out + 2 * i, EncodeHalf(p[i]));
 }
 
 NormalParams DecodeNormalParams(Distribution d, const std::byte* in) {
   NormalParams p{};
+  if (d == Distribution::kVmf) {
+    p[0] = DecodeKappa(static_cast<std::uint8_t>(in[0]));
+    return p;
+  }
   for (std::size_t i = 0; i < DistributionParamCount(d); ++i)
     p[i] = DecodeHalf(LoadU16(in + 2 * i));
   return p;

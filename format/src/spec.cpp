@@ -32,6 +32,8 @@ std::string_view SectionName(SectionKind kind) {
       return "nodes";
     case SectionKind::kNodeBlocks:
       return "node_blocks";
+    case SectionKind::kNodeGroups:
+      return "node_groups";
     case SectionKind::kGeometry:
       return "geometry";
     case SectionKind::kNormals:

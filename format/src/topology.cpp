@@ -64,16 +64,17 @@ std::vector<std::uint64_t> FirstChildIndices(std::span<const std::uint8_t> child
   return first;
 }
 
-void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* nodes,
+void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* node_groups,
                  std::vector<std::uint64_t>* node_blocks) {
   const std::uint64_t n = child_masks.size();
   const std::vector<std::uint64_t> first_child = FirstChildIndices(child_masks);
-  nodes->resize(n);
+  node_groups->assign((n + kNodeGroupSize - 1) / kNodeGroupSize, 0);
   node_blocks->assign((n + kNodeBlockSize - 1) / kNodeBlockSize, 0);
-  for (std::uint64_t i = 0; i < n; ++i) {
+  // A block's children span fewer than 8 * kNodeBlockSize = 2^19 indices: any link fits a u32.
+  for (std::uint64_t i = 0; i < n; i += kNodeGroupSize) {
     if ((i & (kNodeBlockSize - 1)) == 0) (*node_blocks)[i >> kNodeBlockShift] = first_child[i];
-    const std::uint64_t offset = first_child[i] - (*node_blocks)[i >> kNodeBlockShift];
-    (*nodes)[i] = MakeChildDescriptor(child_masks[i], static_cast<std::uint32_t>(offset));
+    (*node_groups)[i >> kNodeGroupShift] =
+        static_cast<std::uint32_t>(first_child[i] - (*node_blocks)[i >> kNodeBlockShift]);
   }
 }
 

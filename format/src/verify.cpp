@@ -74,6 +74,9 @@ void SvoFile::Verify() const {
     covered = s.offset + s.size;
   }
   check_zero(covered, bytes_.size());
+  // So are the masks that fill NODES' last group.
+  for (std::uint64_t i = header_.inner_node_count; i < nodes_.size(); ++i)
+    if (nodes_[i] != std::byte{0}) Fail("non-zero padding mask at node " + Index(i));
 
   // Links: each must equal the breadth-first identity (SPEC.md, Indexing), and each level's
   // children must fill exactly the next level.

@@ -64,12 +64,15 @@ std::vector<std::byte> EncodeRecords(std::span<const Record> records, std::size_
 
 template <typename T>
 std::vector<std::byte> EncodeIntegers(std::span<const T> values) {
+  static_assert(sizeof(T) == 1 || sizeof(T) == 4 || sizeof(T) == 8);
   std::vector<std::byte> out(values.size() * sizeof(T));
   for (std::size_t i = 0; i < values.size(); ++i) {
     if constexpr (sizeof(T) == 8)
       StoreU64(out.data() + 8 * i, values[i]);
-    else
+    else if constexpr (sizeof(T) == 4)
       StoreU32(out.data() + 4 * i, values[i]);
+    else
+      out[i] = static_cast<std::byte>(values[i]);
   }
   return out;
 }
@@ -85,15 +88,19 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
     EncodeNormalParams(dist, p, out);
   };
 
-  std::vector<std::uint32_t> nodes;
+  std::vector<std::uint32_t> node_groups;
   std::vector<std::uint64_t> node_blocks;
-  EncodeLinks(c.child_masks, &nodes, &node_blocks);
+  EncodeLinks(c.child_masks, &node_groups, &node_blocks);
+  std::vector<std::uint8_t> masks(c.child_masks.begin(), c.child_masks.end());
+  masks.resize(node_groups.size() * kNodeGroupSize, 0);  // whole groups, zero-padded
 
   std::vector<PendingSection> sections;
   sections.push_back({SectionKind::kLevels, EncodeIntegers(c.level_counts)});
-  sections.push_back({SectionKind::kNodes, EncodeIntegers(std::span<const std::uint32_t>(nodes))});
+  sections.push_back({SectionKind::kNodes, EncodeIntegers(std::span<const std::uint8_t>(masks))});
   sections.push_back(
       {SectionKind::kNodeBlocks, EncodeIntegers(std::span<const std::uint64_t>(node_blocks))});
+  sections.push_back(
+      {SectionKind::kNodeGroups, EncodeIntegers(std::span<const std::uint32_t>(node_groups))});
   sections.push_back(
       {SectionKind::kGeometry, EncodeRecords(c.geometry, kGeometryRecordSize, encode_geometry)});
   sections.push_back({SectionKind::kNormals, EncodeRecords(c.normals, normal_size, encode_normal)});

@@ -48,6 +48,7 @@ struct SvoObject::Impl {
     };
     nodes = section(format::SectionKind::kNodes);
     node_blocks = section(format::SectionKind::kNodeBlocks);
+    node_groups = section(format::SectionKind::kNodeGroups);
     geometry = section(format::SectionKind::kGeometry);
     brdf = section(format::SectionKind::kBrdf);
     brdf_count = h.brdf_entry_count;
@@ -72,14 +73,10 @@ struct SvoObject::Impl {
   // children among level + 1's nodes.
   std::optional<format::NodeChildren> Children(std::uint64_t node,
                                                std::uint32_t level) const noexcept {
-    const auto descriptor =
-        format::LoadLittle<std::uint32_t>(nodes + format::kChildDescriptorSize * node);
-    const std::uint8_t mask = format::ChildMask(descriptor);
-    const auto base =
-        format::LoadLittle<std::uint64_t>(node_blocks + 8 * (node >> format::kNodeBlockShift));
-    const std::uint32_t offset = format::LinkOffset(descriptor);
-    // Saturate instead of wrapping so that a corrupted base cannot alias a valid index.
-    const std::uint64_t first = base > UINT64_MAX - offset ? UINT64_MAX : base + offset;
+    const auto mask = static_cast<std::uint8_t>(nodes[node]);
+    const std::uint64_t first = format::StoredFirstChild(
+        nodes, node_groups, format::LoadU64(node_blocks + 8 * (node >> format::kNodeBlockShift)),
+        node);
     // The children, first .. first + count - 1, must lie among level + 1's n nodes: two unsigned
     // compares, as first - level_begin[level + 1] wraps for a first below them and count - 1 for
     // an empty mask.
@@ -97,7 +94,7 @@ struct SvoObject::Impl {
   }
 
   format::SvoFile file;
-  const std::byte *nodes = nullptr, *node_blocks = nullptr;
+  const std::byte *nodes = nullptr, *node_blocks = nullptr, *node_groups = nullptr;
   const std::byte *geometry = nullptr, *inner_geometry = nullptr, *brdf = nullptr;
   std::uint32_t brdf_count = 0;
   std::uint64_t inner_count = 0, voxel_count = 0;
@@ -353,12 +350,13 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     const std::byte* g = m.GeometryRecord(node);
     if (!g) return false;
     namespace field = format::geometry_offset;
-    const Vec3f n = format::DecodeOctahedral(format::LoadLittle<std::uint32_t>(g + field::kNormal));
+    const Vec3f n =
+        format::DecodeOctahedral(format::LoadLittle<format::NormalCode>(g + field::kNormal));
     const float r = m.half_diagonal[level];
     const float d_near =
-        format::DecodePlane(format::LoadLittle<std::uint16_t>(g + field::kPlaneNear), r);
+        format::DecodePlane(format::LoadLittle<format::PlaneCode>(g + field::kPlaneNear), r);
     const float d_far =
-        format::DecodePlane(format::LoadLittle<std::uint16_t>(g + field::kPlaneFar), r);
+        format::DecodePlane(format::LoadLittle<format::PlaneCode>(g + field::kPlaneFar), r);
     const float nv[3] = {n.x, n.y, n.z};
     const double size = m.size[level];
     double s0 = 0, sd = 0, from_centre[3];
@@ -527,7 +525,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       if (footprint_stops_at(child_level, c0[i]) && m.inner_geometry && c.node < m.inner_count)
         __builtin_prefetch(m.inner_geometry + format::kGeometryRecordSize * c.node);
       else
-        __builtin_prefetch(m.nodes + format::kChildDescriptorSize * c.node);
+        __builtin_prefetch(m.nodes + c.node);
       c.level = child_level;
       c.t0 = c0[i];
       c.t1 = c1[i];

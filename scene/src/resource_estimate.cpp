@@ -28,7 +28,7 @@ constexpr double kJobSeconds = 0.05;
 constexpr double kSecondsPerTriangle = 0.5e-6;
 constexpr double kSecondsPerLeafVoxel = 3e-6;
 // An SVO file, all levels, per leaf voxel (`svolod bake --json`'s bytes_per_voxel.total, vMF).
-constexpr double kFileBytesPerLeafVoxel = 18;
+constexpr double kFileBytesPerLeafVoxel = 10;
 // A triangle rendered, at the peak of building the scene: the baker's tessellation, the runtime's
 // copy and Embree's BVH while it is built; and an instance rendered as triangles, its share of
 // the runtime's per-instance tables. Fitted to the peaks beyond the loaded scene of the example

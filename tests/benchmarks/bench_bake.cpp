@@ -96,7 +96,8 @@ void RunBake(benchmark::State& state, BakeOptions options) {
   state.counters["B_per_voxel"] = static_cast<double>(file.header().file_size) / voxels;
   state.counters["B_geometry"] = bytes(K::kGeometry) / voxels;
   state.counters["B_normals"] = bytes(K::kNormals) / voxels;
-  state.counters["B_nodes"] = (bytes(K::kNodes) + bytes(K::kNodeBlocks)) / voxels;
+  state.counters["B_nodes"] =
+      (bytes(K::kNodes) + bytes(K::kNodeBlocks) + bytes(K::kNodeGroups)) / voxels;
   state.counters["B_inner"] = (bytes(K::kInnerGeometry) + bytes(K::kInnerNormals)) / voxels;
   state.counters["B_brdf"] = bytes(K::kBrdf) / voxels;
   fs::remove(options.output);

@@ -10,10 +10,10 @@ namespace svolod::test_support {
 namespace {
 
 format::GeometryRecord RandomGeometry(std::mt19937_64& rng, std::size_t brdf_entries) {
-  std::uniform_int_distribution<int> code(0, 65535);
+  std::uniform_int_distribution<int> code(0, format::kPlaneCodeMax);
   std::normal_distribution<float> gauss;
   format::GeometryRecord g;
-  auto a = static_cast<std::uint16_t>(code(rng)), b = static_cast<std::uint16_t>(code(rng));
+  auto a = static_cast<format::PlaneCode>(code(rng)), b = static_cast<format::PlaneCode>(code(rng));
   g.plane_near = std::min(a, b);
   g.plane_far = std::max(a, b);
   g.normal = format::EncodeOctahedral({gauss(rng), gauss(rng), gauss(rng)});

@@ -147,9 +147,11 @@ std::string Table1(const std::vector<Table1Row>& table, const std::string& asset
   std::string out = "## The paper's Table 1: bytes per voxel at 64^3\n\n";
   out += "Ours: " + asset +
          " baked at --vres 64; the paper's: the T-Rex of its Figure 2. The paper stores 4 B per "
-         "inner node, 10 B of geometry and 2/6/12 B of normal distribution per voxel; ours adds "
-         "the inner levels' attributes (the LOD filter's per-node geometry and normals), counted "
-         "per leaf voxel.\n\n";
+         "inner node, 10 B of geometry and 2/6/12 B of normal distribution per voxel; ours "
+         "(format 2.0) 1.5 B per inner node, 6 B of geometry and 1/6/12 B of normals, and adds the "
+         "inner levels' "
+         "attributes (the LOD filter's per-node geometry and normals), counted per leaf "
+         "voxel.\n\n";
   out +=
       "| distribution | voxels | inner nodes | node links B/node (paper 4) | geometry B/voxel "
       "(paper 10) | normals B/voxel (paper) | inner attributes B/voxel | total B/voxel | file "

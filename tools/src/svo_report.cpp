@@ -63,7 +63,7 @@ json SvoReport(const SvoFile& f, bool verified) {
   json bytes;
   bytes["header"] = header;
   bytes["nodes"] = SectionSize(f, SectionKind::kNodes) + SectionSize(f, SectionKind::kNodeBlocks) +
-                   SectionSize(f, SectionKind::kLevels);
+                   SectionSize(f, SectionKind::kNodeGroups) + SectionSize(f, SectionKind::kLevels);
   bytes["geometry"] = SectionSize(f, SectionKind::kGeometry);
   bytes["normals"] = SectionSize(f, SectionKind::kNormals);
   bytes["brdf"] = SectionSize(f, SectionKind::kBrdf);

@@ -382,7 +382,7 @@ class NodeFilter {
     const double size = static_cast<double>(options_.root_size) / (1u << level);
     const auto r = format::VoxelHalfDiagonal(static_cast<float>(size));
     // The mean geometric normal as the file will decode it: planes and frames use that one.
-    const std::uint32_t code = format::EncodeOctahedral(MeanDirection(s));
+    const format::NormalCode code = format::EncodeOctahedral(MeanDirection(s));
     const Vec3f n = format::DecodeOctahedral(code);
     const Vec3f mu = {n.x, n.y, n.z};
     format::GeometryRecord& g = records_[i];

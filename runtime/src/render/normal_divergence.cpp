@@ -12,13 +12,12 @@
 namespace svolod::runtime {
 
 int NormalHistogram::CellOf(Vec3f d) {
-  // The 16-bit octahedral coordinates, cut into kSide bins each.
-  const std::uint32_t code = format::EncodeOctahedral({d.x, d.y, d.z});
-  const auto bin = [](std::uint32_t half) {
-    const int q = static_cast<std::int16_t>(half & 0xFFFFu) + 32768;  // 0 .. 65535
-    return std::min(kSide - 1, q * kSide / 65536);
+  // The octahedral coordinates, cut into kSide bins each.
+  const Vec2f uv = format::OctahedralProjection(d);
+  const auto bin = [](float x) {
+    return std::clamp(static_cast<int>((x + 1.0f) * 0.5f * kSide), 0, kSide - 1);
   };
-  return bin(code >> 16) * kSide + bin(code);
+  return bin(uv.y) * kSide + bin(uv.x);
 }
 
 void NormalHistogram::Add(Vec3f direction) {

@@ -5,13 +5,14 @@
 #include <cstddef>
 #include <span>
 
+#include "svolod/format/codecs.h"
 #include "svolod/math/vecmath.h"
 
 namespace svolod::baker {
 
-// Largest kappa stored: the largest finite half float, so a voxel of identical normals (mean
-// resultant length 1, kappa -> infinity) stays representable.
-inline constexpr float kMaxKappa = 65504.0f;
+// Largest kappa stored (format/codecs.h): a voxel of identical normals (mean resultant length 1,
+// kappa -> infinity) stays representable.
+using format::kMaxKappa;
 
 // The mean direction and the concentration kappa of a von Mises-Fisher distribution fitted to unit
 // normals: kappa is the maximum-likelihood estimate from the mean resultant length R, solving

@@ -121,7 +121,7 @@ class SvoFile {
   std::vector<std::uint64_t> level_counts_;
   std::vector<std::uint64_t> level_begin_;
   // Resolved required sections (pointers into bytes_), empty spans when absent.
-  std::span<const std::byte> nodes_, node_blocks_, geometry_, normals_, brdf_;
+  std::span<const std::byte> nodes_, node_blocks_, node_groups_, geometry_, normals_, brdf_;
   std::span<const std::byte> inner_geometry_, inner_normals_, metadata_;
 };
 

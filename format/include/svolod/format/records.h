@@ -3,21 +3,23 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 
+#include "svolod/format/codecs.h"
 #include "svolod/format/disney_params.h"
 #include "svolod/format/spec.h"
 
 namespace svolod::format {
 
 // One voxel's (or inner node's) geometry: the contour-plane codes, the octahedral n_geom and the
-// index of its BRDF parameter set (10 bytes, Table 1 "Geometry").
+// index of its BRDF parameter set (kGeometryRecordSize bytes, Table 1 "Geometry").
 struct GeometryRecord {
-  std::uint16_t plane_near = 0;
-  std::uint16_t plane_far = 65535;
-  std::uint32_t normal = 0;
+  PlaneCode plane_near = 0;
+  PlaneCode plane_far = kPlaneCodeMax;
+  NormalCode normal = 0;
   std::uint16_t brdf_index = 0;
 };
 void EncodeGeometry(const GeometryRecord& g, std::byte* out);
@@ -33,17 +35,6 @@ DisneyParams DecodeBrdf(const std::byte* in);
 using NormalParams = std::array<float, 6>;
 void EncodeNormalParams(Distribution d, const NormalParams& p, std::byte* out);
 NormalParams DecodeNormalParams(Distribution d, const std::byte* in);
-
-// Child descriptor of an inner node (SPEC.md, NODES): 8-bit child mask, 24-bit link offset.
-constexpr std::uint32_t MakeChildDescriptor(std::uint8_t mask, std::uint32_t link_offset) {
-  return std::uint32_t{mask} | (link_offset << 8);
-}
-constexpr std::uint8_t ChildMask(std::uint32_t descriptor) {
-  return static_cast<std::uint8_t>(descriptor & 0xFFu);
-}
-constexpr std::uint32_t LinkOffset(std::uint32_t descriptor) {
-  return descriptor >> 8;
-}
 
 // Little-endian loads and stores, for unaligned fields of mapped data (records.cpp asserts a
 // little-endian host). Inline: shading decodes a BRDF entry and a normal record at every SVO
@@ -81,6 +72,23 @@ inline void StoreU64(std::byte* p, std::uint64_t v) {
 }
 inline void StoreF32(std::byte* p, float v) {
   StoreLittle(p, v);
+}
+
+// The stored first child of inner node i (SPEC.md, NODES): the link of its group of eight,
+// relative to its block's base, plus the children of the nodes before it in the group, counted
+// in one 64-bit load of the group's masks. `masks` and `group_links` are the NODES and
+// NODE_GROUPS sections, `block_base` is NODE_BLOCKS[i >> kNodeBlockShift]; the caller has
+// checked i against the inner node count. Saturates instead of wrapping, so that a corrupted
+// base cannot alias a valid index.
+inline std::uint64_t StoredFirstChild(const std::byte* masks, const std::byte* group_links,
+                                      std::uint64_t block_base, std::uint64_t i) {
+  const std::uint64_t group = i >> kNodeGroupShift;
+  const std::uint64_t word = LoadU64(masks + kNodeGroupSize * group);
+  const unsigned before = 8 * static_cast<unsigned>(i & (kNodeGroupSize - 1));
+  const std::uint64_t earlier = word & ((std::uint64_t{1} << before) - 1);
+  const std::uint64_t offset = std::uint64_t{LoadU32(group_links + kNodeGroupLinkSize * group)} +
+                               static_cast<unsigned>(std::popcount(earlier));
+  return block_base > UINT64_MAX - offset ? UINT64_MAX : block_base + offset;
 }
 
 }  // namespace svolod::format

@@ -10,7 +10,7 @@
 namespace svolod::format {
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'S', 'V', 'O', '\r', '\n', 0x1A, '\n'};
-inline constexpr std::uint16_t kVersionMajor = 1;
+inline constexpr std::uint16_t kVersionMajor = 2;
 inline constexpr std::uint16_t kVersionMinor = 0;
 
 inline constexpr std::size_t kHeaderSize = 128;
@@ -20,11 +20,15 @@ inline constexpr std::uint32_t kMaxSections = 64;
 inline constexpr std::uint32_t kMaxDepth = 20;
 inline constexpr std::uint32_t kMaxBrdfEntries = 65536;
 inline constexpr std::size_t kBrdfEntrySize = 15;
-inline constexpr std::size_t kGeometryRecordSize = 10;
-inline constexpr std::size_t kChildDescriptorSize = 4;
-// NODES links are relative to a base stored once per block of this many nodes (SPEC.md, NODES).
+inline constexpr std::size_t kGeometryRecordSize = 6;
+// NODES holds one child mask per inner node, in whole groups of kNodeGroupSize (zero-padded);
+// NODE_GROUPS one u32 link per group, relative to a base stored once per block of kNodeBlockSize
+// nodes in NODE_BLOCKS (SPEC.md, NODES).
+inline constexpr unsigned kNodeGroupShift = 3;
+inline constexpr std::uint64_t kNodeGroupSize = std::uint64_t{1} << kNodeGroupShift;
 inline constexpr unsigned kNodeBlockShift = 16;
 inline constexpr std::uint64_t kNodeBlockSize = std::uint64_t{1} << kNodeBlockShift;
+inline constexpr std::size_t kNodeGroupLinkSize = 4;
 
 // The byte offset of every field of the fixed layouts, as SPEC.md's tables give them (each
 // field's type beside it; all little-endian). The reader, the writer, the runtime and the tests
@@ -65,10 +69,10 @@ inline constexpr std::size_t kChecksum = 24;  // u64
 
 // One record of GEOMETRY and INNER_GEOMETRY (SPEC.md, "GEOMETRY"): kGeometryRecordSize bytes.
 namespace geometry_offset {
-inline constexpr std::size_t kPlaneNear = 0;  // u16
-inline constexpr std::size_t kPlaneFar = 2;   // u16
-inline constexpr std::size_t kNormal = 4;     // u32, octahedral
-inline constexpr std::size_t kBrdfIndex = 8;  // u16
+inline constexpr std::size_t kPlaneNear = 0;  // u8
+inline constexpr std::size_t kPlaneFar = 1;   // u8
+inline constexpr std::size_t kNormal = 2;     // u16, octahedral
+inline constexpr std::size_t kBrdfIndex = 4;  // u16
 }  // namespace geometry_offset
 
 // Header flags. Bits 0-15 are required (a reader refuses unknown ones), 16-31 optional.
@@ -82,8 +86,8 @@ inline constexpr std::uint32_t kRequiredFlagMask = 0xFFFFu;
 // Normal distribution kind of a file (Section 5.3 of the paper).
 enum class Distribution : std::uint8_t { kVmf = 0, kEllipse = 1, kGauss = 2 };
 
-// Number of half floats in one normal-distribution record: vMF kappa; ellipse alpha and two
-// extents; Gauss six covariance terms (Table 1: 2, 6 and 12 bytes).
+// Number of values in one normal-distribution record: vMF kappa (8-bit log scale); ellipse alpha
+// and two extents and Gauss's six covariance terms (half floats): 1, 6 and 12 bytes.
 constexpr std::size_t DistributionParamCount(Distribution d) {
   switch (d) {
     case Distribution::kVmf:
@@ -96,7 +100,7 @@ constexpr std::size_t DistributionParamCount(Distribution d) {
   return 0;
 }
 constexpr std::size_t DistributionRecordSize(Distribution d) {
-  return 2 * DistributionParamCount(d);
+  return d == Distribution::kVmf ? 1 : 2 * DistributionParamCount(d);
 }
 std::string_view DistributionName(Distribution d);
 // Parses "vmf", "ellipse" or "gauss"; returns false for anything else.
@@ -112,9 +116,10 @@ enum class SectionKind : std::uint32_t {
   kInnerGeometry = 7,
   kInnerNormals = 8,
   kMetadata = 9,
+  kNodeGroups = 10,
 };
 inline constexpr std::uint32_t kFirstOptionalSectionKind = 0x8000;
-inline constexpr std::uint32_t kLastKnownSectionKind = 9;
+inline constexpr std::uint32_t kLastKnownSectionKind = 10;
 std::string_view SectionName(SectionKind kind);
 
 }  // namespace svolod::format

@@ -24,9 +24,10 @@ struct Topology {
 // The voxel order of the result equals the input order.
 Topology BuildTopology(std::span<const std::uint64_t> voxel_codes, std::uint32_t depth);
 
-// The NODES and NODE_BLOCKS sections for the given child masks: links follow the breadth-first
-// identity first_child(i) = 1 + sum_{j<i} popcount(mask_j).
-void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* nodes,
+// The NODE_GROUPS and NODE_BLOCKS sections for the given child masks: links follow the
+// breadth-first identity first_child(i) = 1 + sum_{j<i} popcount(mask_j). (NODES is the masks
+// themselves, zero-padded to whole groups.)
+void EncodeLinks(std::span<const std::uint8_t> child_masks, std::vector<std::uint32_t>* node_groups,
                  std::vector<std::uint64_t>* node_blocks);
 
 // The global index of every inner node's first child, first_child(i) = 1 + sum_{j<i}
