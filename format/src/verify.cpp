@@ -20,8 +20,7 @@ std::string CheckNormal(Distribution d, const NormalParams& p) {
     if (!std::isfinite(p[i])) return "a non-finite normal-distribution value";
   switch (d) {
     case Distribution::kVmf:
-      if (p[0] < 0) return "a negative vMF kappa";
-      break;
+      break;  // every 8-bit kappa code decodes to a kappa in [0, kMaxKappa]
     case Distribution::kEllipse:
       // pi rounds to 3.140625 or 3.142578 in half precision.
       if (std::abs(p[0]) > 3.1426f) return "an ellipse angle outside [-pi, pi]";
@@ -75,8 +74,8 @@ void SvoFile::Verify() const {
   }
   check_zero(covered, bytes_.size());
   // So are the masks that fill NODES' last group.
-  for (std::uint64_t i = header_.inner_node_count; i < nodes_.size(); ++i)
-    if (nodes_[i] != std::byte{0}) Fail("non-zero padding mask at node " + Index(i));
+  if (const SectionInfo* nodes = FindSection(SectionKind::kNodes))
+    check_zero(nodes->offset + header_.inner_node_count, nodes->offset + nodes->size);
 
   // Links: each must equal the breadth-first identity (SPEC.md, Indexing), and each level's
   // children must fill exactly the next level.

@@ -64,15 +64,13 @@ std::vector<std::byte> EncodeRecords(std::span<const Record> records, std::size_
 
 template <typename T>
 std::vector<std::byte> EncodeIntegers(std::span<const T> values) {
-  static_assert(sizeof(T) == 1 || sizeof(T) == 4 || sizeof(T) == 8);
+  static_assert(sizeof(T) == 4 || sizeof(T) == 8);
   std::vector<std::byte> out(values.size() * sizeof(T));
   for (std::size_t i = 0; i < values.size(); ++i) {
     if constexpr (sizeof(T) == 8)
       StoreU64(out.data() + 8 * i, values[i]);
-    else if constexpr (sizeof(T) == 4)
-      StoreU32(out.data() + 4 * i, values[i]);
     else
-      out[i] = static_cast<std::byte>(values[i]);
+      StoreU32(out.data() + 4 * i, values[i]);
   }
   return out;
 }
@@ -91,12 +89,13 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
   std::vector<std::uint32_t> node_groups;
   std::vector<std::uint64_t> node_blocks;
   EncodeLinks(c.child_masks, &node_groups, &node_blocks);
-  std::vector<std::uint8_t> masks(c.child_masks.begin(), c.child_masks.end());
-  masks.resize(node_groups.size() * kNodeGroupSize, 0);  // whole groups, zero-padded
+  std::vector<std::byte> masks(node_groups.size() * kNodeGroupSize, std::byte{0});  // whole groups
+  std::transform(c.child_masks.begin(), c.child_masks.end(), masks.begin(),
+                 [](std::uint8_t m) { return std::byte{m}; });
 
   std::vector<PendingSection> sections;
   sections.push_back({SectionKind::kLevels, EncodeIntegers(c.level_counts)});
-  sections.push_back({SectionKind::kNodes, EncodeIntegers(std::span<const std::uint8_t>(masks))});
+  sections.push_back({SectionKind::kNodes, std::move(masks)});
   sections.push_back(
       {SectionKind::kNodeBlocks, EncodeIntegers(std::span<const std::uint64_t>(node_blocks))});
   sections.push_back(

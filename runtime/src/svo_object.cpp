@@ -521,7 +521,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       Entry& c = stack[top++];
       c.node = child_of(i, c.cell);
       // What the child's pop reads first, fetched while its elder siblings run: the slab of a
-      // node the footprint will stop at (footprint_stops_at), else its descriptor.
+      // node the footprint will stop at (footprint_stops_at), else its child mask.
       if (footprint_stops_at(child_level, c0[i]) && m.inner_geometry && c.node < m.inner_count)
         __builtin_prefetch(m.inner_geometry + format::kGeometryRecordSize * c.node);
       else
