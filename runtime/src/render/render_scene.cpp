@@ -491,10 +491,7 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
   SvoInstance inst;
   inst.svo = std::move(svo);
   inst.to_world = to_world;
-  inst.scale =
-      std::cbrt(std::abs(Dot(Vec3f{to_world.m[0][0], to_world.m[1][0], to_world.m[2][0]},
-                             Cross(Vec3f{to_world.m[0][1], to_world.m[1][1], to_world.m[2][1]},
-                                   Vec3f{to_world.m[0][2], to_world.m[1][2], to_world.m[2][2]}))));
+  inst.scale = std::cbrt(std::abs(to_world.Determinant()));
   RTCGeometry user = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(user, 1);
   rtcSetGeometryUserData(user, const_cast<SvoObject*>(inst.svo.get()));

@@ -153,10 +153,11 @@ struct Transform {
   // A normal transforms by the inverse transpose: cof(M) n up to the factor det(M), whose sign
   // still matters (det < 0 mirrors). Normalized.
   Vec3f Normal(Vec3f n) const {
-    const float det = Dot(Column(0), Cross(Column(1), Column(2)));
     const Vec3f out = CofactorTimes(n);
-    return Normalize(det < 0 ? -out : out);
+    return Normalize(Determinant() < 0 ? -out : out);
   }
+  // det(M) of the linear part, c0 . (c1 x c2).
+  constexpr float Determinant() const { return Dot(Column(0), Cross(Column(1), Column(2))); }
   constexpr Vec3f Column(int c) const { return {m[0][c], m[1][c], m[2][c]}; }
 };
 
