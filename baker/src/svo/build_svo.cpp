@@ -1,7 +1,9 @@
 #include "svolod/baker/build_svo.h"
 
+#include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
 #include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -20,6 +22,9 @@ namespace {
 
 constexpr std::size_t kParams = format::kStoredScalars.size();
 constexpr std::uint32_t kSupportFlag = 1u << 31;  // marks a key as a neighbour's support sample
+// Subtrees of fewer levels than this are filtered by one thread, those above in parallel.
+constexpr std::uint32_t kSerialSubtreeLevels = 5;
+constexpr std::size_t kSlabChunk = std::size_t{1} << 16;  // keys of one task of a node's slab
 
 // Sums in float: a node's are built as a tree (a voxel's few samples, then eight children per
 // level), so rounding grows with the depth, not the count; half the memory of doubles, and
@@ -106,22 +111,49 @@ Vec3f MeanDirection(const NodeStats& s) {
 }
 
 // Sort keys: (Morton code of the sample's voxel, sample index | kSupportFlag), ordered by code,
-// then index. Up to depth 10 (vres 1024) both fit one 64-bit word (30 + 32 bits), half the
-// memory of a pair: with the support samples, the keys are the filter's largest array. Deeper
-// octrees use the pair.
+// then index, and a support key's shared level: the finest level at which its voxel and its
+// sample's own voxel are one node. From that level up the sample is among the node's own, so
+// the key is a duplicate there and the contour planes skip it without reading the sample; on a
+// surface most support keys are duplicates from their voxel's parent up.
+//
+// Up to depth 10 (vres 1024) and 2^28 samples a key fits one 64-bit word (30 bits of code, the
+// flag, 28 of index, 4 of level), half the memory of a pair: with the support samples, the keys
+// are the filter's largest array. Larger bakes use the pair.
 struct PackedKey {
   using Type = std::uint64_t;
-  static Type Make(std::uint64_t code, std::uint32_t index) { return code << 32 | index; }
-  static std::uint64_t Code(Type k) { return k >> 32; }
-  static std::uint32_t Index(Type k) { return static_cast<std::uint32_t>(k); }
+  static constexpr std::uint32_t kMaxDepth = 10;
+  static constexpr std::size_t kMaxSamples = std::size_t{1} << 28;
+  static Type Make(std::uint64_t code, std::uint32_t index, std::uint32_t shared_level = 0) {
+    return code << 33 | std::uint64_t{index >> 31} << 32 |
+           std::uint64_t{index & ~kSupportFlag} << 4 | shared_level;
+  }
+  static std::uint64_t Code(Type k) { return k >> 33; }
+  static std::uint32_t Index(Type k) {
+    return static_cast<std::uint32_t>(k >> 32 & 1) << 31 |
+           static_cast<std::uint32_t>(k >> 4 & (kMaxSamples - 1));
+  }
+  static std::uint32_t SharedLevel(Type k) { return static_cast<std::uint32_t>(k & 15); }
 };
 struct PairKey {
-  using Type = std::pair<std::uint64_t, std::uint32_t>;
-  static Type Make(std::uint64_t code, std::uint32_t index) { return {code, index}; }
-  static std::uint64_t Code(const Type& k) { return k.first; }
-  static std::uint32_t Index(const Type& k) { return k.second; }
+  struct Type {
+    std::uint64_t code;
+    std::uint32_t index;
+    std::uint32_t shared_level;
+    bool operator<(const Type& o) const { return code != o.code ? code < o.code : index < o.index; }
+  };
+  static Type Make(std::uint64_t code, std::uint32_t index, std::uint32_t shared_level = 0) {
+    return {code, index, shared_level};
+  }
+  static std::uint64_t Code(const Type& k) { return k.code; }
+  static std::uint32_t Index(const Type& k) { return k.index; }
+  static std::uint32_t SharedLevel(const Type& k) { return k.shared_level; }
 };
-constexpr std::uint32_t kPackedKeyMaxDepth = 10;
+
+// Whether key k adds a sample to its node's contour planes at `level`.
+template <class Key>
+bool CountsAtLevel(const typename Key::Type& k, std::uint32_t level) {
+  return !(Key::Index(k) & kSupportFlag) || level > Key::SharedLevel(k);
+}
 
 }  // namespace
 
@@ -253,8 +285,12 @@ void AddSupportKeys(const std::vector<SurfaceSample>& samples, const VoxelGrid& 
         const int bit = std::countr_zero(m);
         const std::uint32_t nb[3] = {cell[0] + (bit % 3) - 1, cell[1] + (bit / 3 % 3) - 1,
                                      cell[2] + (bit / 9) - 1};
+        // The two voxels are one node down to the level where their coordinates' differing
+        // bits are shifted out.
+        const auto apart = static_cast<std::uint32_t>(
+            std::bit_width((cell[0] ^ nb[0]) | (cell[1] ^ nb[1]) | (cell[2] ^ nb[2])));
         keys[next++] = Key::Make(format::MortonEncode(nb[0], nb[1], nb[2]),
-                                 static_cast<std::uint32_t>(i) | kSupportFlag);
+                                 static_cast<std::uint32_t>(i) | kSupportFlag, depth - apart);
       }
     }
   });
@@ -284,14 +320,10 @@ void VoxelRuns(const std::vector<typename Key::Type>& keys, std::vector<std::uin
 
 // 2-3. Statistics and attributes (Sections 5.1-5.3). Each node's samples are one contiguous run
 //    of the sorted keys (children are contiguous and in Morton order), so a node's run spans its
-//    first child's to its last child's. Leaf statistics are made where they are used, once per
-//    leaf, and added to their parent: only inner nodes keep theirs, and the leaves are most of
-//    the nodes. A parent adds its children from the last to the first. Statistics are kept for
-//    the levels above the bottom two only: the voxels' parents are made within their own
-//    parents' pass, from statistics that never leave the stack. Levels are in index order, so
-//    those levels are the first nodes. The voxels' parents are most of the inner nodes (3/4 on a
-//    surface), and their statistics (some 150 bytes each) would be a large part of the filter's
-//    peak. Writes each node's geometry record (all but its BRDF index), its normal
+//    first child's to its last child's. The tree is filtered depth first: each node's
+//    statistics are its children's sum, added from the last child to the first, and live on the
+//    stack only while its parent is made, so no level keeps an array of them (some 150 bytes a
+//    node). Writes each node's geometry record (all but its BRDF index), its normal
 //    distribution's parameters and its encoded BRDF set.
 template <class Key>
 class NodeFilter {
@@ -321,11 +353,7 @@ class NodeFilter {
         depth_(options.depth),
         n_inner_(topo.inner_node_count()),
         n_voxels_(leaf_begin.size() - 1),
-        first_child_(format::FirstChildIndices(topo.child_masks)),
-        level_begin_(depth_ + 2, 0) {
-    for (std::uint32_t level = 0; level <= depth_; ++level)
-      level_begin_[level + 1] = level_begin_[level] + topo.level_counts[level];
-  }
+        first_child_(format::FirstChildIndices(topo.child_masks)) {}
 
   void Run() {
     if (n_inner_ == 0) {  // depth 0: the root is the only voxel
@@ -334,46 +362,61 @@ class NodeFilter {
     } else if (depth_ == 1) {
       (void)VoxelsParent(0);
     } else {
-      // Levels 0 .. depth - 2 keep statistics; the first of them to be made is depth - 2, each
-      // node from its children's sums, which VoxelsParent makes.
-      const std::uint64_t kept = level_begin_[depth_ - 1];
-      inner_stats_.resize(kept);
-      inner_begin_.resize(kept);
-      inner_end_.resize(kept);
-      for (std::uint32_t level = depth_ - 1; level-- > 0;) {
-        oneapi::tbb::parallel_for(
-            level_begin_[level], level_begin_[level + 1], [&](std::uint64_t i) {
-              const std::uint64_t first = first_child_[i];
-              const auto count = static_cast<std::uint64_t>(std::popcount(topo_.child_masks[i]));
-              NodeStats sum;
-              if (level + 2 == depth_) {
-                std::size_t begin = 0;
-                for (std::uint64_t c = count; c-- > 0;) {
-                  const Summed child = VoxelsParent(first + c);
-                  sum.Add(child.stats);
-                  if (c + 1 == count) inner_end_[i] = child.end;
-                  begin = child.begin;
-                }
-                inner_begin_[i] = begin;
-              } else {
-                for (std::uint64_t c = count; c-- > 0;) sum.Add(inner_stats_[first + c]);
-                inner_begin_[i] = inner_begin_[first];
-                inner_end_[i] = inner_end_[first + count - 1];
-              }
-              inner_stats_[i] = sum;
-              Attributes(i, level, inner_stats_[i], inner_begin_[i], inner_end_[i]);
-            });
-      }
+      (void)InnerNode(0, 0);
     }
-    std::vector<NodeStats>().swap(inner_stats_);  // spent; the output arrays come next
   }
 
  private:
   // A node's statistics with its key range.
   struct Summed {
     NodeStats stats;
-    std::size_t begin, end;
+    std::size_t begin = 0, end = 0;
   };
+
+  // Section 5.1's contour slab of the samples of keys [begin, end) that count at `level`: the
+  // extent of their distances along mu from the node's centre, each widened by the sample's own
+  // patch (half a ray spacing, tilted by its angle to mu), with the distances' sum and count.
+  struct Slab {
+    double lo = 1e300, hi = -1e300, sum = 0, count = 0;
+    void Add(const Slab& o) {
+      lo = std::min(lo, o.lo), hi = std::max(hi, o.hi), sum += o.sum, count += o.count;
+    }
+  };
+  Slab SampleSlab(const Vec3f& mu, const double centre[3], std::uint32_t level, std::size_t begin,
+                  std::size_t end) const {
+    auto over = [&](std::size_t from, std::size_t to) {
+      Slab slab;
+      for (std::size_t k = from; k < to; ++k) {
+        if (!CountsAtLevel<Key>(keys_[k], level)) continue;
+        const SurfaceSample& x = samples_[Key::Index(keys_[k]) & ~kSupportFlag];
+        double d = 0, cos_theta = 0;
+        for (int a = 0; a < 3; ++a) {
+          d += mu[a] * (x.p[a] - centre[a]);
+          cos_theta += mu[a] * x.n_geom[a];
+        }
+        const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+        const double margin = 0.5 * options_.sample_spacing * sin_theta;
+        slab.lo = std::min(slab.lo, d - margin);
+        slab.hi = std::max(slab.hi, d + margin);
+        slab.sum += d;
+        slab.count += 1;
+      }
+      return slab;
+    };
+    // The nodes near the root hold millions of samples and are made when little else runs:
+    // their keys in fixed chunks, so that the sum does not depend on the thread count.
+    if (end - begin < 2 * kSlabChunk) return over(begin, end);
+    return oneapi::tbb::parallel_deterministic_reduce(
+        oneapi::tbb::blocked_range<std::size_t>(begin, end, kSlabChunk), Slab{},
+        [&](const oneapi::tbb::blocked_range<std::size_t>& r, Slab slab) {
+          slab.Add(over(r.begin(), r.end()));
+          return slab;
+        },
+        [](Slab a, const Slab& b) {
+          a.Add(b);
+          return a;
+        });
+  }
 
   // The attributes of node i at its level's cell size from its statistics and its samples'
   // keys [begin, end).
@@ -388,27 +431,14 @@ class NodeFilter {
     format::GeometryRecord& g = records_[i];
     g.normal = code;
     if (options_.contours) {
-      // Section 5.1: the tightest slab along n_geom bounding every sample, widened by each
-      // sample's own patch (half a ray spacing, tilted by its angle to n_geom).
+      // Section 5.1: the tightest slab along n_geom bounding every sample.
       std::uint32_t cell[3];
       format::MortonDecode(topo_.cells[i], &cell[0], &cell[1], &cell[2]);
       double centre[3];
       for (int a = 0; a < 3; ++a) centre[a] = options_.root_min[a] + (cell[a] + 0.5) * size;
-      double lo = 1e300, hi = -1e300, sum = 0;
-      for (std::size_t k = begin; k < end; ++k) {
-        const SurfaceSample& x = samples_[Key::Index(keys_[k]) & ~kSupportFlag];
-        double d = 0, cos_theta = 0;
-        for (int a = 0; a < 3; ++a) {
-          d += mu[a] * (x.p[a] - centre[a]);
-          cos_theta += mu[a] * x.n_geom[a];
-        }
-        const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
-        const double margin = 0.5 * options_.sample_spacing * sin_theta;
-        lo = std::min(lo, d - margin);
-        hi = std::max(hi, d + margin);
-        sum += d;
-      }
-      if (options_.single_plane && end > begin) lo = hi = sum / static_cast<double>(end - begin);
+      Slab slab = SampleSlab(mu, centre, level, begin, end);
+      if (options_.single_plane && slab.count > 0) slab.lo = slab.hi = slab.sum / slab.count;
+      const double lo = slab.lo, hi = slab.hi;
       g.plane_near = format::EncodePlaneLower(static_cast<float>(lo), r);
       g.plane_far = format::EncodePlaneUpper(static_cast<float>(hi), r);
     }
@@ -448,6 +478,28 @@ class NodeFilter {
     return s;
   }
 
+  // Inner node i above the voxels' parents: its subtree first, then its own attributes from its
+  // children's sums. Depth first, so that a node's samples are still in the cache from its
+  // children's pass when it reads them for its contour planes, up to the levels where a
+  // subtree's samples outgrow the cache; level by level, each level would read every sample
+  // from memory again. The subtrees of the levels near the root run in parallel.
+  Summed InnerNode(std::uint64_t i, std::uint32_t level) {
+    const std::uint64_t first = first_child_[i];
+    const auto count = static_cast<std::uint64_t>(std::popcount(topo_.child_masks[i]));
+    std::array<Summed, 8> children;
+    auto child = [&](std::uint64_t c) {
+      children[c] = level + 2 == depth_ ? VoxelsParent(first + c) : InnerNode(first + c, level + 1);
+    };
+    if (level + kSerialSubtreeLevels < depth_)
+      oneapi::tbb::parallel_for(std::uint64_t{0}, count, child);
+    else
+      for (std::uint64_t c = 0; c < count; ++c) child(c);
+    Summed summed{{}, children[0].begin, children[count - 1].end};
+    for (std::uint64_t c = count; c-- > 0;) summed.stats.Add(children[c].stats);
+    Attributes(i, level, summed.stats, summed.begin, summed.end);
+    return summed;
+  }
+
   // The voxels of level-(depth - 1) node i, its attributes, and its statistics and key range.
   Summed VoxelsParent(std::uint64_t i) {
     const std::uint64_t first = first_child_[i] - n_inner_;  // as voxel indices
@@ -478,9 +530,6 @@ class NodeFilter {
   std::uint64_t n_inner_;
   std::size_t n_voxels_;
   std::vector<std::uint64_t> first_child_;
-  std::vector<std::uint64_t> level_begin_;
-  std::vector<NodeStats> inner_stats_;
-  std::vector<std::size_t> inner_begin_, inner_end_;
 };
 
 // 4. The clustered BRDF table (Section 6), each record's index into it, and the records and
@@ -549,7 +598,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
 
 BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
                   TextureCache* textures, const SvoBuildOptions& options) {
-  return options.depth <= kPackedKeyMaxDepth
+  return options.depth <= PackedKey::kMaxDepth && samples.size() < PackedKey::kMaxSamples
              ? BuildSvoWith<PackedKey>(samples, materials, textures, options)
              : BuildSvoWith<PairKey>(samples, materials, textures, options);
 }

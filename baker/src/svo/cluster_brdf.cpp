@@ -31,6 +31,12 @@ std::array<float, kStored> DecodedValues(const EncodedBrdf& set) {
   return Values(format::DecodeBrdf(set.data()));
 }
 
+// Whether node i's set is its predecessor's. Neighbouring nodes mostly share a material, so
+// most nodes repeat the previous set: they reuse its decoding and its group instead of hashing.
+bool RepeatsPrevious(const std::vector<EncodedBrdf>& sets, std::size_t i) {
+  return i > 0 && sets[i] == sets[i - 1];
+}
+
 // Groups node sets by key_of(set, its decoded values), in order of first occurrence
 // (deterministic); each group's entry is the mean of its members.
 template <typename KeyOf>
@@ -40,17 +46,22 @@ std::vector<std::uint16_t> Group(const std::vector<EncodedBrdf>& sets, KeyOf key
   std::vector<std::uint32_t> group(sets.size());
   std::vector<std::array<double, kStored>> sums;
   std::vector<double> counts;
+  std::array<float, kStored> v{};
+  std::uint32_t current = 0;  // set i's group
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    const auto v = DecodedValues(sets[i]);
-    auto [it, inserted] =
-        index.emplace(key_of(sets[i], v), static_cast<std::uint32_t>(sums.size()));
-    if (inserted) {
-      sums.push_back({});
-      counts.push_back(0);
+    if (!RepeatsPrevious(sets, i)) {
+      v = DecodedValues(sets[i]);
+      auto [it, inserted] =
+          index.emplace(key_of(sets[i], v), static_cast<std::uint32_t>(sums.size()));
+      if (inserted) {
+        sums.push_back({});
+        counts.push_back(0);
+      }
+      current = it->second;
     }
-    group[i] = it->second;
-    for (std::size_t k = 0; k < kStored; ++k) sums[it->second][k] += v[k];
-    counts[it->second] += 1;
+    group[i] = current;
+    for (std::size_t k = 0; k < kStored; ++k) sums[current][k] += v[k];
+    counts[current] += 1;
   }
   table->clear();
   for (std::size_t g = 0; g < sums.size(); ++g) {
@@ -98,12 +109,15 @@ std::vector<std::uint16_t> ClusterBrdfSets(const std::vector<EncodedBrdf>& sets,
   *table = std::move(candidate);
   report->entries = table->size();
   double sum_sq = 0;
+  std::array<double, kStored> e{};
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    const auto a = DecodedValues(sets[i]), b = Values((*table)[grouped[i]]);
+    if (!RepeatsPrevious(sets, i)) {  // then its group is the predecessor's too
+      const auto a = DecodedValues(sets[i]), b = Values((*table)[grouped[i]]);
+      for (std::size_t k = 0; k < kStored; ++k) e[k] = std::abs(double{a[k]} - b[k]);
+    }
     for (std::size_t k = 0; k < kStored; ++k) {
-      const double e = std::abs(double{a[k]} - b[k]);
-      sum_sq += e * e;
-      report->max_error = std::max(report->max_error, e);
+      sum_sq += e[k] * e[k];
+      report->max_error = std::max(report->max_error, e[k]);
     }
   }
   if (!sets.empty()) report->rms_error = std::sqrt(sum_sq / (kStored * double(sets.size())));
