@@ -63,6 +63,20 @@ TEST(Topology, RejectsBadInput) {
   EXPECT_THROW(BuildTopology({}, kMaxDepth + 1), std::invalid_argument);
 }
 
+TEST(Topology, PopCount64MatchesTheStandardOne) {
+  EXPECT_EQ(PopCount64(0), 0u);
+  EXPECT_EQ(PopCount64(~std::uint64_t{0}), 64u);
+  EXPECT_EQ(PopCount64(std::uint64_t{1} << 63), 1u);
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;  // a splitmix sequence of words
+  for (int i = 0; i < 100000; ++i) {
+    x += 0x9E3779B97F4A7C15ull;
+    std::uint64_t z = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    ASSERT_EQ(PopCount64(z), static_cast<unsigned>(std::popcount(z))) << z;
+  }
+}
+
 TEST(Topology, LinksFollowTheIdentityAcrossBlocks) {
   // 300,001 nodes (a partial last group): every stored first child, from its group's link
   // relative to its block's base, equals the breadth-first identity.

@@ -74,6 +74,16 @@ inline void StoreF32(std::byte* p, float v) {
   StoreLittle(p, v);
 }
 
+// The bits set in x, in a handful of register operations (Hacker's Delight 5-2): the build
+// targets baseline x86-64, where std::popcount of 64 bits is a library call, and this one is in
+// every node expansion of the renderer's traversal.
+constexpr unsigned PopCount64(std::uint64_t x) {
+  x -= (x >> 1) & 0x5555555555555555ull;
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return static_cast<unsigned>((x * 0x0101010101010101ull) >> 56);
+}
+
 // The stored first child of inner node i (SPEC.md, NODES): the link of its group of eight,
 // relative to its block's base, plus the children of the nodes before it in the group, counted
 // in one 64-bit load of the group's masks. `masks` and `group_links` are the NODES and
@@ -86,8 +96,8 @@ inline std::uint64_t StoredFirstChild(const std::byte* masks, const std::byte* g
   const std::uint64_t word = LoadU64(masks + kNodeGroupSize * group);
   const unsigned before = 8 * static_cast<unsigned>(i & (kNodeGroupSize - 1));
   const std::uint64_t earlier = word & ((std::uint64_t{1} << before) - 1);
-  const std::uint64_t offset = std::uint64_t{LoadU32(group_links + kNodeGroupLinkSize * group)} +
-                               static_cast<unsigned>(std::popcount(earlier));
+  const std::uint64_t offset =
+      std::uint64_t{LoadU32(group_links + kNodeGroupLinkSize * group)} + PopCount64(earlier);
   return block_base > UINT64_MAX - offset ? UINT64_MAX : block_base + offset;
 }
 
