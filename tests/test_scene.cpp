@@ -21,6 +21,7 @@
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/reader.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/group_bake.h"
 #include "svolod/scene/prepare.h"
 #include "svolod/scene/scene.h"
 
@@ -334,6 +335,27 @@ scene::Scene OneNodeScene(const TempDir& dir, const std::string& obj, float eye_
     "nodes": [{"name": "m", "mesh": "m", "lod": ")" +
                                        lod + R"("}]})");
   return scene::LoadScene(dir.path() / "s.json");
+}
+
+// A bake is tessellated for half a voxel but never finer than the triangles it stands in for at
+// that view: a subdivision cube seen from near and far (lambda 1, a 64 px image) never bakes more
+// triangles than it replaces. Half a voxel alone is one level finer than the pixel here.
+TEST(ScenePrepare, ABakeIsNeverTessellatedFinerThanTheTrianglesItReplaces) {
+  TempDir dir;
+  WriteText(dir.path() / "m.obj", CubeObj());
+  for (const int eye_z : {2, 4, 8, 16, 32}) {
+    WriteText(dir.path() / "s.json", R"({"svolod_scene": 1, "camera": {"eye": [0, 0, )" +
+                                         std::to_string(eye_z) +
+                                         R"(], "target": [0, 0, 0], "width": 64, "height": 64},
+      "meshes": [{"name": "m", "path": "m.obj", "subdiv": "auto"}],
+      "nodes": [{"name": "m", "mesh": "m", "lod": "always"}]})");
+    const scene::Scene s = scene::LoadScene(dir.path() / "s.json");
+    const scene::BakePlan plan = scene::PlanGroupBakes(s, StreetOptions(s, dir.path() / "cache"));
+    ASSERT_EQ(plan.groups.size(), 1u) << eye_z;
+    const scene::GroupBake& g = plan.groups[0];
+    EXPECT_GT(g.triangles_baked, 0u) << eye_z;
+    EXPECT_EQ(g.triangles_baked, g.triangles_replaced) << "eye at z " << eye_z;
+  }
 }
 
 // A box of 12 triangles a tenth of a pixel wide, at a tiny lambda, asks for a bake whose voxels

@@ -222,11 +222,15 @@ BakePlan PlanGroupBakes(const Scene& scene, const PrepareOptions& options) {
     for (int item : group.items) {
       const Instance& inst = instances[static_cast<std::size_t>(item)];
       const MeshAsset& asset = scene.meshes[static_cast<std::size_t>(inst.mesh)];
-      const int level = BakeLevel(asset, inst, group);
+      // Never finer than lambda 0's triangles at this view: the LOD stands in for what they
+      // show. A displaced cage tessellated for half a voxel holds displacement detail that its
+      // triangles at the pixel's level do not, and its SVO then differs from them by that
+      // detail, not by its filtering.
+      const int triangle_level = TriangleLevel(asset, inst, view);
+      const int level = std::min(BakeLevel(asset, inst, group), triangle_level);
       g.levels.push_back(level);
       g.triangles_baked += baker::TessellatedTriangleCount(*asset.cage, level);
-      g.triangles_replaced +=
-          baker::TessellatedTriangleCount(*asset.cage, TriangleLevel(asset, inst, view));
+      g.triangles_replaced += baker::TessellatedTriangleCount(*asset.cage, triangle_level);
     }
     g.bake = options.bake;
     g.bake.vres = group.bake_vres;

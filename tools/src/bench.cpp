@@ -377,7 +377,11 @@ class AssetBench {
 
   const BenchRow* Svo(const std::string& method, const std::vector<std::string>& bake_options) {
     const std::filesystem::path svo = dir_ / (method + ".svo");
-    std::vector<std::string> bake = {"bake", asset_.mesh.string(), "-o", svo.string(), "--json"};
+    // Tessellated for half a voxel, but never finer than the reference's triangles, as the
+    // scene's own bakes are (PlanGroupBakes): the SVO stands in for what those show.
+    std::vector<std::string> bake = {
+        "bake",         asset_.mesh.string(),         "-o", svo.string(), "--json",
+        "--max-subdiv", std::to_string(subdiv_level_)};
     bake.insert(bake.end(), bake_options.begin(), bake_options.end());
     const std::filesystem::path bake_json = dir_ / (method + ".bake.json");
     std::filesystem::remove(bake_json);
