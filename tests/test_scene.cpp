@@ -339,10 +339,12 @@ scene::Scene OneNodeScene(const TempDir& dir, const std::string& obj, float eye_
 
 // A bake is tessellated for half a voxel but never finer than the triangles it stands in for at
 // that view: a subdivision cube seen from near and far (lambda 1, a 64 px image) never bakes more
-// triangles than it replaces. Half a voxel alone is one level finer than the pixel here.
+// triangles than it replaces. Half a voxel alone is one level finer than the pixel at most of
+// these distances, where the two must now be equal.
 TEST(ScenePrepare, ABakeIsNeverTessellatedFinerThanTheTrianglesItReplaces) {
   TempDir dir;
   WriteText(dir.path() / "m.obj", CubeObj());
+  int capped = 0;
   for (const int eye_z : {2, 4, 8, 16, 32}) {
     WriteText(dir.path() / "s.json", R"({"svolod_scene": 1, "camera": {"eye": [0, 0, )" +
                                          std::to_string(eye_z) +
@@ -354,8 +356,10 @@ TEST(ScenePrepare, ABakeIsNeverTessellatedFinerThanTheTrianglesItReplaces) {
     ASSERT_EQ(plan.groups.size(), 1u) << eye_z;
     const scene::GroupBake& g = plan.groups[0];
     EXPECT_GT(g.triangles_baked, 0u) << eye_z;
-    EXPECT_EQ(g.triangles_baked, g.triangles_replaced) << "eye at z " << eye_z;
+    EXPECT_LE(g.triangles_baked, g.triangles_replaced) << "eye at z " << eye_z;
+    capped += g.triangles_baked == g.triangles_replaced;
   }
+  EXPECT_GE(capped, 3);
 }
 
 // A box of 12 triangles a tenth of a pixel wide, at a tiny lambda, asks for a bake whose voxels

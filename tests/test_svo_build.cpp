@@ -195,6 +195,30 @@ TEST(BuildSvo, SameResultOnOneAndTwoThreads) {
   EXPECT_EQ(one, two);
 }
 
+// The packed 64-bit sort keys and the wide ones give the same file, with contour planes (whose
+// support keys skip the levels where they repeat a node's own samples) and with one plane (the
+// samples' mean). 160,000 samples put the nodes near the root past the size whose slabs are
+// reduced in parallel chunks, and one thread gives what two do.
+TEST(BuildSvo, PackedAndWideKeysAndThreadCountsGiveOneFile) {
+  const auto samples = PlaneSamples(400, 5);
+  for (const bool single_plane : {false, true}) {
+    SvoBuildOptions o = PlaneOptions(format::Distribution::kVmf);
+    o.depth = 6;
+    o.sample_spacing = 1.0f / 400;
+    o.single_plane = single_plane;
+    auto bytes = [&](bool wide, int threads) {
+      oneapi::tbb::global_control c(oneapi::tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(threads));
+      SvoBuildOptions with = o;
+      with.wide_keys = wide;
+      return format::SerializeSvo(BuildSvo(samples, TwoMaterials(), nullptr, with).contents("{}"));
+    };
+    const std::vector<std::byte> packed = bytes(false, 2);
+    EXPECT_EQ(packed, bytes(true, 2)) << single_plane;
+    EXPECT_EQ(packed, bytes(false, 1)) << single_plane;
+  }
+}
+
 TEST(ClusterBrdf, FitsTheIndexAndReportsItsError) {
   // 200,000 distinct colours: more than the 65,536 entries a 16-bit index addresses.
   std::mt19937 rng(5);

@@ -22,8 +22,9 @@ namespace {
 
 constexpr std::size_t kParams = format::kStoredScalars.size();
 constexpr std::uint32_t kSupportFlag = 1u << 31;  // marks a key as a neighbour's support sample
-// Subtrees of fewer levels than this are filtered by one thread, those above in parallel.
-constexpr std::uint32_t kSerialSubtreeLevels = 5;
+// The children of a node more than this many levels above the voxels are filtered in parallel,
+// the subtrees below by one thread each.
+constexpr std::uint32_t kSerialSubtreeLevels = 3;
 constexpr std::size_t kSlabChunk = std::size_t{1} << 16;  // keys of one task of a node's slab
 
 // Sums in float: a node's are built as a tree (a voxel's few samples, then eight children per
@@ -598,7 +599,8 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
 
 BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
                   TextureCache* textures, const SvoBuildOptions& options) {
-  return options.depth <= PackedKey::kMaxDepth && samples.size() < PackedKey::kMaxSamples
+  return !options.wide_keys && options.depth <= PackedKey::kMaxDepth &&
+                 samples.size() < PackedKey::kMaxSamples
              ? BuildSvoWith<PackedKey>(samples, materials, textures, options)
              : BuildSvoWith<PairKey>(samples, materials, textures, options);
 }

@@ -34,6 +34,9 @@ struct SvoBuildOptions {
   // Samples closer than slab_dilation * sample_spacing to a neighbouring occupied voxel also
   // bound that voxel's slab, so neighbouring slabs overlap at their common face (watertight).
   float slab_dilation = 0.5f;
+  // The filter's wide sort keys whatever the bake's size. Bakes finer than vres 1024 or of more
+  // than 2^28 samples need them; the octree is the same either way (tests/test_svo_build.cpp).
+  bool wide_keys = false;
 };
 
 // How far clustering moved BRDF parameters from the file's own precision (in parameter units,

@@ -21,7 +21,8 @@ namespace svolod::scene {
 struct GroupBake {
   std::string name;                      // GroupReport::name
   std::vector<int> items;                // indices into BakePlan::instances
-  std::vector<int> levels;               // each item's subdivision level in the bake: half a voxel
+  std::vector<int> levels;  // each item's level in the bake: half a voxel, never finer than
+                            // the level its triangles would render at in this view
   baker::MeshBakeOptions bake;           // vres: the group's bake_vres
   std::string key;                       // the content address, GroupKey
   std::uint64_t triangles_replaced = 0;  // what the group's triangles cost at the view's level
