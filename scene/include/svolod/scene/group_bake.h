@@ -19,10 +19,10 @@
 namespace svolod::scene {
 
 struct GroupBake {
-  std::string name;                      // GroupReport::name
-  std::vector<int> items;                // indices into BakePlan::instances
-  std::vector<int> levels;  // each item's level in the bake: half a voxel, never finer than
-                            // the level its triangles would render at in this view
+  std::string name;        // GroupReport::name
+  std::vector<int> items;  // indices into BakePlan::instances
+  // Each item's level in the bake: half a voxel, never finer than its triangles' in this view.
+  std::vector<int> levels;
   baker::MeshBakeOptions bake;           // vres: the group's bake_vres
   std::string key;                       // the content address, GroupKey
   std::uint64_t triangles_replaced = 0;  // what the group's triangles cost at the view's level
