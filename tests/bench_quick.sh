@@ -3,9 +3,9 @@
 # what they must. Every asset and size has the four methods; the full mesh's LOD error is 0 over
 # a positive noise floor; every error is finite and not negative; each row covers some of the
 # image but not all of it (an all-black or empty render fails here); the low-poly lands within
-# 10% (at least 1.5 KB) under the memory it was given; at 64 px the 1% low-poly of the smooth blob is worse than
-# the low-poly of the LOD's memory; report.md holds the verdict table, the paper's Tables 1 and 2
-# and Figure 5, and the stability suite with every criterion holding.
+# 10% (at least 1.5 KB) under the memory it was given; at 64 px the 1% low-poly of the smooth
+# blob is worse than the low-poly of the LOD's memory; report.md holds the verdict table, the
+# paper's Tables 1 and 2 and Figure 5, and the stability suite with every criterion holding.
 #   bench_quick.sh SVOLOD WORK_DIR
 set -euo pipefail
 svolod=${1:?usage: bench_quick.sh SVOLOD WORK_DIR}

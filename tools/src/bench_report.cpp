@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "svolod/format/atomic_file.h"
+#include "svolod/format/spec.h"
 
 namespace svolod::tools {
 namespace {
@@ -145,13 +146,22 @@ std::string Table1(const std::vector<Table1Row>& table, const std::string& asset
   };
   constexpr Paper paper[] = {{"vmf", 2}, {"ellipse", 6}, {"gauss", 12}};
   std::string out = "## The paper's Table 1: bytes per voxel at 64^3\n\n";
+  // Ours from the format's own sizes, so that the sentence follows the format: a child mask and
+  // an eighth of its group's link per inner node.
+  using format::Distribution;
+  const std::string ours =
+      Format("(format %u.%u) %.1f B per inner node, %zu B of geometry and %zu/%zu/%zu B of normals",
+             unsigned{format::kVersionMajor}, unsigned{format::kVersionMinor},
+             1.0 + static_cast<double>(format::kNodeGroupLinkSize) / format::kNodeGroupSize,
+             format::kGeometryRecordSize, format::DistributionRecordSize(Distribution::kVmf),
+             format::DistributionRecordSize(Distribution::kEllipse),
+             format::DistributionRecordSize(Distribution::kGauss));
   out += "Ours: " + asset +
          " baked at --vres 64; the paper's: the T-Rex of its Figure 2. The paper stores 4 B per "
-         "inner node, 10 B of geometry and 2/6/12 B of normal distribution per voxel; ours "
-         "(format 2.0) 1.5 B per inner node, 6 B of geometry and 1/6/12 B of normals, and adds the "
-         "inner levels' "
-         "attributes (the LOD filter's per-node geometry and normals), counted per leaf "
-         "voxel.\n\n";
+         "inner node, 10 B of geometry and 2/6/12 B of normal distribution per voxel; ours " +
+         ours +
+         ", and adds the inner levels' attributes (the LOD filter's per-node geometry and "
+         "normals), counted per leaf voxel.\n\n";
   out +=
       "| distribution | voxels | inner nodes | node links B/node (paper 4) | geometry B/voxel "
       "(paper 10) | normals B/voxel (paper) | inner attributes B/voxel | total B/voxel | file "
