@@ -13,6 +13,12 @@
 namespace svolod::format {
 namespace {
 
+// NODE_BLOCKS as the file holds it: the bases as little-endian u64 (records.cpp asserts a
+// little-endian host).
+const std::byte* AsBytes(const std::vector<std::uint64_t>& block_bases) {
+  return reinterpret_cast<const std::byte*>(block_bases.data());
+}
+
 TEST(Topology, TwoOppositeCornersAtDepthOne) {
   const std::vector<std::uint64_t> codes = {0, 7};
   const Topology t = BuildTopology(codes, 1);
@@ -40,7 +46,7 @@ TEST(Topology, DepthTwoKnownLayout) {
   for (std::size_t i = 0; i < t.child_masks.size(); ++i) masks[i] = std::byte{t.child_masks[i]};
   StoreU32(links.data(), groups[0]);
   for (std::uint64_t i = 0; i < 3; ++i)
-    EXPECT_EQ(StoredFirstChild(masks.data(), links.data(), blocks[0], i), 1 + 2 * i);
+    EXPECT_EQ(StoredFirstChild(masks.data(), links.data(), AsBytes(blocks), i), 1 + 2 * i);
 }
 
 TEST(Topology, SingleVoxelAndEmpty) {
@@ -95,9 +101,7 @@ TEST(Topology, LinksFollowTheIdentityAcrossBlocks) {
     StoreU32(link_bytes.data() + kNodeGroupLinkSize * g, groups[g]);
   std::uint64_t expected = 1;
   for (std::size_t i = 0; i < masks.size(); ++i) {
-    ASSERT_EQ(
-        StoredFirstChild(mask_bytes.data(), link_bytes.data(), blocks[i >> kNodeBlockShift], i),
-        expected)
+    ASSERT_EQ(StoredFirstChild(mask_bytes.data(), link_bytes.data(), AsBytes(blocks), i), expected)
         << i;
     expected += static_cast<unsigned>(std::popcount(masks[i]));
   }

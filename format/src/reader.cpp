@@ -357,8 +357,7 @@ std::span<const std::byte> SvoFile::SectionBytes(const SectionInfo& s) const {
 }
 
 std::uint64_t SvoFile::FirstChild(std::uint64_t node) const noexcept {
-  return StoredFirstChild(nodes_.data(), node_groups_.data(),
-                          LoadU64(node_blocks_.data() + 8 * (node >> kNodeBlockShift)), node);
+  return StoredFirstChild(nodes_.data(), node_groups_.data(), node_blocks_.data(), node);
 }
 
 std::optional<NodeChildren> SvoFile::Children(std::uint64_t node,

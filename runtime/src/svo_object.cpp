@@ -74,9 +74,7 @@ struct SvoObject::Impl {
   std::optional<format::NodeChildren> Children(std::uint64_t node,
                                                std::uint32_t level) const noexcept {
     const auto mask = static_cast<std::uint8_t>(nodes[node]);
-    const std::uint64_t first = format::StoredFirstChild(
-        nodes, node_groups, format::LoadU64(node_blocks + 8 * (node >> format::kNodeBlockShift)),
-        node);
+    const std::uint64_t first = format::StoredFirstChild(nodes, node_groups, node_blocks, node);
     // The children, first .. first + count - 1, must lie among level + 1's n nodes: two unsigned
     // compares, as first - level_begin[level + 1] wraps for a first below them and count - 1 for
     // an empty mask.

@@ -86,12 +86,12 @@ constexpr unsigned PopCount64(std::uint64_t x) {
 
 // The stored first child of inner node i (SPEC.md, NODES): the link of its group of eight,
 // relative to its block's base, plus the children of the nodes before it in the group, counted
-// in one 64-bit load of the group's masks. `masks` and `group_links` are the NODES and
-// NODE_GROUPS sections, `block_base` is NODE_BLOCKS[i >> kNodeBlockShift]; the caller has
-// checked i against the inner node count. Saturates instead of wrapping, so that a corrupted
-// base cannot alias a valid index.
+// in one 64-bit load of the group's masks. `masks`, `group_links` and `block_bases` are the
+// NODES, NODE_GROUPS and NODE_BLOCKS sections; the caller has checked i against the inner node
+// count. Saturates instead of wrapping, so that a corrupted base cannot alias a valid index.
 inline std::uint64_t StoredFirstChild(const std::byte* masks, const std::byte* group_links,
-                                      std::uint64_t block_base, std::uint64_t i) {
+                                      const std::byte* block_bases, std::uint64_t i) {
+  const std::uint64_t block_base = LoadU64(block_bases + 8 * (i >> kNodeBlockShift));
   const std::uint64_t group = i >> kNodeGroupShift;
   const std::uint64_t word = LoadU64(masks + kNodeGroupSize * group);
   const unsigned before = 8 * static_cast<unsigned>(i & (kNodeGroupSize - 1));
