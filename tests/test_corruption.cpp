@@ -128,14 +128,16 @@ TEST(Corruption, NewerMajorVersionIsRefusedByName) {
   StoreU16(file.data() + header_offset::kVersionMajor, kVersionMajor + 1);
   ResealHeader(file);
   const std::string why = Reject(file);
-  EXPECT_NE(why.find("version " + std::to_string(kVersionMajor + 1) + ".0 is newer"),
+  EXPECT_NE(why.find("version " + std::to_string(kVersionMajor + 1) + "." +
+                     std::to_string(kVersionMinor) + " is newer"),
             std::string::npos)
       << why;
   // An older major (a 1.0 file, 10-byte geometry records) is refused with the way out.
   Bytes old = ValidFile();
   StoreU16(old.data() + header_offset::kVersionMajor, 1);
   ResealHeader(old);
-  EXPECT_NE(Reject(old).find("version 1.0 is not supported"), std::string::npos);
+  EXPECT_NE(Reject(old).find("version 1." + std::to_string(kVersionMinor) + " is not supported"),
+            std::string::npos);
   EXPECT_NE(Reject(old).find("bake the source again"), std::string::npos);
   // Even without resealing: the version is checked before the checksum.
   Bytes raw = ValidFile();

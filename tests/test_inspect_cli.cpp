@@ -59,7 +59,7 @@ TEST_F(InspectCli, JsonHasTheDocumentedKeys) {
   for (const char* key : {"format_version", "vres", "depth", "distribution", "voxels",
                           "inner_nodes", "brdf_entries", "levels", "bytes", "metadata"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["format_version"], "2.0");
+  EXPECT_EQ(j["format_version"], "2.1");
   EXPECT_EQ(j["vres"], 32);
   EXPECT_EQ(j["verified"], true);
   for (const char* key :

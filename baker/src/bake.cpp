@@ -101,9 +101,10 @@ std::vector<std::byte> BakeTriangleMesh(
   sampling.seed = options.seed;
   // Refused at once when even the samples could not be held (one triangle at vres 16384 threw
   // bad_alloc after 17 s, and vres 1000000 ran on): a first-hit ray stores at most a sample,
-  // gathered once more from the threads' chunks.
+  // gathered once more from the threads' chunks, and where its first hit lies (9 bytes while
+  // they are coded, sample.h's FirstHits).
   const std::uint64_t rays = SixAxisRayCount(bounds, sampling);
-  const double sample_bytes = 2.0 * static_cast<double>(rays) * sizeof(SurfaceSample);
+  const double sample_bytes = static_cast<double>(rays) * (2.0 * sizeof(SurfaceSample) + 9);
   if (const std::uint64_t available = AvailableMemoryBytes();
       sample_bytes > static_cast<double>(available))
     throw InputError(what + ": a bake at vres " + std::to_string(options.vres) + " casts " +
@@ -135,8 +136,9 @@ std::vector<std::byte> BakeTriangleMesh(
   build.distribution = options.distribution;
   build.contours = options.contours;
   build.sample_spacing = samples.sample_spacing;
-  const BuiltSvo svo = BuildSvo(samples.samples, materials, &textures, build);
+  const BuiltSvo svo = BuildSvo(samples.samples, materials, &textures, build, &samples.first_hits);
   std::vector<SurfaceSample>().swap(samples.samples);  // before the file's bytes are made
+  std::vector<std::uint32_t>().swap(samples.first_hits.codes);
   ReleaseFreedMemory();
   summary.voxels = svo.geometry.size();
   summary.inner_nodes = svo.inner_geometry.size();

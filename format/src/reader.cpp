@@ -298,6 +298,7 @@ void SvoFile::MapSections() {
       {SectionKind::kBrdf, header_.brdf_entry_count, kBrdfEntrySize, true, &brdf_},
       {SectionKind::kInnerGeometry, n, kGeometryRecordSize, inner, &inner_geometry_},
       {SectionKind::kInnerNormals, n, normal_size, inner, &inner_normals_},
+      {SectionKind::kCoverage, n + v, 1, header_.has_coverage(), &coverage_},
   };
   for (const Expected& x : expected) {
     const SectionInfo* s = FindSection(x.kind);
@@ -400,6 +401,11 @@ std::optional<NormalParams> SvoFile::Normal(std::uint64_t node) const noexcept {
 std::optional<DisneyParams> SvoFile::Brdf(std::uint32_t index) const noexcept {
   if (index >= header_.brdf_entry_count) return std::nullopt;
   return DecodeBrdf(brdf_.data() + kBrdfEntrySize * index);
+}
+
+std::uint8_t SvoFile::Coverage(std::uint64_t node) const noexcept {
+  if (node >= coverage_.size()) return kFullCoverage;
+  return static_cast<std::uint8_t>(coverage_[node]);
 }
 
 std::string_view SvoFile::Metadata() const {

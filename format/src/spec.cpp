@@ -46,6 +46,8 @@ std::string_view SectionName(SectionKind kind) {
       return "inner_normals";
     case SectionKind::kMetadata:
       return "metadata";
+    case SectionKind::kCoverage:
+      return "coverage";
   }
   return "unknown";
 }

@@ -34,6 +34,8 @@ void CheckContents(const SvoContents& c) {
   Require(
       !inner_attributes || (c.inner_geometry.size() == inner && c.inner_normals.size() == inner),
       "inner attributes need one record per inner node");
+  Require(c.coverage.empty() || c.coverage.size() == inner + voxels,
+          "coverage needs one code per node");
   Require(c.brdf.size() <= kMaxBrdfEntries, "the BRDF table holds at most 65536 entries");
   Require(voxels == 0 || !c.brdf.empty(), "voxels need a BRDF table");
   for (const auto* records : {&c.geometry, &c.inner_geometry}) {
@@ -114,6 +116,10 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
     sections.push_back(
         {SectionKind::kInnerNormals, EncodeRecords(c.inner_normals, normal_size, encode_normal)});
   }
+  if (!c.coverage.empty()) {
+    const auto* p = reinterpret_cast<const std::byte*>(c.coverage.data());
+    sections.push_back({SectionKind::kCoverage, {p, p + c.coverage.size()}});
+  }
   if (!c.metadata_json.empty()) {
     const auto* p = reinterpret_cast<const std::byte*>(c.metadata_json.data());
     sections.push_back({SectionKind::kMetadata, {p, p + c.metadata_json.size()}});
@@ -138,6 +144,7 @@ std::vector<std::byte> SerializeSvo(const SvoContents& c) {
   std::uint32_t flags = 0;
   if (c.contours) flags |= kFlagContours;
   if (inner_attributes) flags |= kFlagInnerAttributes;
+  if (!c.coverage.empty()) flags |= kFlagCoverage;
   StoreU32(h + header_offset::kFlags, flags);
   StoreU32(h + header_offset::kSectionCount, static_cast<std::uint32_t>(sections.size()));
   StoreU64(h + header_offset::kSectionTableOffset, kHeaderSize);

@@ -14,6 +14,7 @@
 
 #include "svolod/format/codecs.h"
 #include "svolod/format/reader.h"
+#include "svolod/format/split_mix.h"
 
 namespace svolod::runtime {
 
@@ -54,6 +55,7 @@ struct SvoObject::Impl {
     brdf_count = h.brdf_entry_count;
     inner_geometry =
         h.has_inner_attributes() ? section(format::SectionKind::kInnerGeometry) : nullptr;
+    coverage = h.has_coverage() ? section(format::SectionKind::kCoverage) : nullptr;
     inner_count = h.inner_node_count;
     voxel_count = h.voxel_count;
     depth = h.depth;
@@ -94,6 +96,7 @@ struct SvoObject::Impl {
   format::SvoFile file;
   const std::byte *nodes = nullptr, *node_blocks = nullptr, *node_groups = nullptr;
   const std::byte *geometry = nullptr, *inner_geometry = nullptr, *brdf = nullptr;
+  const std::byte* coverage = nullptr;  // one code per node, or null: all fully covered
   std::uint32_t brdf_count = 0;
   std::uint64_t inner_count = 0, voxel_count = 0;
   std::uint32_t depth = 0;
@@ -288,6 +291,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
                    std::isfinite(ray.spread);
   const Interval root_span = BoxInterval(ray, inv_dir, root, h.root_size, {ray.tmin, ray.tmax});
   if (root_span.empty()) return std::nullopt;
+  const float ray_key[6] = {ray.origin[0],    ray.origin[1],    ray.origin[2],
+                            ray.direction[0], ray.direction[1], ray.direction[2]};
 
   // Per ray, once: the octant mirror mask of Revelles et al. 2000 (bit a set where the ray runs
   // towards -a), so that octant ^ mirror numbers a node's children from the one the ray enters
@@ -382,6 +387,16 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     }
     if (!(t0 <= t1)) return false;
     if (found && t0 >= best.t) return false;
+    // Stochastic transparency (SPEC.md, COVERAGE): a partly covered node stops the ray with
+    // probability coverage / 255, a draw that depends on the node and the ray alone, so that a
+    // shadow ray and a camera ray along one line agree.
+    if (m.coverage) {
+      const auto code = static_cast<std::uint8_t>(m.coverage[node]);
+      if (code != format::kFullCoverage &&
+          format::CoverageDraw(static_cast<std::uint32_t>(node ^ node >> 32), ray_key) * 255 >=
+              static_cast<float>(code))
+        return false;
+    }
     best.t = t0;
     best.node = node;
     best.level = level;

@@ -24,10 +24,11 @@ std::string Num(const json& j) {
 
 void PrintText(const json& r) {
   std::printf("file          %s\n", r["file"].get<std::string>().c_str());
-  std::printf("format        %s (contours: %s, inner attributes: %s)\n",
+  std::printf("format        %s (contours: %s, inner attributes: %s, coverage: %s)\n",
               r["format_version"].get<std::string>().c_str(),
               r["flags"]["contours"].get<bool>() ? "yes" : "no",
-              r["flags"]["inner_attributes"].get<bool>() ? "yes" : "no");
+              r["flags"]["inner_attributes"].get<bool>() ? "yes" : "no",
+              r["flags"]["coverage"].get<bool>() ? "yes" : "no");
   std::printf("bounds        %s .. %s\n", Num(r["bbox"]["min"]).c_str(),
               Num(r["bbox"]["max"]).c_str());
   std::printf("root cube     %s, size %s\n", Num(r["root"]["min"]).c_str(),
@@ -53,7 +54,8 @@ void PrintText(const json& r) {
                                                       {"geometry", "geometry"},
                                                       {"normals", normals},
                                                       {"brdf", "BRDF table"},
-                                                      {"inner_attributes", "inner attributes"}};
+                                                      {"inner_attributes", "inner attributes"},
+                                                      {"coverage", "coverage"}};
   for (const auto& [key, label] : rows)
     std::printf("  %-20s %12s %12.3f\n", label.c_str(), Num(bytes[key]).c_str(),
                 per[key].get<double>());

@@ -28,7 +28,9 @@ json SvoReport(const SvoFile& f, bool verified) {
   json r;
   r["file"] = f.name();
   r["format_version"] = std::to_string(h.version_major) + "." + std::to_string(h.version_minor);
-  r["flags"] = {{"contours", h.has_contours()}, {"inner_attributes", h.has_inner_attributes()}};
+  r["flags"] = {{"contours", h.has_contours()},
+                {"inner_attributes", h.has_inner_attributes()},
+                {"coverage", h.has_coverage()}};
   r["bbox"] = {{"min", Vec(h.bbox_min)}, {"max", Vec(h.bbox_max)}};
   r["root"] = {{"min", Vec(h.root_min)}, {"size", h.root_size}};
   r["vres"] = h.vres;
@@ -69,6 +71,7 @@ json SvoReport(const SvoFile& f, bool verified) {
   bytes["brdf"] = SectionSize(f, SectionKind::kBrdf);
   bytes["inner_attributes"] =
       SectionSize(f, SectionKind::kInnerGeometry) + SectionSize(f, SectionKind::kInnerNormals);
+  bytes["coverage"] = SectionSize(f, SectionKind::kCoverage);
   bytes["metadata"] = SectionSize(f, SectionKind::kMetadata);
   bytes["padding"] = h.file_size - header - in_sections;
   bytes["total"] = h.file_size;
@@ -77,7 +80,8 @@ json SvoReport(const SvoFile& f, bool verified) {
   // Table 1 of the paper: bytes per voxel by component (totals divided by the voxel count).
   json per_voxel;
   const double v = static_cast<double>(h.voxel_count);
-  for (const char* key : {"nodes", "geometry", "normals", "brdf", "inner_attributes", "total"})
+  for (const char* key :
+       {"nodes", "geometry", "normals", "brdf", "inner_attributes", "coverage", "total"})
     per_voxel[key] = v > 0 ? bytes[key].get<double>() / v : 0.0;
   r["bytes_per_voxel"] = per_voxel;
 

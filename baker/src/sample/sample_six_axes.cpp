@@ -3,16 +3,19 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <span>
+#include <stdexcept>
 #include <type_traits>
 
 #include "../release_freed_memory.h"
 #include "embree_scene.h"
+#include "svolod/baker/mesh_components.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"
 #include "svolod/format/spec.h"
@@ -28,10 +31,6 @@ Vec3f NormalizeOr(const Vec3f& v, const Vec3f& fallback) {
   const float inv = 1 / len;  // one division per hit and normal, not three
   return {v[0] * inv, v[1] * inv, v[2] * inv};
 }
-
-// Stateless hashes: each ray's jitter depends only on its grid index.
-using format::SplitMix64;
-using format::UnitFloat;
 
 // Everything about a hit that depends on the triangle and the barycentrics (u, v) of Embree:
 // p = (1 - u - v) p0 + u p1 + v p2.
@@ -255,13 +254,11 @@ class PacketMaker {
     for (int k = 0; k < 16; ++k) {
       const std::uint32_t j = j0 + static_cast<std::uint32_t>(k);
       packet.valid[k] = j <= grid_.hi[c] ? -1 : 0;
-      const std::uint64_t id =
-          SplitMix64(options_.seed ^ (std::uint64_t(a * 2 + (row.sign < 0)) << 58) ^
-                     (std::uint64_t(row.i) << 29) ^ j);
+      const auto [jitter_b, jitter_c] = RayJitter(options_.seed, a * 2 + (row.sign < 0), row.i, j);
       packet.origin_b[k] =
-          options_.root_min[b] + (static_cast<float>(row.i) + UnitFloat(id)) * grid_.spacing;
-      packet.origin_c[k] = options_.root_min[c] +
-                           (static_cast<float>(j) + UnitFloat(SplitMix64(id))) * grid_.spacing;
+          options_.root_min[b] + (static_cast<float>(row.i) + jitter_b) * grid_.spacing;
+      packet.origin_c[k] =
+          options_.root_min[c] + (static_cast<float>(j) + jitter_c) * grid_.spacing;
       RTCRay16& ray = packet.rays.ray;
       float* org[3] = {ray.org_x, ray.org_y, ray.org_z};
       float* dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
@@ -370,6 +367,8 @@ struct RowSamples {
       : samples(rows), rays(rows, 0), hits(rows, 0), chunks_per_thread(empty_chunks) {}
 };
 
+constexpr std::uint32_t kFrontFacing = 1u << 31;  // with a MeshComponents value
+
 // What the rows' casts share.
 struct RowCaster {
   const RayRows& rays;
@@ -379,6 +378,13 @@ struct RowCaster {
   const HitShader& shader;
   RTCScene scene;             // null when the BVH came in parts
   const NearestHit* nearest;  // the parts' nearest hits, or null
+  // Each ray's first hit, when hits are recorded.
+  struct FirstHitRecord {
+    std::uint32_t* position;  // the bits of the float along the ray's axis; NaN for a miss
+    // The hit triangle, | kFrontFacing where the ray meets its front (the side its winding
+    // faces); ComponentsOfHits makes it the triangle's component.
+    std::uint32_t* triangle;
+  } first_hit;
 
   // Casts row r's packets (or reads their nearest hits) and shades every hit into `hits`. Each
   // pass casts the rays still active; all-hits re-casts past each hit.
@@ -420,6 +426,21 @@ struct RowCaster {
           rtcIntersect16(valid, scene, &context, &packet);
         }
         out.rays[r] += static_cast<std::uint64_t>(active);
+        if (pass == 0 && first_hit.position) {
+          const std::uint64_t first_ray = rays.row_first[r] + (j0 - grid.lo[c]);
+          for (int k = 0; k < 16; ++k) {
+            if (!valid[k]) continue;
+            const bool hit = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            first_hit.position[first_ray + k] = std::bit_cast<std::uint32_t>(
+                hit ? start_a + static_cast<float>(row.sign) * packet.ray.tfar[k]
+                    : std::numeric_limits<float>::quiet_NaN());
+            const float ng[3] = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
+            first_hit.triangle[first_ray + k] =
+                hit ? packet.hit.primID[k] |
+                          (static_cast<float>(row.sign) * ng[a] < 0 ? kFrontFacing : 0u)
+                    : 0u;
+          }
+        }
         if (options.record_hits) {
           for (int k = 0; k < 16; ++k)
             if (valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
@@ -508,6 +529,86 @@ void GatherRows(RowSamples& rows, SampleSet& result) {
   }
 }
 
+// Whether a ray that first hits component `mine` enters a solid that the opposite ray's first
+// hit `theirs`, `depth` further along, bounds: one component, more than a voxel thick, and
+// closed, or else met from the front by both rays (a scan with holes is open; a leaf behind
+// another is another component, and a bent leaf shows the opposite ray its back).
+bool EntersSolid(std::uint32_t mine, std::uint32_t theirs, double depth, double voxel) {
+  if ((mine & kComponentIdMask) != (theirs & kComponentIdMask) || !(depth > voxel)) return false;
+  return !(mine & kOpenComponentBit) || (mine & theirs & kFrontFacing);
+}
+
+// Each first hit's triangle (| kFrontFacing) as its component (MeshComponents, | kFrontFacing),
+// in place: after the casts, so that the BVH's build, the stage's peak, does not hold the
+// components, nor their scratch.
+void ComponentsOfHits(const TriangleMesh& mesh, const std::vector<std::uint32_t>& position,
+                      std::vector<std::uint32_t>& triangle) {
+  const std::vector<std::uint32_t> components = MeshComponents(mesh);
+  oneapi::tbb::parallel_for(std::size_t{0}, triangle.size(), [&](std::size_t ray) {
+    if (std::isnan(std::bit_cast<float>(position[ray]))) return;
+    triangle[ray] = components[triangle[ray] & ~kFrontFacing] | (triangle[ray] & kFrontFacing);
+  });
+}
+
+// The first hits as FirstHits' codes, written over `position`. A ray enters a solid
+// (EntersSolid) as the opposite face's rays show it: those of its own cells and the eight cells
+// around (its own cells' opposite ray is jittered apart and may pass beside a solid's rim that
+// the ray itself hit). Which rays enter is found for all first, as the codes replace the
+// positions that the opposite face's rays read.
+FirstHits CodeFirstHits(const RayGrid& grid, const SampleOptions& options,
+                        std::vector<std::uint32_t> position,
+                        const std::vector<std::uint32_t>& component) {
+  FirstHits out;
+  out.n = grid.grid / std::max(1u, options.vres);
+  out.seed = options.seed;
+  std::copy(std::begin(grid.lo), std::end(grid.lo), out.lo);
+  std::copy(std::begin(grid.hi), std::end(grid.hi), out.hi);
+  for (int face = 0; face < 6; ++face) {  // as LayOutRows lays them out
+    const int a = face / 2, b = (a + 1) % 3, c = (a + 2) % 3;
+    out.face_first[face + 1] = out.face_first[face] + std::uint64_t{grid.hi[b] - grid.lo[b] + 1} *
+                                                          (grid.hi[c] - grid.lo[c] + 1);
+  }
+  auto at = [&](std::uint64_t ray) { return std::bit_cast<float>(position[ray]); };
+  const double voxel = static_cast<double>(options.root_size) / options.vres;
+  std::vector<std::uint8_t> enters(position.size(), 0);
+  for (int face = 0; face < 6; ++face) {
+    const int a = face / 2, b = (a + 1) % 3, c = (a + 2) % 3;
+    const bool towards_plus = face % 2 == 0;
+    const std::uint64_t own = out.face_first[face];
+    const std::uint64_t opposite = out.face_first[face ^ 1];
+    const std::int64_t rows = grid.hi[b] - grid.lo[b] + 1, row_length = grid.hi[c] - grid.lo[c] + 1;
+    oneapi::tbb::parallel_for(std::int64_t{0}, rows, [&](std::int64_t i) {
+      for (std::int64_t j = 0; j < row_length; ++j) {
+        const std::uint64_t ray = own + static_cast<std::uint64_t>(i * row_length + j);
+        const float x = at(ray);
+        if (std::isnan(x)) continue;  // a miss
+        for (int d = 0; d < 9 && !enters[ray]; ++d) {
+          // The ray's own cells first.
+          const std::int64_t oi = i + (d == 0 ? 0 : (d - 1) % 3 - 1);
+          const std::int64_t oj = j + (d == 0 ? 0 : (d - 1) / 3 - 1);
+          if (oi < 0 || oi >= rows || oj < 0 || oj >= row_length || (d > 0 && oi == i && oj == j))
+            continue;
+          const std::uint64_t other = opposite + static_cast<std::uint64_t>(oi * row_length + oj);
+          const float depth = towards_plus ? at(other) - x : x - at(other);
+          enters[ray] = EntersSolid(component[ray], component[other], depth, voxel);
+        }
+      }
+    });
+  }
+  for (int face = 0; face < 6; ++face) {
+    const int a = face / 2;
+    oneapi::tbb::parallel_for(
+        out.face_first[face], out.face_first[face + 1], [&](std::uint64_t ray) {
+          const float x = at(ray);
+          position[ray] = std::isnan(x) ? FirstHits::kMiss
+                                        : CellAlong(x, options.root_min[a], voxel, options.vres) |
+                                              (enters[ray] ? FirstHits::kEntersSolid : 0u);
+        });
+  }
+  out.codes = std::move(position);
+  return out;
+}
+
 }  // namespace
 
 std::uint32_t PowerOfTwoAtLeast(std::uint32_t v) {
@@ -560,6 +661,8 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
                         TextureCache* textures, const ProgressCallback& progress) {
   SampleSet result;
   if (mesh.triangles.empty()) return result;
+  if (mesh.triangles.size() >= kFrontFacing)
+    throw std::invalid_argument("SampleSixAxes: 2^31 triangles or more; bake in tiles");
   const auto stage_start = std::chrono::steady_clock::now();
   const RayGrid grid(ComputeBounds(mesh.positions), options);
   result.sample_spacing = grid.spacing;
@@ -584,19 +687,33 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
           : std::clamp<std::size_t>(rays.ray_count() / 16, 4096, SampleChunks::kChunkSamples);
   RowSamples rows(rays.rows.size(), empty_chunks);
   const HitShader shader(mesh, textures, grid.spacing);
-  const RowCaster caster{rays,
-                         grid,
-                         packets,
-                         options,
-                         shader,
-                         bvh.scene ? bvh.scene->scene() : nullptr,
-                         nearest.empty() ? nullptr : nearest.data()};
+  std::vector<std::uint32_t> first_position, first_component;
+  if (options.record_hits) {
+    first_position.resize(rays.ray_count());
+    first_component.resize(rays.ray_count());
+  }
+  const RowCaster caster{
+      rays,
+      grid,
+      packets,
+      options,
+      shader,
+      bvh.scene ? bvh.scene->scene() : nullptr,
+      nearest.empty() ? nullptr : nearest.data(),
+      {options.record_hits ? first_position.data() : nullptr, first_component.data()}};
   CastAndShadeRows(caster, progress, rows);
   result.bvh_seconds = bvh.seconds;
+  bvh.Release();  // before the samples are gathered
+  if (options.record_hits) {
+    ComponentsOfHits(mesh, first_position, first_component);
+    ReleaseFreedMemory();
+    result.first_hits = CodeFirstHits(grid, options, std::move(first_position), first_component);
+    std::vector<std::uint32_t>().swap(first_component);
+  }
+  // The casts and the first hits' coding.
   result.ray_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count() -
       bvh.seconds;
-  bvh.Release();  // before the samples are gathered
   GatherRows(rows, result);
   return result;
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "coverage.h"
 #include "svolod/baker/material_eval.h"
 #include "svolod/baker/normal_fit.h"
 #include "svolod/format/codecs.h"
@@ -168,6 +169,7 @@ format::SvoContents BuiltSvo::contents(std::string_view metadata_json) const {
   c.distribution = options.distribution;
   c.contours = options.contours;
   c.SetOctree(topology, geometry, normals, brdf, inner_geometry, inner_normals);
+  c.coverage = coverage;
   c.metadata_json = metadata_json;
   return c;
 }
@@ -182,10 +184,8 @@ struct VoxelGrid {
   // The voxel a sample falls in (clamped to the grid), and where in it, in voxels.
   void Locate(const SurfaceSample& x, std::uint32_t cell[3], double frac[3]) const {
     for (int a = 0; a < 3; ++a) {
-      const double t = (x.p[a] - root_min[a]) / voxel;
-      const double c = std::clamp(std::floor(t), 0.0, static_cast<double>(vres - 1));
-      cell[a] = static_cast<std::uint32_t>(c);
-      frac[a] = t - c;
+      cell[a] = CellAlong(x.p[a], root_min[a], voxel, vres);
+      frac[a] = (x.p[a] - root_min[a]) / voxel - cell[a];
     }
   }
 };
@@ -557,7 +557,7 @@ void ClusterAndStore(const std::vector<EncodedBrdf>& node_sets, const std::vecto
 template <class Key>
 BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
                       const std::vector<Material>& materials, TextureCache* textures,
-                      const SvoBuildOptions& options) {
+                      const SvoBuildOptions& options, const FirstHits* first_hits) {
   BuiltSvo out;
   out.options = options;
   out.samples = samples.size();
@@ -573,6 +573,9 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   std::vector<std::size_t> leaf_begin;
   VoxelRuns<Key>(keys, &codes, &leaf_begin);
   const std::size_t n_voxels = codes.size();
+  std::vector<bool> own_samples(n_voxels);
+  for (std::size_t v = 0; v < n_voxels; ++v)
+    own_samples[v] = !(Key::Index(keys[leaf_begin[v]]) & kSupportFlag);
   out.topology = format::BuildTopology(codes, depth);
   std::vector<std::uint64_t>().swap(codes);  // the topology holds every node's cell
   const format::Topology& topo = out.topology;
@@ -590,6 +593,9 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
                   {records, fits, fit_size, node_sets})
       .Run();
   std::vector<typename Key::Type>().swap(keys);  // spent
+  if (first_hits)
+    out.coverage =
+        NodeCoverage(*first_hits, topo, own_samples, std::span(records).subspan(n_inner));
 
   ClusterAndStore(node_sets, fits, fit_size, n_inner, records, out);
   return out;
@@ -598,11 +604,12 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
 }  // namespace
 
 BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
-                  TextureCache* textures, const SvoBuildOptions& options) {
+                  TextureCache* textures, const SvoBuildOptions& options,
+                  const FirstHits* first_hits) {
   return !options.wide_keys && options.depth <= PackedKey::kMaxDepth &&
                  samples.size() < PackedKey::kMaxSamples
-             ? BuildSvoWith<PackedKey>(samples, materials, textures, options)
-             : BuildSvoWith<PairKey>(samples, materials, textures, options);
+             ? BuildSvoWith<PackedKey>(samples, materials, textures, options, first_hits)
+             : BuildSvoWith<PairKey>(samples, materials, textures, options, first_hits);
 }
 
 }  // namespace svolod::baker

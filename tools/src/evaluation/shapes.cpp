@@ -118,7 +118,9 @@ std::filesystem::path BakeTriangleMesh(const TriangleMesh& mesh, std::uint32_t d
   bo.contours = contours;
   bo.single_plane = single_plane;
   bo.distribution = distribution;
-  format::WriteSvo(path, baker::BuildSvo(set.samples, mesh.materials, nullptr, bo).contents("{}"));
+  format::WriteSvo(
+      path,
+      baker::BuildSvo(set.samples, mesh.materials, nullptr, bo, &set.first_hits).contents("{}"));
   return path;
 }
 

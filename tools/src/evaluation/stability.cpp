@@ -262,21 +262,42 @@ StabilityCase ThinSheets(const std::filesystem::path& dir) {
   const auto triangles = TriangleScene(leaves);
   const auto svo = SvoScene(Bake(leaves, 5, dir, "leaves"));
   const runtime::Camera camera = LookAt({0.5f, 0.8f, 4.2f}, {0, 0, 0}, 35);
+  constexpr int kSide = 64 * 3;  // 3 x 3 rays a pixel
   const std::vector<std::uint8_t> t = Coverage(*triangles, camera, 64, 64, 3);
   const std::vector<std::uint8_t> s = Coverage(*svo, camera, 64, 64, 3);
-  double covered_t = 0, covered_s = 0, holes = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    covered_t += t[i], covered_s += s[i];
-    holes += t[i] && !s[i];
-  }
+  // A leaf's voxels at its rim are partly covered and let rays through at random (COVERAGE), on
+  // both sides of the rim: holes count where the leaf lies more than a voxel (about 1.5 pixels
+  // here, 5 rays) from its rim in the image, where a hole is the bake's fault.
+  constexpr int kVoxelRays = 5;
+  auto interior = [&](int x, int y) {
+    for (int dy = -kVoxelRays; dy <= kVoxelRays; ++dy)
+      for (int dx = -kVoxelRays; dx <= kVoxelRays; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= kSide || yy >= kSide || !t[yy * kSide + xx]) return false;
+      }
+    return true;
+  };
+  double covered_t = 0, covered_s = 0, inside = 0, holes = 0;
+  for (int y = 0; y < kSide; ++y)
+    for (int x = 0; x < kSide; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y * kSide + x);
+      covered_t += t[i], covered_s += s[i];
+      if (!interior(x, y)) continue;
+      ++inside;
+      holes += !s[i];
+    }
   StabilityCase c;
   c.failure_mode = "thin sheets and foliage (thinner than a voxel)";
-  c.criterion = "at most 2% of the leaves' pixels lost (holes); bloat measured, at most 3x";
+  c.criterion =
+      "at most 2% of the leaves' inner pixels lost (holes); covered pixels 0.8x to 3x the "
+      "triangles'";
   c.figures = {{"covered_triangles", covered_t / static_cast<double>(t.size())},
                {"covered_svo", covered_s / static_cast<double>(t.size())},
                {"bloat", covered_s / std::max(1.0, covered_t)},
-               {"holes", holes / std::max(1.0, covered_t)}};
-  c.passed = c.Figure("holes") <= 0.02 && c.Figure("bloat") <= 3;
+               {"inner_rays", inside / static_cast<double>(t.size())},
+               {"holes", holes / std::max(1.0, inside)}};
+  c.passed =
+      inside > 0 && c.Figure("holes") <= 0.02 && c.Figure("bloat") >= 0.8 && c.Figure("bloat") <= 3;
   return c;
 }
 

@@ -55,6 +55,8 @@ struct BuiltSvo {
   std::vector<format::GeometryRecord> geometry, inner_geometry;
   std::vector<format::NormalParams> normals, inner_normals;
   std::vector<format::DisneyParams> brdf;
+  // One code per node (format/SPEC.md, COVERAGE), or empty: every node fully covered.
+  std::vector<std::uint8_t> coverage;
   BrdfClusterReport clustering;
   std::uint64_t samples = 0;
 
@@ -63,8 +65,11 @@ struct BuiltSvo {
 };
 
 // `materials` are the mesh's (SurfaceSample::material indexes them); textures may be null.
+// first_hits (SampleSet::first_hits, from the same sampling) gives each node its coverage; null
+// or empty leaves every node fully covered.
 BuiltSvo BuildSvo(const std::vector<SurfaceSample>& samples, const std::vector<Material>& materials,
-                  TextureCache* textures, const SvoBuildOptions& options);
+                  TextureCache* textures, const SvoBuildOptions& options,
+                  const FirstHits* first_hits = nullptr);
 
 // A parameter set as the file stores it (format/SPEC.md, BRDF): 15 bytes rather than the 40 of
 // DisneyParams. The filter holds one per node at its peak, and sets alike in the file are alike

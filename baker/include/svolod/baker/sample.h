@@ -4,12 +4,16 @@
 // nearby surfaces apart; every hit along each ray is the documented alternative for cavities.
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string_view>
 #include <vector>
 
 #include "svolod/baker/mesh.h"
+#include "svolod/format/split_mix.h"
 
 namespace svolod::baker {
 
@@ -78,8 +82,45 @@ std::uint64_t LeafVoxelLowerBound(const TriangleMesh& mesh, const SampleOptions&
 // per ray, so this bounds its memory before any work.
 std::uint64_t SixAxisRayCount(const Box3f& bounds, const SampleOptions& options);
 
+// The voxel, along one axis, of coordinate x in a grid of vres voxels of edge `voxel` from
+// root_min, clamped to the grid: how samples are binned (build_svo.cpp) and first hits placed.
+inline std::uint32_t CellAlong(float x, float root_min, double voxel, std::uint32_t vres) {
+  const double t = (x - root_min) / voxel;
+  return static_cast<std::uint32_t>(std::clamp(std::floor(t), 0.0, static_cast<double>(vres - 1)));
+}
+
+// Where in its grid cell (i, j) the ray of face f (axis f / 2, towards +axis for even f) runs:
+// fractions in [0, 1) of a cell along the face's transverse axes b = (axis + 1) % 3 and
+// c = (axis + 2) % 3, a hash of the seed and the ray alone.
+inline std::array<float, 2> RayJitter(std::uint64_t seed, int face, std::uint32_t i,
+                                      std::uint32_t j) {
+  const std::uint64_t id =
+      format::SplitMix64(seed ^ (std::uint64_t(face) << 58) ^ (std::uint64_t(i) << 29) ^ j);
+  return {format::UnitFloat(id), format::UnitFloat(format::SplitMix64(id))};
+}
+
+// Where each ray's first hit lies, for coverage (build_svo.h): one code per ray of the six faces.
+// Face f (axis f / 2, towards +axis for even f) has rays over the cells [lo, hi] of its two
+// transverse axes b = (axis + 1) % 3 and c = (axis + 2) % 3, n x n cells per voxel face; the ray
+// of cells (i, j) is ray face_first[f] + (i - lo[b]) * (hi[c] - lo[c] + 1) + (j - lo[c]).
+struct FirstHits {
+  static constexpr std::uint32_t kMiss = 0x7FFFFFFFu;  // the ray hit nothing
+  // Set where the ray enters a solid: it first hits a component (mesh_components.h) whose far
+  // side, as an opposite ray of the same or a neighbouring cell first hits it, lies more than a
+  // voxel beyond, and the component is closed or both rays meet its front.
+  static constexpr std::uint32_t kEntersSolid = 1u << 31;
+  std::uint32_t n = 1;     // rays per voxel side
+  std::uint64_t seed = 0;  // SampleOptions::seed: the rays' jitter (RayJitter)
+  std::uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  std::uint64_t face_first[7] = {};
+  // Per ray: the voxel along its axis holding its first hit (CellAlong), or kMiss; | kEntersSolid.
+  std::vector<std::uint32_t> codes;
+  bool empty() const { return codes.empty(); }
+};
+
 struct SampleSet {
   std::vector<SurfaceSample> samples;  // in a fixed order: axis, direction, row, column, hit
+  FirstHits first_hits;                // when SampleOptions::record_hits
   std::uint64_t rays = 0;
   std::uint64_t hits = 0;
   float sample_spacing = 0;     // distance between neighbouring rays

@@ -31,6 +31,7 @@ struct SvoHeader {
   std::uint64_t file_size = 0;
   bool has_contours() const { return flags & kFlagContours; }
   bool has_inner_attributes() const { return flags & kFlagInnerAttributes; }
+  bool has_coverage() const { return flags & kFlagCoverage; }
 };
 
 struct SectionInfo {
@@ -82,6 +83,10 @@ class SvoFile {
   // prefetches a hit's record before it shades.
   const std::byte* NormalRecord(std::uint64_t node) const noexcept;
 
+  // The COVERAGE code of node `node` (kFullCoverage without the section or for an index out of
+  // range).
+  std::uint8_t Coverage(std::uint64_t node) const noexcept;
+
   // The METADATA text ("" when absent). Its checksum is verified on each call (it is small);
   // throws FormatError on mismatch.
   std::string_view Metadata() const;
@@ -122,7 +127,7 @@ class SvoFile {
   std::vector<std::uint64_t> level_begin_;
   // Resolved required sections (pointers into bytes_), empty spans when absent.
   std::span<const std::byte> nodes_, node_blocks_, node_groups_, geometry_, normals_, brdf_;
-  std::span<const std::byte> inner_geometry_, inner_normals_, metadata_;
+  std::span<const std::byte> inner_geometry_, inner_normals_, coverage_, metadata_;
 };
 
 }  // namespace svolod::format

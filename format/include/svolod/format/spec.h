@@ -11,7 +11,7 @@ namespace svolod::format {
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'S', 'V', 'O', '\r', '\n', 0x1A, '\n'};
 inline constexpr std::uint16_t kVersionMajor = 2;
-inline constexpr std::uint16_t kVersionMinor = 0;
+inline constexpr std::uint16_t kVersionMinor = 1;
 
 inline constexpr std::size_t kHeaderSize = 128;
 inline constexpr std::size_t kSectionEntrySize = 32;
@@ -79,8 +79,10 @@ inline constexpr std::size_t kBrdfIndex = 4;  // u16
 enum HeaderFlags : std::uint32_t {
   kFlagContours = 1u << 0,
   kFlagInnerAttributes = 1u << 1,
+  kFlagCoverage = 1u << 2,
 };
-inline constexpr std::uint32_t kKnownRequiredFlags = kFlagContours | kFlagInnerAttributes;
+inline constexpr std::uint32_t kKnownRequiredFlags =
+    kFlagContours | kFlagInnerAttributes | kFlagCoverage;
 inline constexpr std::uint32_t kRequiredFlagMask = 0xFFFFu;
 
 // Normal distribution kind of a file (Section 5.3 of the paper).
@@ -117,9 +119,14 @@ enum class SectionKind : std::uint32_t {
   kInnerNormals = 8,
   kMetadata = 9,
   kNodeGroups = 10,
+  kCoverage = 11,
 };
 inline constexpr std::uint32_t kFirstOptionalSectionKind = 0x8000;
-inline constexpr std::uint32_t kLastKnownSectionKind = 10;
+inline constexpr std::uint32_t kLastKnownSectionKind = 11;
+
+// COVERAGE (SPEC.md): a node's code c stands for the fraction c / 255 of the rays through it that
+// its content stops; 255, every ray.
+inline constexpr std::uint8_t kFullCoverage = 255;
 std::string_view SectionName(SectionKind kind);
 
 }  // namespace svolod::format

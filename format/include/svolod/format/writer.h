@@ -32,6 +32,9 @@ struct SvoContents {
   // Filtered attributes of the inner nodes: both empty, or one per inner node.
   std::span<const GeometryRecord> inner_geometry;
   std::span<const NormalParams> inner_normals;
+  // One code per node in global order (inner nodes, then voxels; SPEC.md, COVERAGE), or empty:
+  // every node fully covered.
+  std::span<const std::uint8_t> coverage;
   std::string_view metadata_json;  // a JSON object, or empty for none
 
   // Views of an octree's topology and records, which must outlive the contents.
