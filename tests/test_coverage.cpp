@@ -9,8 +9,12 @@
 #include "support/figures.h"
 #include "support/file_bytes.h"
 #include "support/shapes.h"
+#include "svolod/baker/build_svo.h"
 #include "svolod/baker/mesh_components.h"
+#include "svolod/baker/sample.h"
+#include "svolod/format/error.h"
 #include "svolod/format/reader.h"
+#include "svolod/format/records.h"
 #include "svolod/runtime/svo_object.h"
 #include "svolod/tools/shapes.h"
 
@@ -138,24 +142,85 @@ TEST(Coverage, SameBytesOnOneAndTwoThreads) {
   EXPECT_EQ(one, bake(2));
 }
 
+// The flag and the section come together: a file with one and not the other is refused, naming
+// the section, and a section one byte short is refused by its size.
+TEST(Coverage, TheFlagAndTheSectionAreCheckedTogether) {
+  const test_support::TempDir dir;
+  const test_support::Bytes file = test_support::ReadFile(
+      test_support::BakeTriangleMesh(Grille(), 5, -1, 2, dir.path() / "grille.svo"));
+  auto why = [](const test_support::Bytes& bytes) -> std::string {
+    try {
+      format::SvoFile::FromBytes(bytes, "edited.svo").Verify();
+    } catch (const format::FormatError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ASSERT_EQ(why(file), "");
+  test_support::Bytes unflagged = file;
+  const std::uint32_t flags = format::LoadU32(unflagged.data() + format::header_offset::kFlags);
+  format::StoreU32(unflagged.data() + format::header_offset::kFlags,
+                   flags & ~format::kFlagCoverage);
+  test_support::ResealHeader(unflagged);
+  EXPECT_NE(why(unflagged).find("coverage section its flags do not announce"), std::string::npos)
+      << why(unflagged);
+  test_support::Bytes short_section = file;
+  const std::size_t entry =
+      test_support::SectionEntry(short_section, format::SectionKind::kCoverage);
+  ASSERT_NE(entry, 0u);
+  const std::uint64_t size =
+      format::LoadU64(short_section.data() + entry + format::section_entry_offset::kSize);
+  format::StoreU64(short_section.data() + entry + format::section_entry_offset::kSize, size - 1);
+  test_support::Reseal(short_section);
+  EXPECT_NE(why(short_section).find("coverage section is"), std::string::npos)
+      << why(short_section);
+}
+
 TEST(Coverage, ClosedSolidsAndFullSheetsAreFullyCovered) {
   const test_support::TempDir dir;
   // Thicker than a voxel: the rays that enter them say the solid goes on behind, so no node is
-  // partly covered and the file has no COVERAGE section. At depth 3 a bake has under 256 nodes,
-  // so one partly covered node would bring the section: the box's edge voxels, which hold a
-  // sliver of two faces that few rays hit, are covered too.
+  // partly covered, not even the box's edge voxels, which hold a sliver of two faces that few
+  // rays hit; and the files have no COVERAGE section.
   for (const std::uint32_t depth : {3u, 4u, 5u})
     for (const auto& [name, mesh] :
          {std::pair{"sphere", test_support::UvSphere(0.7f, 24, 48)},
           std::pair{"box", test_support::Box({-0.6f, -0.35f, -0.8f}, {0.7f, 0.45f, 0.3f})}}) {
-      const auto path =
-          test_support::BakeTriangleMesh(mesh, depth, -1.25f, 2.5f, dir.path() / "closed.svo");
-      const format::SvoFile file = format::SvoFile::Open(path);
-      if (depth == 3) {
-        EXPECT_LT(file.node_count(), 256u);
-      }
-      EXPECT_FALSE(file.header().has_coverage()) << name << " at depth " << depth;
+      baker::SampleOptions so;
+      so.vres = 1u << depth;
+      so.root_min = {-1.25f, -1.25f, -1.25f};
+      so.root_size = 2.5f;
+      const baker::SampleSet set = baker::SampleSixAxes(mesh, so, nullptr);
+      baker::SvoBuildOptions bo;
+      bo.depth = depth;
+      bo.root_min = so.root_min;
+      bo.root_size = so.root_size;
+      bo.sample_spacing = set.sample_spacing;
+      const baker::BuiltSvo svo =
+          baker::BuildSvo(set.samples, mesh.materials, nullptr, bo, &set.first_hits);
+      EXPECT_EQ(svo.partly_covered, 0u) << name << " at depth " << depth;
+      EXPECT_TRUE(svo.coverage.empty()) << name << " at depth " << depth;
     }
+  // A row of closed posts, each hiding the next from the axis along the row: the rays that enter
+  // a middle post see another post behind it, not its own far side, and go on into it instead.
+  TriangleMesh posts;
+  posts.materials.resize(1);
+  for (int k = 0; k < 6; ++k) {
+    const float x = -0.75f + 0.3f * static_cast<float>(k);
+    tools::Append(posts, test_support::Box({x, -0.5f, -0.1f}, {x + 0.2f, 0.5f, 0.1f}));
+  }
+  baker::SampleOptions so;
+  so.vres = 32;
+  so.root_min = {-1, -1, -1};
+  so.root_size = 2;
+  const baker::SampleSet set = baker::SampleSixAxes(posts, so, nullptr);
+  baker::SvoBuildOptions bo;
+  bo.depth = 5;
+  bo.root_min = so.root_min;
+  bo.root_size = so.root_size;
+  bo.sample_spacing = set.sample_spacing;
+  EXPECT_EQ(
+      baker::BuildSvo(set.samples, posts.materials, nullptr, bo, &set.first_hits).partly_covered,
+      0u);
   // An open square across whole voxels (z = 0.03, inside one layer) covers them, and a tilted
   // one (normal (1, 1, 1), so that many voxels hold only a corner of it) lets no ray through,
   // its rims aside: support voxels, which no ray hit, stop nothing.

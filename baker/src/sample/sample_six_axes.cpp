@@ -550,12 +550,58 @@ void ComponentsOfHits(const TriangleMesh& mesh, const std::vector<std::uint32_t>
   });
 }
 
+// The rays that met the front of a closed component and have no opposite ray to show its far
+// side (another object hides it, as a part behind a part or a building behind a building): each
+// goes on from its hit for a voxel, and enters a solid where it meets nothing there, since
+// inside a closed surface the next surface is its way out.
+void ContinueIntoSolids(RTCScene scene, const RayGrid& grid, const SampleOptions& options,
+                        const std::uint64_t (&face_first)[7],
+                        const std::vector<std::uint32_t>& position,
+                        const std::vector<std::uint32_t>& component,
+                        std::vector<std::uint8_t>& enters) {
+  const auto voxel = static_cast<float>(static_cast<double>(options.root_size) / options.vres);
+  const float step = 1e-6f * options.root_size;  // past the hit, as all-hits steps
+  for (int face = 0; face < 6; ++face) {
+    const int a = face / 2, b = (a + 1) % 3, c = (a + 2) % 3;
+    const std::uint32_t rows = grid.hi[b] - grid.lo[b] + 1,
+                        row_length = grid.hi[c] - grid.lo[c] + 1;
+    oneapi::tbb::parallel_for(std::uint32_t{0}, rows, [&](std::uint32_t i) {
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      for (std::uint32_t j = 0; j < row_length; ++j) {
+        const std::uint64_t ray = face_first[face] + std::uint64_t{i} * row_length + j;
+        const std::uint32_t hit = component[ray];
+        const float x = std::bit_cast<float>(position[ray]);
+        if (enters[ray] || std::isnan(x) || (hit & kOpenComponentBit) || !(hit & kFrontFacing))
+          continue;
+        const auto [jitter_b, jitter_c] =
+            RayJitter(options.seed, face, grid.lo[b] + i, grid.lo[c] + j);
+        float origin[3], direction[3] = {0, 0, 0};
+        origin[a] = x;
+        origin[b] =
+            options.root_min[b] + (static_cast<float>(grid.lo[b] + i) + jitter_b) * grid.spacing;
+        origin[c] =
+            options.root_min[c] + (static_cast<float>(grid.lo[c] + j) + jitter_c) * grid.spacing;
+        direction[a] = face % 2 == 0 ? 1.0f : -1.0f;
+        RTCRay r{};
+        r.org_x = origin[0], r.org_y = origin[1], r.org_z = origin[2];
+        r.dir_x = direction[0], r.dir_y = direction[1], r.dir_z = direction[2];
+        r.tnear = step;
+        r.tfar = voxel;
+        r.mask = ~0u;
+        rtcOccluded1(scene, &context, &r);
+        enters[ray] = r.tfar >= 0;  // -inf where something was hit
+      }
+    });
+  }
+}
+
 // The first hits as FirstHits' codes, written over `position`. A ray enters a solid
 // (EntersSolid) as the opposite face's rays show it: those of its own cells and the eight cells
 // around (its own cells' opposite ray is jittered apart and may pass beside a solid's rim that
 // the ray itself hit). Which rays enter is found for all first, as the codes replace the
 // positions that the opposite face's rays read.
-FirstHits CodeFirstHits(const RayGrid& grid, const SampleOptions& options,
+FirstHits CodeFirstHits(const RayGrid& grid, const SampleOptions& options, RTCScene scene,
                         std::vector<std::uint32_t> position,
                         const std::vector<std::uint32_t>& component) {
   FirstHits out;
@@ -595,6 +641,7 @@ FirstHits CodeFirstHits(const RayGrid& grid, const SampleOptions& options,
       }
     });
   }
+  if (scene) ContinueIntoSolids(scene, grid, options, out.face_first, position, component, enters);
   for (int face = 0; face < 6; ++face) {
     const int a = face / 2;
     oneapi::tbb::parallel_for(
@@ -703,13 +750,15 @@ SampleSet SampleSixAxes(const TriangleMesh& mesh, const SampleOptions& options,
       {options.record_hits ? first_position.data() : nullptr, first_component.data()}};
   CastAndShadeRows(caster, progress, rows);
   result.bvh_seconds = bvh.seconds;
-  bvh.Release();  // before the samples are gathered
   if (options.record_hits) {
     ComponentsOfHits(mesh, first_position, first_component);
     ReleaseFreedMemory();
-    result.first_hits = CodeFirstHits(grid, options, std::move(first_position), first_component);
+    // The BVH in parts has no scene of the whole mesh: the opposite rays alone then show solids.
+    result.first_hits = CodeFirstHits(grid, options, parts == 1 ? bvh.scene->scene() : nullptr,
+                                      std::move(first_position), first_component);
     std::vector<std::uint32_t>().swap(first_component);
   }
+  bvh.Release();  // before the samples are gathered
   // The casts and the first hits' coding.
   result.ray_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count() -

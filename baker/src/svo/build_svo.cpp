@@ -593,9 +593,12 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
                   {records, fits, fit_size, node_sets})
       .Run();
   std::vector<typename Key::Type>().swap(keys);  // spent
-  if (first_hits)
-    out.coverage =
+  if (first_hits) {
+    NodeCoverageCodes coverage =
         NodeCoverage(*first_hits, topo, own_samples, std::span(records).subspan(n_inner));
+    out.coverage = std::move(coverage.codes);
+    out.partly_covered = coverage.partly_covered;
+  }
 
   ClusterAndStore(node_sets, fits, fit_size, n_inner, records, out);
   return out;

@@ -18,11 +18,12 @@ namespace svolod::baker {
 
 namespace {
 
-// The section costs a byte a node. Below one partly covered node in this many (the stray voxels
-// at a closed surface's tips, where its solid is thinner than a voxel), it would hold the
-// coverage of a fraction of the object too small to see, and the bake leaves it out: those nodes
-// are then fully covered, as without coverage.
-constexpr std::uint64_t kWorthOneByteANode = 256;
+// The section costs a byte a node, about a tenth of a vMF bake. Where its nodes miss less than
+// this fraction of full coverage on average (a closed surface's stray voxels, where its solid
+// is thinner than a voxel; a solid assembly with a few thin parts), the bake leaves it out and
+// those nodes are fully covered, as without coverage: a lower-poly mesh of that tenth of memory
+// more would gain more.
+constexpr double kWorthOneByteANode = 1.0 / 64;
 
 // A node's coverage before it is coded, and whether a solid continues behind it.
 struct Covered {
@@ -173,9 +174,9 @@ Covered SupportCoverage(const std::uint32_t cell[3], std::span<const std::uint64
 
 }  // namespace
 
-std::vector<std::uint8_t> NodeCoverage(const FirstHits& hits, const format::Topology& topology,
-                                       const std::vector<bool>& own_samples,
-                                       std::span<const format::GeometryRecord> voxel_records) {
+NodeCoverageCodes NodeCoverage(const FirstHits& hits, const format::Topology& topology,
+                               const std::vector<bool>& own_samples,
+                               std::span<const format::GeometryRecord> voxel_records) {
   const std::uint64_t n_inner = topology.inner_node_count();
   const std::uint64_t n_voxels = topology.voxel_count();
   if (hits.empty() || n_voxels == 0) return {};
@@ -210,10 +211,15 @@ std::vector<std::uint8_t> NodeCoverage(const FirstHits& hits, const format::Topo
   }
   std::vector<std::uint8_t> codes(covered.size());
   std::transform(covered.begin(), covered.end(), codes.begin(), Code);
-  const auto partly = static_cast<std::uint64_t>(std::count_if(
-      codes.begin(), codes.end(), [](std::uint8_t c) { return c != format::kFullCoverage; }));
-  if (partly * kWorthOneByteANode < codes.size()) return {};
-  return codes;
+  NodeCoverageCodes out;
+  double uncovered = 0;
+  for (const std::uint8_t c : codes) {
+    uncovered += format::kFullCoverage - c;
+    out.partly_covered += c != format::kFullCoverage;
+  }
+  if (uncovered >= kWorthOneByteANode * format::kFullCoverage * static_cast<double>(codes.size()))
+    out.codes = std::move(codes);
+  return out;
 }
 
 }  // namespace svolod::baker

@@ -16,14 +16,19 @@
 namespace svolod::baker {
 
 // One code per node in global order (SPEC.md, COVERAGE), or empty when every node is fully
-// covered, or so nearly that the section would not be worth its byte a node. own_samples: per
+// covered, or so nearly (on average, within 1/64 of full) that the section would not be worth
+// its byte a node. own_samples: per
 // voxel, whether it holds samples of its own rather than only its neighbours' support samples
 // (build_svo.cpp); a support-only voxel, which no ray hit, stops no ray unless it closes a
 // solid's shell.
 // voxel_records: the voxels' geometry records (their slabs: a ray that misses a voxel's slab is
 // not stopped by it either way, so coverage counts the rays through the slab).
-std::vector<std::uint8_t> NodeCoverage(const FirstHits& hits, const format::Topology& topology,
-                                       const std::vector<bool>& own_samples,
-                                       std::span<const format::GeometryRecord> voxel_records);
+struct NodeCoverageCodes {
+  std::vector<std::uint8_t> codes;   // empty: none written
+  std::uint64_t partly_covered = 0;  // nodes below full coverage, written or not
+};
+NodeCoverageCodes NodeCoverage(const FirstHits& hits, const format::Topology& topology,
+                               const std::vector<bool>& own_samples,
+                               std::span<const format::GeometryRecord> voxel_records);
 
 }  // namespace svolod::baker

@@ -55,8 +55,10 @@ struct BuiltSvo {
   std::vector<format::GeometryRecord> geometry, inner_geometry;
   std::vector<format::NormalParams> normals, inner_normals;
   std::vector<format::DisneyParams> brdf;
-  // One code per node (format/SPEC.md, COVERAGE), or empty: every node fully covered.
+  // One code per node (format/SPEC.md, COVERAGE), or empty: every node fully covered, or so
+  // nearly that the section is left out.
   std::vector<std::uint8_t> coverage;
+  std::uint64_t partly_covered = 0;  // nodes measured below full coverage, written or not
   BrdfClusterReport clustering;
   std::uint64_t samples = 0;
 
