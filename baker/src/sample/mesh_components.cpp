@@ -78,10 +78,8 @@ UnionFind WeldByPosition(const std::vector<Vec3f>& positions, float tolerance,
   std::vector<std::uint8_t> entries_of(n);
   oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
     std::int64_t cell[3];
-    entries_of[i] =
-        candidate[i]
-            ? static_cast<std::uint8_t>(1u << std::popcount(place(positions[i], cell) & 7u))
-            : 0;
+    entries_of[i] = static_cast<std::uint8_t>(
+        candidate[i] ? 1u << std::popcount(place(positions[i], cell) & 7u) : 0u);
   });
   std::vector<std::size_t> first(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) first[i + 1] = first[i] + entries_of[i];
