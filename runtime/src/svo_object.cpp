@@ -388,8 +388,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     if (!(t0 <= t1)) return false;
     if (found && t0 >= best.t) return false;
     // Stochastic transparency (SPEC.md, COVERAGE): a partly covered node stops the ray with
-    // probability coverage / 255, a draw that depends on the node and the ray alone, so that a
-    // shadow ray and a camera ray along one line agree.
+    // probability coverage / 255, a draw that depends on the node and the ray alone, so that an
+    // image does not depend on the threads or the order its rays run in.
     if (m.coverage) {
       const auto code = static_cast<std::uint8_t>(m.coverage[node]);
       if (code != format::kFullCoverage &&

@@ -107,7 +107,8 @@ struct FirstHits {
   static constexpr std::uint32_t kMiss = 0x7FFFFFFFu;  // the ray hit nothing
   // Set where the ray enters a solid: it first hits a component (mesh_components.h) whose far
   // side, as an opposite ray of the same or a neighbouring cell first hits it, lies more than a
-  // voxel beyond, and the component is closed or both rays meet its front.
+  // voxel beyond, and the component is closed or both rays meet its front; or it meets a closed
+  // component's front and, gone on from there, nothing within a voxel.
   static constexpr std::uint32_t kEntersSolid = 1u << 31;
   std::uint32_t n = 1;     // rays per voxel side
   std::uint64_t seed = 0;  // SampleOptions::seed: the rays' jitter (RayJitter)
