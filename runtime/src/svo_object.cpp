@@ -291,8 +291,6 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
                    std::isfinite(ray.spread);
   const Interval root_span = BoxInterval(ray, inv_dir, root, h.root_size, {ray.tmin, ray.tmax});
   if (root_span.empty()) return std::nullopt;
-  const float ray_key[6] = {ray.origin[0],    ray.origin[1],    ray.origin[2],
-                            ray.direction[0], ray.direction[1], ray.direction[2]};
 
   // Per ray, once: the octant mirror mask of Revelles et al. 2000 (bit a set where the ray runs
   // towards -a), so that octant ^ mirror numbers a node's children from the one the ray enters
@@ -392,10 +390,13 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     // image does not depend on the threads or the order its rays run in.
     if (m.coverage) {
       const auto code = static_cast<std::uint8_t>(m.coverage[node]);
-      if (code != format::kFullCoverage &&
-          format::CoverageDraw(static_cast<std::uint32_t>(node ^ node >> 32), ray_key) * 255 >=
-              static_cast<float>(code))
-        return false;
+      if (code != format::kFullCoverage) {
+        const float ray_key[6] = {ray.origin[0],    ray.origin[1],    ray.origin[2],
+                                  ray.direction[0], ray.direction[1], ray.direction[2]};
+        if (format::CoverageDraw(static_cast<std::uint32_t>(node ^ node >> 32), ray_key) * 255 >=
+            static_cast<float>(code))
+          return false;
+      }
     }
     best.t = t0;
     best.node = node;

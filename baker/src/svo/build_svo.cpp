@@ -184,11 +184,19 @@ struct VoxelGrid {
   // The voxel a sample falls in (clamped to the grid), and where in it, in voxels.
   void Locate(const SurfaceSample& x, std::uint32_t cell[3], double frac[3]) const {
     for (int a = 0; a < 3; ++a) {
-      cell[a] = CellAlong(x.p[a], root_min[a], voxel, vres);
-      frac[a] = (x.p[a] - root_min[a]) / voxel - cell[a];
+      const double t = (x.p[a] - root_min[a]) / voxel;
+      cell[a] = CellAt(t, vres);
+      frac[a] = t - cell[a];
     }
   }
 };
+
+// Whether the voxel whose run starts at key `first` holds only support samples (sorted after a
+// voxel's own, so its first key tells).
+template <class Key>
+bool SupportOnly(const std::vector<typename Key::Type>& keys, std::size_t first) {
+  return Key::Index(keys[first]) & kSupportFlag;
+}
 
 // Whether sorted key i starts a voxel's run.
 template <class Key>
@@ -467,7 +475,7 @@ class NodeFilter {
   // count only when it has none.
   NodeStats LeafStats(std::size_t v) const {
     NodeStats s;
-    const bool support_only = Key::Index(keys_[leaf_begin_[v]]) & kSupportFlag;
+    const bool support_only = SupportOnly<Key>(keys_, leaf_begin_[v]);
     for (std::size_t k = leaf_begin_[v]; k < leaf_begin_[v + 1]; ++k) {
       if ((Key::Index(keys_[k]) & kSupportFlag) && !support_only) break;
       const SurfaceSample& x = samples_[Key::Index(keys_[k]) & ~kSupportFlag];
@@ -575,7 +583,7 @@ BuiltSvo BuildSvoWith(const std::vector<SurfaceSample>& samples,
   const std::size_t n_voxels = codes.size();
   std::vector<bool> own_samples(n_voxels);
   for (std::size_t v = 0; v < n_voxels; ++v)
-    own_samples[v] = !(Key::Index(keys[leaf_begin[v]]) & kSupportFlag);
+    own_samples[v] = !SupportOnly<Key>(keys, leaf_begin[v]);
   out.topology = format::BuildTopology(codes, depth);
   std::vector<std::uint64_t>().swap(codes);  // the topology holds every node's cell
   const format::Topology& topo = out.topology;

@@ -82,11 +82,16 @@ std::uint64_t LeafVoxelLowerBound(const TriangleMesh& mesh, const SampleOptions&
 // per ray, so this bounds its memory before any work.
 std::uint64_t SixAxisRayCount(const Box3f& bounds, const SampleOptions& options);
 
-// The voxel, along one axis, of coordinate x in a grid of vres voxels of edge `voxel` from
-// root_min, clamped to the grid: how samples are binned (build_svo.cpp) and first hits placed.
-inline std::uint32_t CellAlong(float x, float root_min, double voxel, std::uint32_t vres) {
-  const double t = (x - root_min) / voxel;
+// The voxel holding t, a coordinate in voxels along one axis of a grid of vres, clamped to the
+// grid.
+inline std::uint32_t CellAt(double t, std::uint32_t vres) {
   return static_cast<std::uint32_t>(std::clamp(std::floor(t), 0.0, static_cast<double>(vres - 1)));
+}
+
+// The voxel, along one axis, of coordinate x in a grid of vres voxels of edge `voxel` from
+// root_min: how samples are binned (build_svo.cpp) and first hits placed.
+inline std::uint32_t CellAlong(float x, float root_min, double voxel, std::uint32_t vres) {
+  return CellAt((x - root_min) / voxel, vres);
 }
 
 // Where in its grid cell (i, j) the ray of face f (axis f / 2, towards +axis for even f) runs:
