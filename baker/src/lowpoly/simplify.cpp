@@ -79,6 +79,79 @@ std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& ind
   return coarser;
 }
 
+// meshopt_simplify as far as `relative_error` allows: borders locked first, then free to slide
+// along themselves for what that left (the same two passes as SimplifyIndices, so a mesh of open
+// pieces simplifies as far as the baseline's), each within the bound.
+std::vector<std::uint32_t> SimplifyIndicesWithin(const std::vector<std::uint32_t>& indices,
+                                                 const std::vector<Vec3f>& positions,
+                                                 std::size_t target_triangles, bool lock_border,
+                                                 float relative_error, float* error) {
+  *error = 0;
+  std::vector<std::uint32_t> out = indices;
+  for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
+    if (out.size() <= 3 * target_triangles) break;  // meshoptimizer asserts a target below
+    std::vector<std::uint32_t> simpler(out.size());
+    float pass_error = 0;
+    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), &positions[0].x,
+                                    positions.size(), sizeof(Vec3f), 3 * target_triangles,
+                                    relative_error, options, &pass_error));
+    *error = std::max(*error, pass_error);
+    out = std::move(simpler);
+    if (options == 0) break;
+  }
+  return out;
+}
+
+// Faces meeting at a vertex at more than this angle shade apart (a box's edge); within it, as one
+// smooth surface (a blob's facets).
+constexpr float kCreaseCos = 0.5f;  // 60 degrees
+
+// Normals from the mesh's own triangles: each corner's is the area-weighted sum over the faces
+// around its vertex within the crease angle of its own face, and a vertex whose corners differ
+// is split, one copy per normal (UVs are per corner already).
+void CreaseNormals(TriangleMesh& mesh) {
+  const std::size_t vertex_count = mesh.positions.size();
+  std::vector<Vec3f> face(mesh.triangles.size());  // twice the area, along the normal
+  std::vector<std::uint32_t> first(vertex_count + 1, 0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    face[t] = Cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+    for (const std::uint32_t v : mesh.triangles[t]) ++first[v + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) first[v + 1] += first[v];
+  std::vector<std::uint32_t> around(first.back()), fill(first.begin(), first.end() - 1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (const std::uint32_t v : mesh.triangles[t])
+      around[fill[v]++] = static_cast<std::uint32_t>(t);
+  const auto unit = [](Vec3f n) {
+    const float length = Length(n);
+    return length > 0 ? n / length : Vec3f{0, 0, 0};
+  };
+  std::vector<Vec3f> positions, normals;
+  std::vector<std::vector<std::uint32_t>> copies(vertex_count);  // each vertex's split copies
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Vec3f own = unit(face[t]);
+    for (std::uint32_t& v : mesh.triangles[t]) {
+      Vec3f sum{0, 0, 0};
+      for (std::uint32_t k = first[v]; k < first[v + 1]; ++k)
+        if (Dot(unit(face[around[k]]), own) >= kCreaseCos) sum += face[around[k]];
+      const Vec3f n = unit(sum);
+      std::uint32_t copy = UINT32_MAX;
+      for (const std::uint32_t c : copies[v])
+        if (Dot(normals[c], n) > 0.9999f) copy = c;
+      if (copy == UINT32_MAX) {
+        copy = static_cast<std::uint32_t>(positions.size());
+        positions.push_back(mesh.positions[v]);
+        normals.push_back(n);
+        copies[v].push_back(copy);
+      }
+      v = copy;
+    }
+  }
+  mesh.positions = std::move(positions);
+  mesh.normals = std::move(normals);
+}
+
 }  // namespace
 
 TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& options,
@@ -116,8 +189,10 @@ TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& optio
     float error = 0;
     bool sloppy = false;
     const std::vector<std::uint32_t> kept =
-        target * 3 >= indices.size()
-            ? indices
+        target * 3 >= indices.size() ? indices
+        : options.target_error > 0
+            ? SimplifyIndicesWithin(indices, welded, target, options.lock_border,
+                                    options.target_error / std::max(scale, 1e-30f), &error)
             : SimplifyIndices(indices, welded, target, options.lock_border, &error, &sloppy);
     r.relative_error = std::max(r.relative_error, error);
     r.sloppy_materials += sloppy;
@@ -153,6 +228,7 @@ TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& optio
     for (const auto& tri : out.triangles)
       for (const std::uint32_t v : tri) out.corner_uvs.push_back(vertex_uv[v]);
   }
+  if (options.own_normals) CreaseNormals(out);
   r.triangles_out = out.triangles.size();
   r.error = r.relative_error * scale;
   return out;

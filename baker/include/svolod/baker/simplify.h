@@ -17,6 +17,16 @@ struct SimplifyOptions {
   // small open pieces is all border), its borders slide along themselves for the rest, and a
   // border it shares with another material may then open: as sloppy simplification's did.
   bool lock_border = true;
+  // With a positive bound (object units): simplify no further than meshoptimizer's error estimate
+  // allows, down to target_triangles at most (0: as far as the bound allows), with no sloppy
+  // fallback, whose error is not bounded. The hybrid LOD (scene/lowpoly_group.h) asks for the
+  // fewest triangles within an error.
+  float target_error = 0;
+  // The result's normals from its own triangles (area-weighted, smooth across faces within 60
+  // degrees and split at sharper edges) instead of the kept vertices' from the original surface:
+  // a fine surface's normal at a vertex that now joins large flat triangles shades them as the
+  // bump it was on, a dark or bright blotch the geometry does not have.
+  bool own_normals = false;
 };
 
 struct SimplifyReport {
