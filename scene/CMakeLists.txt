@@ -9,6 +9,7 @@ add_library(svolod_scene
   src/bake_cache_clean.cpp
   src/group_bake.cpp
   src/lod_selection.cpp
+  src/lowpoly_group.cpp
   src/prepare.cpp
   src/resolution.cpp
   src/resource_estimate.cpp

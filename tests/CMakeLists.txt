@@ -60,6 +60,7 @@ if(NOT SVOLOD_FORMAT_ONLY)
   svolod_add_test(test_textures runtime svolod::runtime OpenImageIO::OpenImageIO)
   svolod_add_test(test_stability runtime svolod::evaluation)
   svolod_add_test(test_lod_selection scene svolod::scene)
+  svolod_add_test(test_hybrid scene svolod::scene svolod_test_shapes)
   svolod_add_test(test_scene scene svolod::scene nlohmann_json::nlohmann_json
     OpenImageIO::OpenImageIO)
   svolod_add_test(test_example_city scene svolod::scene svolod::example_city

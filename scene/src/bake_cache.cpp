@@ -36,6 +36,10 @@ std::filesystem::path BakeCache::PathFor(const std::string& key) const {
   return dir_ / (key + ".svo");
 }
 
+std::filesystem::path BakeCache::LowpolyPathFor(const std::string& key) const {
+  return dir_ / (key + ".lowpoly");
+}
+
 namespace {
 
 // What identifies a verified entry: its size, modification time and section checksums. A change

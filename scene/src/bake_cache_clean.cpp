@@ -1,5 +1,6 @@
 // svolod cache clean: stale temporaries, orphaned records, corrupt entries, and eviction by last
-// use (the .verified record's modification time, which every hit renews) down to a size or age.
+// use (the .verified record's modification time, which every hit renews; a low-poly's own) down
+// to a size or age.
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -9,6 +10,7 @@
 #include "svolod/format/error.h"
 #include "svolod/format/reader.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/lowpoly_group.h"
 
 namespace svolod::scene {
 namespace {
@@ -23,6 +25,7 @@ struct Entry {
   std::string key;
   std::uint64_t bytes = 0;
   std::filesystem::file_time_type last_use;
+  bool lowpoly = false;  // <key>.lowpoly (hybrid selection), else <key>.svo
 };
 
 std::filesystem::path WithExtension(const std::filesystem::path& dir, const std::string& key,
@@ -42,9 +45,10 @@ std::vector<Entry> ListEntries(const std::filesystem::path& dir, bool dry_run,
     const std::string stem = file.path().stem().string();
     const std::string extension = file.path().extension().string();
     if (!IsCacheKey(stem) || !file.is_regular_file(error)) continue;
-    if (extension == ".svo") {
+    if (extension == ".svo" || extension == ".lowpoly") {
       std::error_code size_error, time_error, record_error;
-      Entry e{stem, file.file_size(size_error), file.last_write_time(time_error)};
+      Entry e{stem, file.file_size(size_error), file.last_write_time(time_error),
+              extension == ".lowpoly"};
       if (size_error || time_error) continue;  // gone meanwhile, or unreadable: not ours to judge
       const auto record = WithExtension(dir, stem, ".verified");
       if (const auto used = std::filesystem::last_write_time(record, record_error); !record_error)
@@ -61,9 +65,14 @@ std::vector<Entry> ListEntries(const std::filesystem::path& dir, bool dry_run,
   return entries;
 }
 
-bool VerifiesCompletely(const std::filesystem::path& path) {
+bool VerifiesCompletely(const std::filesystem::path& dir, const Entry& e) {
   try {
-    format::SvoFile::Open(path).Verify();
+    if (e.lowpoly) {
+      const std::filesystem::path path = WithExtension(dir, e.key, ".lowpoly");
+      CheckLowpoly(ReadLowpolyFile(path), path);
+    } else {
+      format::SvoFile::Open(WithExtension(dir, e.key, ".svo")).Verify();
+    }
     return true;
   } catch (const std::exception&) {
     return false;
@@ -73,6 +82,10 @@ bool VerifiesCompletely(const std::filesystem::path& path) {
 void RemoveEntry(const std::filesystem::path& dir, const Entry& e, bool dry_run) {
   if (dry_run) return;
   std::error_code error;
+  if (e.lowpoly) {
+    std::filesystem::remove(WithExtension(dir, e.key, ".lowpoly"), error);
+    return;
+  }
   std::filesystem::remove(WithExtension(dir, e.key, ".svo"), error);
   std::filesystem::remove(WithExtension(dir, e.key, ".verified"), error);
 }
@@ -94,7 +107,7 @@ CacheCleanReport CleanBakeCache(const std::filesystem::path& dir,
   for (const Entry& e : entries) {
     // All of it, whatever its record says: bit rot keeps the size, the time and the section
     // checksums a record holds, and only a full verification sees it.
-    if (options.verify && !VerifiesCompletely(WithExtension(dir, e.key, ".svo"))) {
+    if (options.verify && !VerifiesCompletely(dir, e)) {
       ++report.corrupt;
       RemoveEntry(dir, e, options.dry_run);
       continue;

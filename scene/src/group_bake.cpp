@@ -11,6 +11,7 @@
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/spec.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/lowpoly_group.h"
 
 namespace svolod::scene {
 
@@ -229,12 +230,18 @@ BakePlan PlanGroupBakes(const Scene& scene, const PrepareOptions& options) {
       const int triangle_level = TriangleLevel(asset, inst, view);
       const int level = std::min(BakeLevel(asset, inst, group), triangle_level);
       g.levels.push_back(level);
+      g.triangle_levels.push_back(triangle_level);
       g.triangles_baked += baker::TessellatedTriangleCount(*asset.cage, level);
       g.triangles_replaced += baker::TessellatedTriangleCount(*asset.cage, triangle_level);
     }
     g.bake = options.bake;
     g.bake.vres = group.bake_vres;
+    g.voxel_extent = Extent(group.box) / group.bake_vres;
     g.key = GroupKey(scene, instances, g.items, g.levels, g.bake);
+    if (options.hybrid && !g.forced) {
+      g.lowpoly_target_error = LowpolyTargetError(g, options.lowpoly_voxel_error);
+      g.lowpoly_key = LowpolyKey(g, g.lowpoly_target_error);
+    }
   }
   return plan;
 }

@@ -15,6 +15,7 @@
 #include "svolod/baker/memory_budget.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/baker/texture_cache.h"
+#include "svolod/format/atomic_file.h"
 #include "svolod/runtime/svo_object.h"
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/group_bake.h"
@@ -86,13 +87,42 @@ RuntimeMesh ToRuntimeMesh(const baker::TriangleMesh& mesh, std::span<const Vec3f
 
 namespace {
 
-// Each group's file in the cache, or its refusal there. Looked up in parallel: a first hit
-// verifies its file, and a warm scene of thousands of groups spent seconds here on one core.
-// Returns each group's refusal, the baker's from the cache ("" for none).
+// The group's low-poly in the cache, checked whole; a corrupt one is made again (`warning`).
+void FindLowpoly(const BakeCache& cache, GroupReport& r, std::string* warning) {
+  const std::filesystem::path path = cache.LowpolyPathFor(r.lowpoly_key);
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return;
+  try {
+    const LowpolyInfo info = CheckLowpoly(ReadLowpolyFile(path), path);
+    std::filesystem::last_write_time(path, std::filesystem::file_time_type::clock::now(),
+                                     error);  // its last use, which `cache clean` evicts by
+    r.lowpoly_file = path;
+    r.lowpoly_cache_hit = true;
+    r.lowpoly_triangles = info.triangles;
+    r.lowpoly_error = info.error;
+  } catch (const std::exception& e) {
+    *warning = "bake cache: " + std::string(e.what()) + "; the low-poly is made again";
+  }
+}
+
+// The group's low-poly, simplified from its merged triangles and stored.
+void MakeLowpoly(const GroupBake& group, const baker::TriangleMesh& merged, const BakeCache& cache,
+                 GroupReport& r) {
+  float error = 0;
+  const baker::TriangleMesh low = SimplifyGroup(merged, group.lowpoly_target_error, &error);
+  r.lowpoly_file = cache.LowpolyPathFor(group.lowpoly_key);
+  format::WriteFileAtomically(r.lowpoly_file, EncodeLowpoly(low, error));
+  r.lowpoly_triangles = low.triangles.size();
+  r.lowpoly_error = error;
+}
+
+// Each group's file in the cache, or its refusal there, and its low-poly. Looked up in parallel:
+// a first hit verifies its file, and a warm scene of thousands of groups spent seconds here on
+// one core. Returns each group's refusal, the baker's from the cache ("" for none).
 std::vector<std::string> LookUpGroups(const BakePlan& plan, BakeCache& cache, PreparedScene& out) {
   out.groups.resize(plan.groups.size());
   std::vector<std::string> refusals(plan.groups.size());
-  std::vector<std::string> corrupt(plan.groups.size());
+  std::vector<std::string> corrupt(2 * plan.groups.size());
   oneapi::tbb::parallel_for(std::size_t{0}, plan.groups.size(), [&](std::size_t g) {
     const GroupBake& group = plan.groups[g];
     GroupReport& r = out.groups[g];
@@ -100,26 +130,46 @@ std::vector<std::string> LookUpGroups(const BakePlan& plan, BakeCache& cache, Pr
     r.instances = group.items.size();
     r.vres = group.vres, r.lambda = group.lambda;
     r.bake_vres = group.bake.vres;
+    r.voxel_extent = group.voxel_extent;
     r.offscreen = group.offscreen, r.forced = group.forced;
     r.triangles_replaced = group.triangles_replaced;
     r.key = group.key;
-    if (const auto hit = cache.Find(r.key, &corrupt[g])) {
+    if (const auto hit = cache.Find(r.key, &corrupt[2 * g])) {
       r.file = *hit;
       r.cache_hit = true;
     } else if (const auto refusal = cache.FindRefusal(r.key)) {
       r.bake_failed = true;
       refusals[g] = *refusal;
     }
+    r.lowpoly_key = group.lowpoly_key;
+    if (!r.lowpoly_key.empty()) FindLowpoly(cache, r, &corrupt[2 * g + 1]);
   });
   for (const std::string& w : corrupt)
     if (!w.empty()) out.warnings.push_back(w);
   return refusals;
 }
 
-// The groups the cache does not hold, baked in parallel and stored. A (mesh, level) that several
-// groups bake is tessellated once for all of them, up front: a scene of many copies of one
-// object otherwise tessellates it once per group. A group the baker refuses (no extent, nothing
-// any axis sees) must not fail the render: it stays triangles, with the reason in refusals.
+// What a group the cache does not hold whole needs made: its SVO, its low-poly.
+bool NeedsBake(const GroupReport& r) {
+  return !r.cache_hit && !r.bake_failed;
+}
+bool NeedsLowpoly(const GroupReport& r) {
+  return !r.lowpoly_key.empty() && !r.lowpoly_cache_hit;
+}
+bool Missing(const GroupReport& r) {
+  return NeedsBake(r) || NeedsLowpoly(r);
+}
+// Whether the group merges its instances at its bake's levels: for the bake, or for a low-poly
+// whose triangles' levels are the same.
+bool MergesAtBakeLevels(const GroupReport& r, const GroupBake& g) {
+  return NeedsBake(r) || (NeedsLowpoly(r) && g.triangle_levels == g.levels);
+}
+
+// The groups the cache does not hold, baked (and their low-polys made) in parallel and stored. A
+// (mesh, level) that several groups bake is tessellated once for all of them, up front: a scene of
+// many copies of one object otherwise tessellates it once per group. A group the baker refuses (no
+// extent, nothing any axis sees) must not fail the render: it stays triangles, with the reason in
+// refusals.
 void BakeMisses(const Scene& scene, const BakePlan& plan, const std::vector<std::size_t>& misses,
                 const PrepareOptions& options, BakeCache& cache, baker::TextureCache& textures,
                 const std::function<void(const char*, double)>& report, PreparedScene& out,
@@ -139,6 +189,7 @@ void BakeMisses(const Scene& scene, const BakePlan& plan, const std::vector<std:
   };
   std::map<std::pair<int, int>, std::size_t> groups_using;
   for (std::size_t g : misses) {
+    if (!MergesAtBakeLevels(out.groups[g], plan.groups[g])) continue;
     std::set<std::pair<int, int>> used;
     for (std::size_t k = 0; k < plan.groups[g].items.size(); ++k)
       used.insert({instances[static_cast<std::size_t>(plan.groups[g].items[k])].mesh,
@@ -167,21 +218,41 @@ void BakeMisses(const Scene& scene, const BakePlan& plan, const std::vector<std:
     GroupReport& r = out.groups[g];
     const auto bake_start = Clock::now();
     std::map<std::pair<int, int>, baker::TriangleMesh> tessellated;  // this group's own
+    const auto own_mesh = [&](int mesh, int level) -> const baker::TriangleMesh& {
+      const auto key = std::pair(mesh, level);
+      auto own = tessellated.find(key);
+      if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
+      return own->second;
+    };
     std::set<std::size_t> used_shared;
-    baker::TriangleMesh merged =
-        MergeGroup(instances, group, [&](int mesh, int level) -> const baker::TriangleMesh& {
-          const auto key = std::pair(mesh, level);
-          if (const auto it = shared.find(key); it != shared.end()) {
-            used_shared.insert(it->second);
-            return shared_meshes[it->second];
-          }
-          auto own = tessellated.find(key);
-          if (own == tessellated.end()) own = tessellated.emplace(key, tessellate(key)).first;
-          return own->second;
-        });
+    baker::TriangleMesh merged;
+    if (MergesAtBakeLevels(r, group))
+      merged = MergeGroup(instances, group, [&](int mesh, int level) -> const baker::TriangleMesh& {
+        if (const auto it = shared.find({mesh, level}); it != shared.end()) {
+          used_shared.insert(it->second);
+          return shared_meshes[it->second];
+        }
+        return own_mesh(mesh, level);
+      });
+    // The low-poly stands in for the triangles the view would render, so it is simplified from
+    // them: a bake's coarser levels (half a voxel) would lose what the simplification keeps.
+    if (NeedsLowpoly(r)) {
+      if (group.triangle_levels == group.levels) {
+        MakeLowpoly(group, merged, cache, r);
+      } else {
+        GroupBake at_triangle_levels = group;
+        at_triangle_levels.levels = group.triangle_levels;
+        MakeLowpoly(group, MergeGroup(instances, at_triangle_levels, own_mesh), cache, r);
+      }
+    }
     tessellated.clear();
     for (const std::size_t i : used_shared)
       if (--shared_users[i] == 0) shared_meshes[i] = baker::TriangleMesh();
+    if (!NeedsBake(r)) {  // only the low-poly was missing
+      r.bake_s = Since(bake_start);
+      report("bake", static_cast<double>(++baked) / static_cast<double>(misses.size()));
+      return;
+    }
     GroupBakeResult result =
         BakeMergedGroup(scene, group, std::move(merged), options.max_svo_fraction, textures);
     if (result.outcome == GroupBakeOutcome::kSkipped) {
@@ -216,21 +287,27 @@ void WarnRefusals(const std::vector<std::string>& refusals, std::vector<std::str
                        " more groups the baker refused, rendered as triangles");
 }
 
-// The items that render as triangles: those the selection left, and the groups' where the SVO
-// failed, was skipped, or saves too little memory. Beyond the paper: an SVO must save memory to
-// replace triangles (PrepareOptions::max_svo_fraction; a low-poly object seen large bakes to
-// about as many bytes of voxels as it has of triangles). Such groups, unless forced by
-// "always", render as triangles after all.
-std::vector<int> TriangleItems(const LodSelection& selection, const PrepareOptions& options,
-                               PreparedScene& out) {
+// Each group's kind (ChooseGroupKind), and the items that render as triangles: those the
+// selection left, and the groups' where no LOD saves enough memory. Beyond the paper: a LOD must
+// save memory to replace triangles (PrepareOptions::max_svo_fraction; a low-poly object seen
+// large bakes to about as many bytes of voxels as it has of triangles). Such groups, unless
+// forced by "always", render as triangles after all.
+std::vector<int> ChooseGroupKinds(const LodSelection& selection, const PrepareOptions& options,
+                                  PreparedScene& out) {
   std::vector<int> triangle_items = selection.triangle_items;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
     GroupReport& r = out.groups[g];
-    const bool has_svo = !r.bake_failed && !r.bake_skipped;
-    if (has_svo) r.file_bytes = std::filesystem::file_size(r.file);
-    const double triangle_bytes = static_cast<double>(r.triangles_replaced * kTriangleBytes);
-    if (!has_svo || (!r.forced && static_cast<double>(r.file_bytes) >
-                                      options.max_svo_fraction * triangle_bytes)) {
+    GroupCandidates c;
+    if (!r.bake_failed && !r.bake_skipped) {
+      r.file_bytes = std::filesystem::file_size(r.file);
+      c.svo_bytes = r.file_bytes;
+    }
+    if (r.lowpoly_triangles > 0) c.lowpoly_bytes = r.lowpoly_triangles * kTriangleBytes;
+    c.triangle_bytes = r.triangles_replaced * kTriangleBytes;
+    c.max_svo_fraction = options.max_svo_fraction;
+    c.forced = r.forced;
+    r.kind = ChooseGroupKind(c);
+    if (r.kind == GroupKind::kTriangles) {
       r.kept_as_triangles = true;
       const auto& group_items = selection.groups[g].items;
       triangle_items.insert(triangle_items.end(), group_items.begin(), group_items.end());
@@ -315,11 +392,32 @@ void AddTriangleItems(const Scene& scene, const std::vector<Instance>& instances
   runtime_meshes.clear();
 }
 
+// The groups that render as their low-polys, read from the cache, in world space.
+void AddLowpolys(const Scene& scene, const BakePlan& plan, PreparedScene& out) {
+  int lowpoly_index = 0;
+  for (std::size_t g = 0; g < out.groups.size(); ++g) {
+    GroupReport& r = out.groups[g];
+    if (r.kind != GroupKind::kLowpoly) continue;
+    const baker::TriangleMesh low =
+        DecodeLowpoly(ReadLowpolyFile(r.lowpoly_file),
+                      GroupMaterials(scene, plan.instances, plan.groups[g]), r.lowpoly_file);
+    const RuntimeMesh rm = ToRuntimeMesh(low);
+    out.render->AddTriangles(rm.positions, rm.normals, low.triangles, low.triangle_materials,
+                             rm.materials, Transform::Identity(), rm.corner_uvs, rm.textures,
+                             lowpoly_index);
+    r.lowpoly_index = lowpoly_index++;
+    out.triangles += low.triangles.size();
+    out.lowpoly_triangles += low.triangles.size();
+    ++out.lowpoly_groups;
+    out.triangles_replaced += r.triangles_replaced;
+  }
+}
+
 // The groups that render as their SVOs, each file mapped.
 void AddSvos(PreparedScene& out) {
   int svo_index = 0;
   for (GroupReport& r : out.groups) {
-    if (r.kept_as_triangles) continue;
+    if (r.kind != GroupKind::kSvo) continue;
     out.render->AddSvo(runtime::SvoObject::Open(r.file), Transform::Identity());
     r.svo_index = svo_index++;
     out.triangles_replaced += r.triangles_replaced;
@@ -357,7 +455,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   if (cache) {
     refusals = LookUpGroups(plan, *cache, out);
     for (std::size_t g = 0; g < out.groups.size(); ++g)
-      if (!out.groups[g].cache_hit && !out.groups[g].bake_failed) misses.push_back(g);
+      if (Missing(out.groups[g])) misses.push_back(g);
     BakeMisses(scene, plan, misses, options, *cache, textures, report, out, refusals);
   }
   out.bakes_skipped = static_cast<std::size_t>(std::count_if(
@@ -366,7 +464,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   out.cache_hits = out.groups.size() - misses.size();
   out.bake_s = Since(start);
   WarnRefusals(refusals, out.warnings);
-  const std::vector<int> triangle_items = TriangleItems(plan.selection, options, out);
+  const std::vector<int> triangle_items = ChooseGroupKinds(plan.selection, options, out);
 
   // What is left renders as triangles, each (mesh, level) tessellated once.
   start = Clock::now();
@@ -377,6 +475,7 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   start = Clock::now();
   out.render = std::make_unique<runtime::RenderScene>();
   AddTriangleItems(scene, plan.instances, triangle_items, slots, out);
+  AddLowpolys(scene, plan, out);
   AddSvos(out);
   out.render->Commit();
   out.build_s = Since(start);

@@ -9,6 +9,7 @@
 #include "scene_internal.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/scene/bake_cache.h"
+#include "svolod/scene/lowpoly_group.h"
 
 namespace svolod::scene {
 
@@ -121,20 +122,45 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
       kRenderBytesPerInstance * static_cast<double>(triangle_items.size()));
 
   std::vector<std::uint64_t> bake_bytes;
+  std::uint64_t lowpoly_triangles = 0;
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
-    if (refused[g]) continue;
-    const std::filesystem::path file = cache_dir / (plan.groups[g].key + ".svo");
+    const GroupBake& group = plan.groups[g];
+    const std::filesystem::path file = cache_dir / (group.key + ".svo");
     std::error_code error;
     const auto cached = std::filesystem::file_size(file, error);
-    if (!error) {
-      e.svo_bytes += cached;
-      continue;
+    std::uint64_t svo_bytes = cached;
+    if (!refused[g] && error) {
+      const GroupBakeEstimate bake = EstimateGroupBake(scene, plan, g);
+      svo_bytes = bake.file_bytes;
+      bake_bytes.push_back(bake.bytes);
+      ++e.bakes;
     }
-    const GroupBakeEstimate bake = EstimateGroupBake(scene, plan, g);
-    e.svo_bytes += bake.file_bytes;
-    bake_bytes.push_back(bake.bytes);
-    ++e.bakes;
+    // The hybrid selection's choice as PrepareScene makes it, where the low-poly is cached;
+    // where it is not, the largest low-poly it could choose (one within the SVO's bytes and the
+    // memory fraction). A refused group has triangles counted already, and no low-poly instead.
+    GroupCandidates c;
+    if (!refused[g]) c.svo_bytes = svo_bytes;
+    c.triangle_bytes = group.triangles_replaced * kTriangleBytes;
+    c.max_svo_fraction = options.max_svo_fraction;
+    c.forced = group.forced;
+    std::uint64_t low = 0;
+    if (!group.lowpoly_key.empty() && !refused[g]) {
+      const auto info = PeekLowpoly(cache_dir / (group.lowpoly_key + ".lowpoly"));
+      low = info ? info->triangles
+                 : static_cast<std::uint64_t>(
+                       std::min(static_cast<double>(svo_bytes),
+                                options.max_svo_fraction * static_cast<double>(c.triangle_bytes)) /
+                       kTriangleBytes);
+      if (low > 0) c.lowpoly_bytes = low * kTriangleBytes;
+    }
+    if (ChooseGroupKind(c) == GroupKind::kLowpoly)
+      lowpoly_triangles += low;
+    else if (!refused[g])
+      e.svo_bytes += svo_bytes;
   }
+  e.triangles += lowpoly_triangles;
+  e.triangle_bytes +=
+      static_cast<std::uint64_t>(kRenderBytesPerTriangle * static_cast<double>(lowpoly_triangles));
   // The bakes run in parallel, one a core: the largest of them may be at their peaks together.
   const std::size_t cores =
       std::max<std::size_t>(oneapi::tbb::global_control::active_value(

@@ -70,6 +70,10 @@ struct Options {
 struct LodReport {
   bool scene = false;  // a scene file: everything below, not only groups
   std::size_t groups = 0, groups_kept_as_triangles = 0;
+  std::size_t groups_lowpoly = 0;  // of groups, the hybrid selection's low-polys
+  std::uint64_t lowpoly_triangles = 0;
+  bool hybrid = false;
+  double lowpoly_voxel_error = 0;
   std::uint64_t triangles_replaced = 0, triangles_rendered = 0, instances = 0;
   double lambda = 0, vmax = 0, offscreen_multiplier = 0, max_svo_fraction = 0;
   std::string cache_dir;
@@ -82,6 +86,10 @@ json LodJson(const LodReport& r) {
   if (!r.scene) return {{"groups", r.groups}, {"triangles_replaced", r.triangles_replaced}};
   return {{"groups", r.groups},
           {"groups_kept_as_triangles", r.groups_kept_as_triangles},
+          {"groups_lowpoly", r.groups_lowpoly},
+          {"lowpoly_triangles", r.lowpoly_triangles},
+          {"hybrid", r.hybrid},
+          {"lowpoly_voxel_error", r.lowpoly_voxel_error},
           {"triangles_replaced", r.triangles_replaced},
           {"triangles_rendered", r.triangles_rendered},
           {"instances", r.instances},
@@ -178,22 +186,29 @@ json CheckMemory(const scene::Scene& s, const scene::BakePlan& plan,
 json GroupsJson(const scene::PreparedScene& p) {
   json groups = json::array();
   for (const scene::GroupReport& g : p.groups)
-    groups.push_back({{"name", g.name},
-                      {"instances", g.instances},
-                      {"triangles_replaced", g.triangles_replaced},
-                      {"vres", g.vres},
-                      {"lambda", g.lambda},
-                      {"bake_vres", g.bake_vres},
-                      {"offscreen", g.offscreen},
-                      {"forced", g.forced},
-                      {"key", g.key},
-                      {"file", g.file.string()},
-                      {"file_bytes", g.file_bytes},
-                      {"cache_hit", g.cache_hit},
-                      {"kept_as_triangles", g.kept_as_triangles},
-                      {"bake_skipped", g.bake_skipped},
-                      {"bake_s", g.bake_s},
-                      {"colour_index", g.svo_index}});
+    groups.push_back(
+        {{"name", g.name},
+         {"instances", g.instances},
+         {"triangles_replaced", g.triangles_replaced},
+         {"vres", g.vres},
+         {"lambda", g.lambda},
+         {"bake_vres", g.bake_vres},
+         {"voxel_extent", g.voxel_extent},
+         {"offscreen", g.offscreen},
+         {"forced", g.forced},
+         {"key", g.key},
+         {"file", g.file.string()},
+         {"file_bytes", g.file_bytes},
+         {"cache_hit", g.cache_hit},
+         {"kept_as_triangles", g.kept_as_triangles},
+         {"kind", scene::GroupKindName(g.kind)},
+         {"lowpoly_file", g.lowpoly_file.string()},
+         {"lowpoly_cache_hit", g.lowpoly_cache_hit},
+         {"lowpoly_triangles", g.lowpoly_triangles},
+         {"lowpoly_error", g.lowpoly_error},
+         {"bake_skipped", g.bake_skipped},
+         {"bake_s", g.bake_s},
+         {"colour_index", g.kind == scene::GroupKind::kLowpoly ? g.lowpoly_index : g.svo_index}});
   return groups;
 }
 
@@ -232,12 +247,16 @@ Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runti
   out.scene = std::move(p.render);
   out.warnings = std::move(p.warnings);
   out.bake_s = p.bake_s;
-  const auto svos = static_cast<std::size_t>(
+  const auto lods = static_cast<std::size_t>(
       std::count_if(p.groups.begin(), p.groups.end(),
                     [](const scene::GroupReport& g) { return !g.kept_as_triangles; }));
   out.lod = {.scene = true,
-             .groups = svos,
-             .groups_kept_as_triangles = p.groups.size() - svos,
+             .groups = lods,
+             .groups_kept_as_triangles = p.groups.size() - lods,
+             .groups_lowpoly = p.lowpoly_groups,
+             .lowpoly_triangles = p.lowpoly_triangles,
+             .hybrid = prepare.hybrid,
+             .lowpoly_voxel_error = prepare.lowpoly_voxel_error,
              .triangles_replaced = p.triangles_replaced,
              .triangles_rendered = p.triangles,
              .instances = p.instances,
@@ -351,10 +370,11 @@ std::string ArgumentProblem(const Options& o, const runtime::RenderSettings& set
     return "--memory-budget must be a positive number of bytes (4G, 512M, ...), not '" +
            o.memory_budget + "'";
   }
-  if (!is_scene && (o.view.lambda || o.view.vmax || o.view.offscreen_multiplier ||
-                    !o.view.cache.empty() || !o.memory_budget.empty())) {
-    return "--lambda, --vmax, --offscreen-multiplier, --cache and --memory-budget need a scene "
-           "input";
+  if (!is_scene &&
+      (o.view.lambda || o.view.vmax || o.view.offscreen_multiplier || !o.view.cache.empty() ||
+       !o.memory_budget.empty() || o.view.hybrid || o.view.lowpoly_error)) {
+    return "--lambda, --vmax, --offscreen-multiplier, --cache, --memory-budget, --hybrid and "
+           "--lowpoly-error need a scene input";
   }
   args->env = *env;
   args->sun = *sun;
@@ -616,10 +636,10 @@ Command RegisterRender(CLI::App& app) {
         }
         if (is_scene)
           std::printf(
-              "lod: lambda %g, %zu group(s) replace %llu triangles (%llu rendered as "
-              "triangles); %zu baked, %zu from the cache, %zu not baked (no memory to save), "
-              "bake %.2f s\n",
-              loaded.lod.lambda, loaded.lod.groups,
+              "lod: lambda %g, %zu group(s) (%zu of them low-poly) replace %llu triangles (%llu "
+              "rendered as triangles); %zu baked, %zu from the cache, %zu not baked (no memory "
+              "to save), bake %.2f s\n",
+              loaded.lod.lambda, loaded.lod.groups, loaded.lod.groups_lowpoly,
               static_cast<unsigned long long>(loaded.lod.triangles_replaced),
               static_cast<unsigned long long>(loaded.lod.triangles_rendered),
               loaded.lod.cache_misses, loaded.lod.cache_hits, loaded.lod.bakes_skipped,

@@ -32,6 +32,13 @@ void AddSceneViewOptions(CLI::App& sub, SceneViewOptions& o) {
   sub.add_option("--max-svo-fraction", o.max_svo_fraction,
                  "a group renders as its SVO only when that takes at most this fraction of its "
                  "triangles' memory (default: the scene's, or 0.5; 1: only smaller)");
+  sub.add_flag("--hybrid", o.hybrid,
+               "a group may also render as a meshoptimizer low-poly of its triangles, where that "
+               "takes less memory than its SVO within --lowpoly-error (default: SVO or triangles, "
+               "as the paper's)");
+  sub.add_option("--lowpoly-error", o.lowpoly_error,
+                 "hybrid selection: a group's low-poly may deviate by this many of its voxel "
+                 "extents (meshoptimizer's error estimate; default 0.25)");
   sub.add_option("--cache", o.cache,
                  "bake cache directory (default $SVOLOD_CACHE, $XDG_CACHE_HOME/svolod or "
                  "~/.cache/svolod)");
@@ -47,10 +54,12 @@ std::string SceneViewProblem(const SceneViewOptions& o) {
   if (o.width <= 0 || o.height <= 0) return "--width and --height must be positive";
   if ((o.lambda && !(*o.lambda >= 0)) || (o.vmax && !(*o.vmax >= 1)) ||
       (o.offscreen_multiplier && !(*o.offscreen_multiplier >= 1)) ||
-      (o.max_svo_fraction && !(*o.max_svo_fraction > 0)))
+      (o.max_svo_fraction && !(*o.max_svo_fraction > 0)) ||
+      (o.lowpoly_error && !(*o.lowpoly_error > 0 && *o.lowpoly_error < 1e6)))
     return "--lambda must be >= 0, --vmax >= 1, --offscreen-multiplier >= 1, "
-           "--max-svo-fraction > 0";
+           "--max-svo-fraction > 0, --lowpoly-error > 0";
   if (o.vmax && !(*o.vmax <= 65536)) return "--vmax must be at most 65536 (as a scene's lod.vmax)";
+  if (o.lowpoly_error && !o.hybrid) return "--lowpoly-error needs --hybrid";
   if (!o.camera.empty() && !ParseFloats(o.camera, 10)) return "--camera needs ten numbers";
   format::Distribution d;
   if (!format::ParseDistribution(o.distribution, &d))
@@ -139,6 +148,8 @@ SceneView ResolveSceneView(const SceneViewOptions& o, scene::Scene& s, const std
   prepare.lod.vmax = o.vmax.value_or(s.lod.vmax);
   prepare.lod.offscreen_multiplier = o.offscreen_multiplier.value_or(s.lod.offscreen_multiplier);
   prepare.max_svo_fraction = o.max_svo_fraction.value_or(s.lod.max_svo_fraction);
+  prepare.hybrid = o.hybrid;
+  prepare.lowpoly_voxel_error = o.lowpoly_error.value_or(scene::kDefaultLowpolyVoxelError);
   prepare.cache_dir = o.cache;
   baker::ParseSamplingMode(o.sampling, &prepare.bake.sampling);           // checked by CLI11
   format::ParseDistribution(o.distribution, &prepare.bake.distribution);  // SceneViewProblem

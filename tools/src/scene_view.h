@@ -22,14 +22,16 @@ struct SceneViewOptions {
   int width = 640, height = 480;
   bool width_given = false, height_given = false;  // else a scene camera's own size wins
   std::optional<double> lambda, offscreen_multiplier, vmax, max_svo_fraction;
+  bool hybrid = false;
+  std::optional<double> lowpoly_error;  // PrepareOptions::lowpoly_voxel_error
   std::string cache;
   std::string distribution = "vmf";
   std::string sampling = "first-hit";
 };
 
 // Adds --width --height --camera --camera-node --aperture --focus-distance --lambda
-// --offscreen-multiplier --vmax --max-svo-fraction --cache --distribution --sampling. `o` must
-// outlive the parse.
+// --offscreen-multiplier --vmax --max-svo-fraction --hybrid --lowpoly-error --cache
+// --distribution --sampling. `o` must outlive the parse.
 void AddSceneViewOptions(CLI::App& sub, SceneViewOptions& o);
 
 // What is wrong with the values (one line naming the options), or empty.

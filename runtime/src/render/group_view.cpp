@@ -7,6 +7,10 @@
 
 namespace svolod::runtime {
 
+namespace {
+constexpr int kStripePixels = 3;  // the low-poly hatching's stripe width
+}  // namespace
+
 Vec3f GroupColour(int index) {
   // Hues 137.5 degrees apart never repeat and stay apart for neighbours; value and saturation
   // kept high so no group reads as the grey of the triangles.
@@ -60,7 +64,14 @@ Image RenderGroupView(const RenderScene& scene, const Camera& camera, int width,
           continue;
         }
         const float shade = 0.25f + 0.75f * std::abs(Dot(hit->n_geom, ray.direction));
-        sum += (hit->svo ? GroupColour(hit->svo_index) : Vec3f{0.55f, 0.55f, 0.55f}) * shade;
+        Vec3f colour{0.55f, 0.55f, 0.55f};
+        if (hit->svo) {
+          colour = GroupColour(hit->svo_index);
+        } else if (hit->lowpoly_index >= 0) {
+          const bool stripe = ((px + py) / kStripePixels) % 2 != 0;
+          colour = GroupColour(hit->lowpoly_index) * (stripe ? 0.3f : 1.0f);
+        }
+        sum += colour * shade;
       }
       float* out = &image.rgb[3 * (static_cast<std::size_t>(py) * width + px)];
       const float inv = 1.0f / static_cast<float>(n * n);

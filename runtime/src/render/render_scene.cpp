@@ -73,6 +73,7 @@ struct TriangleGeometry {
   std::vector<Vec2f> corner_uvs;
   std::vector<float> uv_per_world;
   std::vector<MaterialTextureIds> material_textures;
+  int lowpoly_index = -1;
 
   std::size_t MaterialOf(std::uint32_t triangle) const {
     const std::uint32_t m = triangle_materials.empty() ? 0 : triangle_materials[triangle];
@@ -421,7 +422,7 @@ void RenderScene::AddTriangles(std::span<const Vec3f> positions, std::span<const
                                std::span<const std::uint32_t> triangle_materials,
                                std::span<const DisneyMaterial> materials, const Transform& to_world,
                                std::span<const Vec2f> corner_uvs,
-                               std::span<const DisneyTextures> textures) {
+                               std::span<const DisneyTextures> textures, int lowpoly_index) {
   unsigned id = 0;
   const float* v = NewTriangleGeometry(impl_->device, impl_->scene, positions, triangles, to_world,
                                        impl_->NextCoverage(materials, false), &id);
@@ -430,6 +431,7 @@ void RenderScene::AddTriangles(std::span<const Vec3f> positions, std::span<const
   TriangleGeometry t =
       impl_->MakeGeometry(positions, normals, triangles, triangle_materials, materials, to_world,
                           corner_uvs, textures, /*with_emitters=*/true);
+  t.lowpoly_index = lowpoly_index;
   impl_->triangles += triangles.size();
   impl_->triangle_geometries.push_back(std::move(t));
   impl_->Register(id, GeometryKind::kTriangles,
@@ -607,6 +609,7 @@ std::optional<SceneHit> RenderScene::Intersect(const SceneRay& ray) const {
   const Vec3f ng_world = shared ? inst->to_world.CofactorTimes(ng) : ng;
   h.n_geom = shared ? Normalize(ng_world) : ng;
   h.n_shade = h.n_geom;
+  h.lowpoly_index = g.lowpoly_index;
   const auto& tri = g.triangles[rh.hit.primID];
   if (!g.normals.empty()) {
     const float u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;

@@ -1,6 +1,7 @@
 // The diagnostic view of the middle rows of the paper's Figures 6 and 8: every SVO in its own
-// colour, triangle geometry in grey, shaded by the cosine to the eye so that shapes read. It
-// shows which groups the LOD selection made and what stayed triangles.
+// colour, every low-poly of the hybrid selection in its own colour hatched with dark diagonal
+// stripes, triangle geometry in grey, shaded by the cosine to the eye so that shapes read. It
+// shows which groups the LOD selection made, as which kind, and what stayed triangles.
 #pragma once
 
 #include "svolod/runtime/path_tracer.h"

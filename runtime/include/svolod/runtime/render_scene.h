@@ -34,7 +34,8 @@ struct SceneHit {
   Vec3f n_shade;  // triangles: interpolated normal; SVOs: n_geom (sample the distribution)
   DisneyMaterial material;
   bool svo = false;
-  int svo_index = -1;  // SVO hits: which AddSvo call (0, 1, ...) the hit belongs to
+  int svo_index = -1;      // SVO hits: which AddSvo call (0, 1, ...) the hit belongs to
+  int lowpoly_index = -1;  // triangle hits: AddTriangles' lowpoly_index (the group view's tag)
   // SVO hits: the normal distribution to draw n_shade from, and the offset rule inputs.
   format::Distribution distribution = format::Distribution::kVmf;
   std::array<float, 6> normal_params{};
@@ -78,12 +79,13 @@ class RenderScene {
   // hit's interpolated UV, filtered over the ray cone's footprint, in the order the baker applies
   // them (base_color, metallic_roughness, roughness, metallic), and clamps the results to [0, 1].
   // Files that cannot be read, and failed lookups, keep the material's constants.
+  // lowpoly_index, when not -1, tags the triangles as a LOD group's low-poly (SceneHit).
   void AddTriangles(std::span<const Vec3f> positions, std::span<const Vec3f> normals,
                     std::span<const std::array<std::uint32_t, 3>> triangles,
                     std::span<const std::uint32_t> triangle_materials,
                     std::span<const DisneyMaterial> materials, const Transform& to_world,
                     std::span<const Vec2f> corner_uvs = {},
-                    std::span<const DisneyTextures> textures = {});
+                    std::span<const DisneyTextures> textures = {}, int lowpoly_index = -1);
   // A triangle mesh in object space that several instances share (Embree instancing: one BVH
   // for all of them). Same arguments as AddTriangles less the transform; returns the handle for
   // AddTriangleInstance. Emissive materials do not join the light list here: meshes that emit

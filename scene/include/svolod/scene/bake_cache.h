@@ -26,6 +26,9 @@ class BakeCache {
   explicit BakeCache(std::filesystem::path dir);
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path PathFor(const std::string& key) const;
+  // A group's low-poly (lowpoly_group.h): <dir>/<key>.lowpoly, written atomically by Store's
+  // rule, checked whole (CheckLowpoly) when read.
+  std::filesystem::path LowpolyPathFor(const std::string& key) const;
   // The file for `key` when it is there and verified: every checksum, link and record value
   // (format::SvoFile::Verify), so a corrupt entry is never rendered. Verification is recorded
   // beside the entry (<key>.verified: its size, modification time and section checksums), and a
@@ -50,8 +53,8 @@ class BakeCache {
 
 // svolod cache clean: what a long-lived cache (a farm's store, a workstation's ~/.cache) needs
 // besides lazy re-baking. Only the cache's own files are touched (<32 hex digits>.svo, their
-// .verified records, and WriteFileAtomically's temporaries); anything else in the directory is
-// left alone.
+// .verified records, <32 hex digits>.lowpoly, and WriteFileAtomically's temporaries); anything
+// else in the directory is left alone.
 struct CacheCleanOptions {
   bool verify = false;  // verify every entry as a hit would, and remove the corrupt ones
   std::uint64_t max_bytes = UINT64_MAX;  // then evict the least recently used beyond this

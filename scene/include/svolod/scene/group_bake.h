@@ -23,12 +23,18 @@ struct GroupBake {
   std::vector<int> items;  // indices into BakePlan::instances
   // Each item's level in the bake: half a voxel, never finer than its triangles' in this view.
   std::vector<int> levels;
+  std::vector<int> triangle_levels;      // each item's as triangles in this view (TriangleLevel)
   baker::MeshBakeOptions bake;           // vres: the group's bake_vres
   std::string key;                       // the content address, GroupKey
   std::uint64_t triangles_replaced = 0;  // what the group's triangles cost at the view's level
   std::uint64_t triangles_baked = 0;     // what the bake merges, at `levels`
   double vres = 0, lambda = 0;
+  double voxel_extent = 0;  // world units: the group box's extent over bake.vres
   bool offscreen = false, forced = false;
+  // Hybrid selection (lowpoly_group.h), when on and the group is not forced: the low-poly's
+  // error bound (world units) and content address; else 0 and empty.
+  double lowpoly_target_error = 0;
+  std::string lowpoly_key;
 };
 
 struct BakePlan {

@@ -17,6 +17,7 @@
 #include "svolod/runtime/disney_brdf.h"
 #include "svolod/runtime/render_scene.h"
 #include "svolod/scene/lod_selection.h"
+#include "svolod/scene/lowpoly_group.h"
 #include "svolod/scene/scene.h"
 
 namespace svolod::scene {
@@ -37,6 +38,13 @@ struct PrepareOptions {
   // group buys little memory for its LOD error and is slower to trace than its few triangles.
   // 1: only an SVO larger than its triangles is refused; infinity: the paper's selection.
   double max_svo_fraction = kDefaultMaxSvoFraction;
+  // Hybrid selection (lowpoly_group.h): a group may also render as a low-poly of its triangles
+  // whose meshoptimizer error is at most lowpoly_voxel_error of its voxel extent, when that takes
+  // less memory than its SVO. Off (the default): the paper's choice of SVO or triangles. Opt-in
+  // because meshoptimizer's estimate does not tell which of the two is more accurate (README,
+  // "Hybrid selection").
+  bool hybrid = false;
+  double lowpoly_voxel_error = kDefaultLowpolyVoxelError;
 };
 
 struct GroupReport {
@@ -45,6 +53,7 @@ struct GroupReport {
   std::uint64_t triangles_replaced = 0;
   double vres = 0, lambda = 0;
   std::uint32_t bake_vres = 0;
+  double voxel_extent = 0;  // GroupBake::voxel_extent
   bool offscreen = false, forced = false;
   std::string key;  // content address
   std::filesystem::path file;
@@ -54,16 +63,26 @@ struct GroupReport {
   bool bake_failed = false;        // the bake refused the group (a warning says why), now or
                                    // before (BakeCache::FindRefusal)
   bool bake_skipped = false;       // not baked: even its fewest voxels outweigh its triangles
-  bool kept_as_triangles = false;  // failed, skipped, or its SVO was larger than its triangles
-  int svo_index = -1;              // SceneHit::svo_index of its hits; -1 when kept as triangles
+  bool kept_as_triangles = false;  // kind kTriangles: no LOD saved enough memory
+  int svo_index = -1;              // SceneHit::svo_index of its hits; -1 unless an SVO
+  // Hybrid selection: what it renders as, and its low-poly (when hybrid selection is on).
+  GroupKind kind = GroupKind::kTriangles;
+  std::string lowpoly_key;
+  std::filesystem::path lowpoly_file;  // empty: none
+  bool lowpoly_cache_hit = false;
+  std::uint64_t lowpoly_triangles = 0;
+  double lowpoly_error = 0;  // meshoptimizer's estimate, world units
+  int lowpoly_index = -1;    // SceneHit::lowpoly_index of its hits; -1 unless a low-poly
 };
 
 struct PreparedScene {
   std::unique_ptr<runtime::RenderScene> render;
   std::vector<GroupReport> groups;
   std::size_t instances = 0;
-  std::uint64_t triangles = 0;                   // rendered as triangles
-  std::uint64_t triangles_replaced = 0;          // by the groups' SVOs (kept_as_triangles excluded)
+  std::uint64_t triangles = 0;                   // rendered as triangles, low-poly ones included
+  std::uint64_t triangles_replaced = 0;          // by the groups' LODs (kept_as_triangles excluded)
+  std::size_t lowpoly_groups = 0;                // of the groups, those rendered as low-poly
+  std::uint64_t lowpoly_triangles = 0;           // their triangles
   std::size_t cache_hits = 0, cache_misses = 0;  // misses: the groups baked
   std::size_t bakes_skipped = 0;                 // groups not baked (GroupReport::bake_skipped)
   double select_s = 0, bake_s = 0, tessellate_s = 0, build_s = 0;  // wall-clock per stage

@@ -70,6 +70,8 @@ struct NamedCamera {
 
 // The default of PrepareOptions::max_svo_fraction, and so of a scene's lod.max_svo_fraction.
 inline constexpr double kDefaultMaxSvoFraction = 0.5;
+// PrepareOptions::lowpoly_voxel_error's default, calibrated against `svolod bench`.
+inline constexpr double kDefaultLowpolyVoxelError = 0.25;
 
 struct LodDefaults {
   double lambda = 1, vmax = 256, offscreen_multiplier = 4;
