@@ -15,6 +15,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,7 @@ struct BenchPlan {
   int spp = 0;
   std::vector<double> lowpoly_ratios;
   bool all_distributions = false;
+  std::vector<std::string> lod_options;  // --hybrid, --lowpoly-error: the lod rows' and city's
 };
 
 // Runs `svolod ARGS` with its stderr appended to `log` and its stdout to `out` (or `log` too);
@@ -177,9 +179,8 @@ class AssetBench {
       Svo("svo_vmf_allhits", {"--vres", std::to_string(vres), "--sampling", "all-hits"});
     }
     // The low-poly of the LOD's memory: what the user would have instead of it.
-    const std::uint64_t bytes = lod && lod->svo_bytes > 0 ? lod->memory_bytes
-                                : svo                     ? svo->memory_bytes
-                                                          : 0;
+    const bool replaced = lod && (lod->kind == "svo" || lod->kind == "lowpoly");
+    const std::uint64_t bytes = replaced ? lod->memory_bytes : svo ? svo->memory_bytes : 0;
     if (bytes > 0) Lowpoly("lowpoly", {"--bytes", std::to_string(bytes)});
     for (const double ratio : plan_.lowpoly_ratios) {
       char name[32];
@@ -351,16 +352,21 @@ class AssetBench {
   const BenchRow* Lod() {
     // The asset as a one-node scene, svolod's own selection at lambda 1.
     const std::filesystem::path scene = dir_ / "scene.json";
-    const json j = {
-        {"svolod_scene", 1},
-        {"meshes",
-         {{{"name", asset_.name}, {"path", std::filesystem::absolute(asset_.mesh).string()}}}},
-        {"nodes", {{{"name", asset_.name}, {"mesh", asset_.name}}}}};
+    // Its triangles never finer than the reference's (the scene's own level rule picks by the
+    // median edge, the mesh input's by the cage): the LOD stands in for the reference's surface,
+    // as the SVO rows' --max-subdiv and the low-poly's --subdiv make theirs.
+    const json j = {{"svolod_scene", 1},
+                    {"meshes",
+                     {{{"name", asset_.name},
+                       {"path", std::filesystem::absolute(asset_.mesh).string()},
+                       {"max_subdiv", subdiv_level_}}}},
+                    {"nodes", {{{"name", asset_.name}, {"mesh", asset_.name}}}}};
     std::ofstream(scene) << j.dump(2);
     std::vector<std::string> args = RenderArgs(scene, "lod", 0);
     // A cache of its own, emptied first: the bake time is a cold bake's.
     std::filesystem::remove_all(dir_ / "cache");
     args.insert(args.end(), {"--lambda", "1", "--cache", (dir_ / "cache").string()});
+    args.insert(args.end(), plan_.lod_options.begin(), plan_.lod_options.end());
     BenchRow row = NewRow("lod");
     const BenchRow* r = Render(row, args);
     Advance("lod");
@@ -370,8 +376,10 @@ class AssetBench {
     back.bake_s = Member(Member(stats, "lod"), "time").value("bake_s", 0.0);
     const json& lod = Member(stats, "lod");
     if (const auto groups = lod.find("group_list"); groups != lod.end() && groups->is_array())
-      for (const json& g : *groups)  // Eq. 1-2's vres, also where the group stayed triangles
+      for (const json& g : *groups) {  // Eq. 1-2's vres, also where the group stayed triangles
         back.vres = std::max(back.vres, g.value("bake_vres", 0u));
+        back.kind = g.value("kind", "");
+      }
     return &back;
   }
 
@@ -474,6 +482,7 @@ std::vector<Table1Row> PaperTable1(const BenchAsset& asset, const std::filesyste
 // The paper's Table 2: the example city rendered at lambda 0 (seeds 0 and 1: the reference and
 // the noise floor) and at each lambda from a cold cache, each against lambda 0.
 std::vector<Table2Row> PaperTable2(const std::filesystem::path& out, bool quick,
+                                   const std::vector<std::string>& lod_options,
                                    std::string* setup) {
   const std::filesystem::path dir = out / "runs" / "table2";
   std::filesystem::remove_all(dir);
@@ -487,11 +496,17 @@ std::vector<Table2Row> PaperTable2(const std::filesystem::path& out, bool quick,
            width + "x" + height + ", " + spp + " spp";
   if (RunSelf(city, log) != 0) return {};
   const auto render = [&](const std::string& lambda, const std::string& name, int seed) {
-    return RunSelf({"render", (dir / "city" / "city.json").string(), "-o",
-                    (dir / (name + ".exr")).string(), "--lambda", lambda, "--width", width,
-                    "--height", height, "--spp", spp, "--seed", std::to_string(seed), "--cache",
-                    (dir / "cache").string(), "--stats-json", (dir / (name + ".json")).string()},
-                   log) == 0;
+    std::vector<std::string> args = {"render",       (dir / "city" / "city.json").string(),
+                                     "-o",           (dir / (name + ".exr")).string(),
+                                     "--lambda",     lambda,
+                                     "--width",      width,
+                                     "--height",     height,
+                                     "--spp",        spp,
+                                     "--seed",       std::to_string(seed),
+                                     "--cache",      (dir / "cache").string(),
+                                     "--stats-json", (dir / (name + ".json")).string()};
+    args.insert(args.end(), lod_options.begin(), lod_options.end());
+    return RunSelf(args, log) == 0;
   };
   if (!render("0", "lambda0", 0) || !render("0", "lambda0_seed1", 1)) return {};
   const runtime::Image reference = ReadLinearImage(dir / "lambda0.exr");
@@ -539,7 +554,8 @@ Command RegisterBench(CLI::App& app) {
   struct Options {
     std::string out, data = "../shared/data";
     std::vector<std::string> assets;
-    bool quick = false;
+    bool quick = false, hybrid = false;
+    std::optional<double> lowpoly_error;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -550,6 +566,11 @@ Command RegisterBench(CLI::App& app) {
   sub->add_option("--data", o->data,
                   "a folder of shared meshes added to the built-in set when present (default "
                   "../shared/data)");
+  sub->add_flag("--hybrid", o->hybrid,
+                "svolod's LOD and the city with the hybrid selection (render --hybrid)");
+  sub->add_option("--lowpoly-error", o->lowpoly_error,
+                  "with --hybrid: render --lowpoly-error VOXELS")
+      ->check(CLI::PositiveNumber);
   return {
       sub, [o]() -> int {
         const std::filesystem::path out = o->out;
@@ -563,6 +584,10 @@ Command RegisterBench(CLI::App& app) {
         plan.spp = o->quick ? 16 : 64;
         plan.all_distributions = !o->quick;
         plan.lowpoly_ratios = o->quick ? std::vector<double>{0.01} : std::vector<double>{0.1, 0.01};
+        if (o->hybrid) plan.lod_options.push_back("--hybrid");
+        if (o->hybrid && o->lowpoly_error)
+          plan.lod_options.insert(plan.lod_options.end(),
+                                  {"--lowpoly-error", std::to_string(*o->lowpoly_error)});
         std::vector<BenchAsset> assets;
         for (const std::string& a : o->assets) {
           if (!std::filesystem::is_regular_file(a)) {
@@ -609,7 +634,7 @@ Command RegisterBench(CLI::App& app) {
         tables.table1 = PaperTable1(assets.front(), out);
         tables.table1_asset = assets.front().name;
         bar.Update("table 2", 1);
-        tables.table2 = PaperTable2(out, o->quick, &tables.table2_setup);
+        tables.table2 = PaperTable2(out, o->quick, plan.lod_options, &tables.table2_setup);
         bar.Finish();
         WriteBenchReport(out, rows, tables, plan.spp);
         std::printf("bench: %zu rows in %s (results.csv, report.md)\n", rows.size(),

@@ -23,15 +23,15 @@ std::string Format(const char* format, auto... values) {
 std::string Csv(const std::deque<BenchRow>& rows) {
   std::string out =
       "asset,size_px,method,memory_bytes,lod_error,lod_error_object,rmse,noise_floor,render_s,"
-      "bake_s,triangle_bytes,svo_bytes,rmse_object,noise_floor_object,object_pixels,vres\n";
+      "bake_s,triangle_bytes,svo_bytes,rmse_object,noise_floor_object,object_pixels,vres,kind\n";
   for (const BenchRow& r : rows)
-    out += Format("%s,%d,%s,%llu,%.6f,%.6f,%.6f,%.6f,%.4f,%.3f,%llu,%llu,%.6f,%.6f,%zu,%u\n",
+    out += Format("%s,%d,%s,%llu,%.6f,%.6f,%.6f,%.6f,%.4f,%.3f,%llu,%llu,%.6f,%.6f,%zu,%u,%s\n",
                   r.asset.c_str(), r.size_px, r.method.c_str(),
                   static_cast<unsigned long long>(r.memory_bytes), r.lod_error, r.lod_error_object,
                   r.rmse, r.noise_floor, r.render_s, r.bake_s,
                   static_cast<unsigned long long>(r.triangle_bytes),
                   static_cast<unsigned long long>(r.svo_bytes), r.rmse_object, r.noise_floor_object,
-                  r.object_pixels, r.vres);
+                  r.object_pixels, r.vres, r.kind.c_str());
   return out;
 }
 
@@ -42,24 +42,39 @@ const BenchRow* Find(const std::deque<BenchRow>& rows, const std::string& asset,
   return nullptr;
 }
 
-// Per asset and size: svolod's LOD (or, where it kept triangles, the SVO at Eq. 1-2's vres)
-// against the low-poly of the same memory, on the asset's own pixels.
+// svolod's row for an asset and size: its LOD where that replaced the triangles (as an SVO or a
+// low-poly), else (keeping the full triangles does not count) the SVO at Eq. 1-2's vres.
+const BenchRow* SvolodRow(const std::deque<BenchRow>& rows, const std::string& asset, int size) {
+  const BenchRow* lod = Find(rows, asset, size, "lod");
+  return lod && (lod->kind == "svo" || lod->kind == "lowpoly") ? lod
+                                                               : Find(rows, asset, size, "svo_vmf");
+}
+
+// Per asset and size: svolod's row against the low-poly of the same memory, on the asset's own
+// pixels; and the geometric means of the error and render time ratios over 32-128 px, the
+// sizes the LOD's targets are set at (0 errors left out, ratios over 100 counted as 100).
 std::string VerdictTable(const std::deque<BenchRow>& rows) {
   std::string out =
       "| asset | px | svolod | memory KiB | LOD error (object) | low-poly LOD error | error ratio "
       "| render time ratio | wins |\n| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | --- "
       "|\n";
+  double log_error = 0, log_time = 0;
+  int cells = 0;
   std::vector<std::pair<std::string, int>> keys;
   for (const BenchRow& r : rows)
     if (std::find(keys.begin(), keys.end(), std::pair(r.asset, r.size_px)) == keys.end())
       keys.emplace_back(r.asset, r.size_px);
   for (const auto& [asset, size] : keys) {
-    const BenchRow* lod = Find(rows, asset, size, "lod");
-    const BenchRow* svo = lod && lod->svo_bytes > 0 ? lod : Find(rows, asset, size, "svo_vmf");
+    const BenchRow* svo = SvolodRow(rows, asset, size);
     const BenchRow* low = Find(rows, asset, size, "lowpoly");
     if (!svo || !low) continue;
     const double error_ratio = svo->lod_error_object / std::max(low->lod_error_object, 1e-6);
     const double time_ratio = svo->render_s / std::max(low->render_s, 1e-6);
+    if (size <= 128 && svo->lod_error_object > 0) {
+      log_error += std::log(std::min(error_ratio, 100.0));
+      log_time += std::log(time_ratio);
+      ++cells;
+    }
     const char* wins = error_ratio < 1 && time_ratio <= 1 ? "svolod"
                        : error_ratio < 1                  ? "svolod on error, low-poly on time"
                        : time_ratio <= 1                  ? "low-poly on error, svolod on time"
@@ -67,10 +82,16 @@ std::string VerdictTable(const std::deque<BenchRow>& rows) {
     // Past 100x the low-poly sits at the noise floor (often the full mesh itself, when the
     // LOD's memory holds all of it): the ratio only says "far worse".
     const std::string ratio = error_ratio > 100 ? ">100x" : Format("%.2fx", error_ratio);
+    const std::string method = svo->method == "lod" ? "lod (" + svo->kind + ")" : svo->method;
     out += Format("| %s | %d | %s | %.1f | %.4f | %.4f | %s | %.2fx | %s |\n", asset.c_str(), size,
-                  svo->method.c_str(), static_cast<double>(svo->memory_bytes) / 1024,
+                  method.c_str(), static_cast<double>(svo->memory_bytes) / 1024,
                   svo->lod_error_object, low->lod_error_object, ratio.c_str(), time_ratio, wins);
   }
+  if (cells > 0)
+    out += Format(
+        "\nGeometric mean over the %d cells of 32-128 px: error ratio %.2fx, render time "
+        "ratio %.2fx.\n",
+        cells, std::exp(log_error / cells), std::exp(log_time / cells));
   return out;
 }
 
@@ -285,7 +306,8 @@ void WriteBenchReport(const std::filesystem::path& dir, const std::deque<BenchRo
       "and the reference's) taken out in quadrature, over the asset's own "
       "pixels (and whatever a method adds around them). Memory is what render reports "
       "(triangle_bytes + svo_bytes); `lowpoly` has the memory of `lod` (or of `svo_vmf` where "
-      "the LOD kept triangles).\n\n";
+      "the LOD kept the full triangles). `lod (svo)` and `lod (lowpoly)` say what the hybrid "
+      "selection rendered the asset as.\n\n";
   md += "## Who wins at equal memory\n\n" + VerdictTable(rows) + "\n";
   md +=
       "error ratio: svolod's LOD error over the low-poly's (below 1: svolod is more accurate); "

@@ -27,6 +27,8 @@ struct BenchRow {
   std::size_t object_pixels = 0;
   double render_s = 0, bake_s = 0;
   std::uint32_t vres = 0;
+  // The lod row: what its group rendered as (svo, lowpoly or triangles; GroupKindName).
+  std::string kind;
 };
 
 // The paper's Table 1 with our figures: bytes by component of a 64^3 bake, per distribution.
