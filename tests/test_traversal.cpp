@@ -256,6 +256,46 @@ Ray MakeRay(const double o[3], const double d[3], float tmin = 0, float tmax = 1
   return r;
 }
 
+// The nearest of the subtrees' hits against the whole tree's, for each ray as it is and as a cone
+// (a width and spread that stop the footprint at every level, above the subtrees' too): the
+// same hit, up to the last bits of t where a subtree's box and the descent's spans round apart,
+// and the same answer to Occluded. Returns the rays that differ.
+int SubtreeMismatches(const SvoObject& svo, const std::vector<Ray>& rays, double size,
+                      std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  int mismatches = 0;
+  EXPECT_GE(svo.subtree_count(), 1u);
+  for (Ray ray : rays) {
+    for (const bool cone : {false, true}) {
+      if (cone) {
+        ray.width = static_cast<float>(size) * 0.05f * u(rng);
+        ray.spread = 0.3f * u(rng) * u(rng);
+      }
+      const auto whole = svo.Intersect(ray);
+      std::optional<RayHit> nearest;
+      bool occluded = false;
+      for (std::size_t s = 0; s < svo.subtree_count(); ++s) {
+        Ray clipped = ray;
+        if (nearest) clipped.tmax = nearest->t;  // as Embree narrows tfar
+        if (const auto hit = svo.IntersectSubtree(s, clipped);
+            hit && (!nearest || hit->t < nearest->t))
+          nearest = hit;
+        occluded = occluded || svo.OccludedSubtree(s, ray);
+      }
+      const bool same =
+          whole.has_value() == nearest.has_value() &&
+          (!whole || std::abs(whole->t - nearest->t) <= 1e-5f * static_cast<float>(size)) &&
+          occluded == svo.Occluded(ray);
+      if (!same && mismatches++ < 3)
+        ADD_FAILURE() << "subtrees differ" << (cone ? " (cone)" : "") << ": " << Describe(ray)
+                      << " whole " << (whole ? whole->t : -1) << " subtrees "
+                      << (nearest ? nearest->t : -1);
+    }
+  }
+  return mismatches;
+}
+
 // Random and exact rays against one file; `root` and `size` are its root cube.
 int CheckFile(const std::filesystem::path& path, const std::string& name, int random_rays,
               int exact_rays, std::uint64_t seed) {
@@ -372,6 +412,7 @@ int CheckFile(const std::filesystem::path& path, const std::string& name, int ra
     packet_mismatches += !same || flags[i] != single.has_value();
   }
   EXPECT_EQ(packet_mismatches, 0) << name;
+  EXPECT_EQ(SubtreeMismatches(c.svo, c.all, size, seed), 0) << name;
   return c.failures;
 }
 
@@ -437,6 +478,27 @@ std::vector<TestFile>* Traversal::files_ = new std::vector<TestFile>();
 TEST_F(Traversal, RandomRaysMatchBruteForce) {
   std::uint64_t seed = 100;
   for (const TestFile& f : *files_) EXPECT_EQ(CheckFile(f.path, f.name, 4000, 0, seed++), 0);
+}
+
+// A bake deep enough for subtrees two levels down (each with ancestors a cone may stop at):
+// against the whole tree, rays from outside and inside, as they are and as cones.
+TEST(TraversalSubtrees, DeepSubtreesGiveTheWholeTreesHits) {
+  test_support::TempDir dir;
+  const auto svo = SvoObject::Open(
+      Bake(test_support::UvSphere(1, 96, 192), 7, -1.25f, 2.5f, dir.path() / "sphere7.svo"));
+  EXPECT_GE(svo->subtree_count(), 32u);  // level 2: two ancestors each
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(-1.25, 1.25);
+  std::vector<Ray> rays;
+  for (int i = 0; i < 3000; ++i) {
+    double o[3], d[3], l = 0;
+    for (int a = 0; a < 3; ++a) d[a] = g(rng), l += d[a] * d[a];
+    for (double& x : d) x /= std::sqrt(l);
+    for (int a = 0; a < 3; ++a) o[a] = i % 2 ? u(rng) : u(rng) - 4 * d[a];  // inside, outside
+    rays.push_back(MakeRay(o, d));
+  }
+  EXPECT_EQ(SubtreeMismatches(*svo, rays, 2.5, 8), 0);
 }
 
 // Rays exactly through voxel corners and edges and along shared faces. The traversal visits

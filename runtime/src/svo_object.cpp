@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -27,6 +28,33 @@ constexpr std::array<std::uint8_t, 256> kPopCount = [] {
   for (unsigned i = 0; i < 256; ++i) t[i] = static_cast<std::uint8_t>(std::popcount(i));
   return t;
 }();
+
+// A node's integer coordinates at its level (the low bit is its octant in its parent), packed
+// kCellBits to an axis so that a child's is one shift and one or: (cell << 1) |
+// kOctantCell[octant], as a coordinate below 2^kMaxDepth never carries into the next axis.
+constexpr unsigned kCellBits = 21;
+static_assert(3 * kCellBits <= 64 && format::kMaxDepth < kCellBits);
+constexpr std::uint64_t kOctantCell[8] = {0,
+                                          1,
+                                          1ull << kCellBits,
+                                          1 | 1ull << kCellBits,
+                                          1ull << 2 * kCellBits,
+                                          1 | 1ull << 2 * kCellBits,
+                                          1ull << kCellBits | 1ull << 2 * kCellBits,
+                                          1 | 1ull << kCellBits | 1ull << 2 * kCellBits};
+constexpr std::uint32_t CellCoordinate(std::uint64_t cell, int axis) {
+  return static_cast<std::uint32_t>(cell >> kCellBits * axis & ((1u << kCellBits) - 1));
+}
+
+// How many subtrees an object gives RenderScene's BVH (SvoObject::subtree_count): their level
+// is the deepest with at most one node per kVoxelsPerSubtree voxels, and at most kMaxSubtrees;
+// below kMinVoxelsForSubtrees voxels, the root alone. Embree's BVH over them is counted in the
+// scene's memory: about 1.1 KB once there are several, then about 100 B each, against the
+// file's 10 B a voxel. So an object of 4,096 voxels (some 40 KB) pays under 3%, and a scene of
+// thousands of small far groups keeps one primitive for each.
+constexpr std::uint64_t kVoxelsPerSubtree = 512;
+constexpr std::uint64_t kMinVoxelsForSubtrees = 4096;
+constexpr std::uint64_t kMaxSubtrees = 512;
 
 // kMirrored[mirror][mask]: the child mask renumbered from octants to i = octant ^ mirror.
 constexpr std::array<std::array<std::uint8_t, 256>, 8> kMirrored = [] {
@@ -64,6 +92,38 @@ struct SvoObject::Impl {
       size[l] = static_cast<double>(h.root_size) / (1u << l);
       half_diagonal[l] = format::VoxelHalfDiagonal(static_cast<float>(size[l]));
     }
+    if (voxel_count > 0) FindSubtrees();
+  }
+
+  // The nodes of the deepest inner level with few enough of them (kVoxelsPerSubtree), each with
+  // its ancestors, walked from the root (a corrupt link drops what is below it, as traversal
+  // would).
+  void FindSubtrees() {
+    const std::uint64_t most = voxel_count < kMinVoxelsForSubtrees
+                                   ? 1
+                                   : std::min(kMaxSubtrees, voxel_count / kVoxelsPerSubtree);
+    for (std::uint32_t l = 1; l < depth; ++l)
+      if (level_begin[l + 1] - level_begin[l] <= most) subtree_level = l;
+    std::vector<NodeRef> level_nodes = {{0, 0}}, chains;  // chains: level l's ancestors
+    for (std::uint32_t l = 0; l < subtree_level; ++l) {
+      std::vector<NodeRef> next, next_chains;
+      for (std::size_t k = 0; k < level_nodes.size(); ++k) {
+        const auto children = Children(level_nodes[k].node, l);
+        if (!children) continue;
+        for (unsigned octant = 0; octant < 8; ++octant) {
+          if (!(children->mask >> octant & 1u)) continue;
+          next.push_back({children->first + kPopCount[children->mask & ((1u << octant) - 1u)],
+                          level_nodes[k].cell << 1 | kOctantCell[octant]});
+          next_chains.insert(next_chains.end(), chains.begin() + static_cast<std::ptrdiff_t>(k * l),
+                             chains.begin() + static_cast<std::ptrdiff_t>((k + 1) * l));
+          next_chains.push_back(level_nodes[k]);
+        }
+      }
+      level_nodes = std::move(next);
+      chains = std::move(next_chains);
+    }
+    subtrees = std::move(level_nodes);
+    ancestors = std::move(chains);
   }
 
   // SvoFile::Children and SvoFile::Geometry inlined into traversal: they run once per visited
@@ -104,6 +164,13 @@ struct SvoObject::Impl {
   // Per level: the cube's edge (root_size / 2^level, exact) and its half diagonal.
   std::array<double, format::kMaxDepth + 1> size{};
   std::array<float, format::kMaxDepth + 1> half_diagonal{};
+  // SvoObject::subtree_count's subtrees: the nodes of subtree_level, and for each in turn its
+  // subtree_level ancestors, root first.
+  struct NodeRef {
+    std::uint64_t node, cell;
+  };
+  std::uint32_t subtree_level = 0;
+  std::vector<NodeRef> subtrees, ancestors;
 };
 
 SvoObject::SvoObject(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -256,6 +323,36 @@ std::optional<RayHit> SvoObject::Intersect(const Ray& ray) const {
   return Traverse(ray, /*any_hit=*/false);
 }
 
+std::size_t SvoObject::subtree_count() const {
+  return impl_->subtrees.size();
+}
+
+Bounds SvoObject::subtree_bounds(std::size_t subtree) const {
+  const Impl& m = *impl_;
+  const auto& h = m.file.header();
+  const Impl::NodeRef& s = m.subtrees[subtree];
+  const double root[3] = {h.root_min.x, h.root_min.y, h.root_min.z};
+  const double size = m.size[m.subtree_level];
+  const Bounds all = bounds();
+  Bounds b;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = root[a] + CellCoordinate(s.cell, a) * size;
+    b.min[a] = std::max(static_cast<float>(lo), all.min[a]);
+    b.max[a] = std::min(static_cast<float>(lo + size), all.max[a]);
+    if (!(b.min[a] <= b.max[a]))  // rounding: the node's box itself
+      b.min[a] = static_cast<float>(lo), b.max[a] = static_cast<float>(lo + size);
+  }
+  return b;
+}
+
+std::optional<RayHit> SvoObject::IntersectSubtree(std::size_t subtree, const Ray& ray) const {
+  return Traverse(ray, /*any_hit=*/false, subtree);
+}
+
+bool SvoObject::OccludedSubtree(std::size_t subtree, const Ray& ray) const {
+  return Traverse(ray, /*any_hit=*/true, subtree).has_value();
+}
+
 void SvoObject::Intersect(std::span<const Ray> rays, std::span<std::optional<RayHit>> out) const {
   if (rays.size() != out.size())
     throw std::invalid_argument("SvoObject::Intersect: rays and results differ in size");
@@ -277,11 +374,19 @@ bool SvoObject::Occluded(const Ray& ray) const {
 // loop, and its phases (the per-ray setup, TestSlab, footprint_stops_at, the descent with
 // child_of) share a dozen per-ray values and the stack. As lambdas they inline into the loop over
 // registers; as functions each node expansion would pass them again.
-std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
+std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit, std::size_t subtree) const {
   const Impl& m = *impl_;
   if (m.voxel_count == 0) return std::nullopt;
   const auto& h = m.file.header();
   const double root[3] = {h.root_min.x, h.root_min.y, h.root_min.z};
+  // Where the descent starts: the root, or a subtree's node (its level's box, its ancestors
+  // tested first below).
+  const bool whole = subtree == kWholeTree;
+  const Impl::NodeRef start = whole ? Impl::NodeRef{0, 0} : m.subtrees[subtree];
+  const std::uint32_t start_level = whole ? 0 : m.subtree_level;
+  double start_lo[3];
+  for (int a = 0; a < 3; ++a)
+    start_lo[a] = root[a] + CellCoordinate(start.cell, a) * m.size[start_level];
   float inv_dir[3];
   for (int a = 0; a < 3; ++a) inv_dir[a] = 1.0f / ray.direction[a];
   // A cone needs a finite width and spread, both >= 0 and one positive; any other descends to
@@ -289,8 +394,9 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   const bool lod = h.has_inner_attributes() && (ray.width > 0 || ray.spread > 0) &&
                    ray.width >= 0 && ray.spread >= 0 && std::isfinite(ray.width) &&
                    std::isfinite(ray.spread);
-  const Interval root_span = BoxInterval(ray, inv_dir, root, h.root_size, {ray.tmin, ray.tmax});
-  if (root_span.empty()) return std::nullopt;
+  const Interval start_span =
+      BoxInterval(ray, inv_dir, start_lo, m.size[start_level], {ray.tmin, ray.tmax});
+  if (start_span.empty()) return std::nullopt;
 
   // Per ray, once: the octant mirror mask of Revelles et al. 2000 (bit a set where the ray runs
   // towards -a), so that octant ^ mirror numbers a node's children from the one the ray enters
@@ -305,7 +411,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
     if (std::isinf(inv_dir[a])) {
       flat |= 1u << a;
       // BoxInterval leaves an infinite entry here when tmax is infinite; it is a miss.
-      if (o[a] < root[a] || o[a] > root[a] + h.root_size) return std::nullopt;
+      if (o[a] < start_lo[a] || o[a] > start_lo[a] + m.size[start_level]) return std::nullopt;
     } else if (inv_dir[a] < 0) {
       mirror |= 1u << a;
     }
@@ -313,23 +419,8 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   constexpr unsigned kOctantsWithBit[3] = {0xAAu, 0xCCu, 0xF0u};
   constexpr float kInf = std::numeric_limits<float>::infinity();
 
-  // The box entry and exit of the node, clipped to [tmin, tmax]; cell: its integer coordinates
-  // at its level (the low bit is its octant in its parent), packed kCellBits to an axis so that
-  // a child's is one shift and one or: (cell << 1) | kOctantCell[octant], as a coordinate
-  // below 2^kMaxDepth never carries into the next axis.
-  constexpr unsigned kCellBits = 21;
-  static_assert(3 * kCellBits <= 64 && format::kMaxDepth < kCellBits);
-  constexpr std::uint64_t kOctantCell[8] = {0,
-                                            1,
-                                            1ull << kCellBits,
-                                            1 | 1ull << kCellBits,
-                                            1ull << 2 * kCellBits,
-                                            1 | 1ull << 2 * kCellBits,
-                                            1ull << kCellBits | 1ull << 2 * kCellBits,
-                                            1 | 1ull << kCellBits | 1ull << 2 * kCellBits};
-  auto coordinate = [](std::uint64_t cell, int axis) {
-    return static_cast<std::uint32_t>(cell >> kCellBits * axis & ((1u << kCellBits) - 1));
-  };
+  // The box entry and exit of the node, clipped to [tmin, tmax]; cell: its CellCoordinate's.
+  constexpr auto coordinate = CellCoordinate;
   struct Entry {
     std::uint64_t node;
     std::uint64_t cell;
@@ -430,9 +521,39 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
   auto footprint_stops_at = [&](std::uint32_t level, float t0) {
     return std::max(t0, 0.0f) >= stop_t[level] && (t0 > ray.tmin || level == m.depth);
   };
-  // The node at hand: the root, then the nearest child of each expanded node, which is taken
+  // What the prefetches of a hit's shading records need, once it is final.
+  auto finish = [&]() -> std::optional<RayHit> {
+    if (!found) return std::nullopt;
+    if (!any_hit) {
+      // What ShadingAt reads at the hit (its normal record and BRDF entry, each a cache miss),
+      // fetched while the renderer finishes the ray; the geometry record is in cache from the
+      // slab test.
+      if (const std::byte* n = m.file.NormalRecord(best.node)) __builtin_prefetch(n);
+      const std::byte* g = m.GeometryRecord(best.node);
+      best.brdf_index = g ? format::LoadU16(g + format::geometry_offset::kBrdfIndex) : 0;
+      if (m.brdf && best.brdf_index < m.brdf_count)
+        __builtin_prefetch(m.brdf + format::kBrdfEntrySize * best.brdf_index);
+    }
+    return best;
+  };
+  // A subtree's ancestors, root first: a ray whose footprint stops at one of them is its slab,
+  // as the descent from the root would have found it. Each subtree under that ancestor then
+  // reports the same hit.
+  for (std::uint32_t l = 0; l < start_level; ++l) {
+    const Impl::NodeRef& a = m.ancestors[subtree * start_level + l];
+    double lo[3];
+    for (int axis = 0; axis < 3; ++axis)
+      lo[axis] = root[axis] + CellCoordinate(a.cell, axis) * m.size[l];
+    const Interval span = BoxInterval(ray, inv_dir, lo, m.size[l], {ray.tmin, ray.tmax});
+    if (span.empty()) return std::nullopt;
+    if (footprint_stops_at(l, span.t0)) {
+      TestSlab(a.node, a.cell, l, span.t0, span.t1);
+      return finish();
+    }
+  }
+  // The node at hand: the start, then the nearest child of each expanded node, which is taken
   // at once (its siblings are pushed), else the top of the stack.
-  Entry e{0, 0, 0, root_span.t0, root_span.t1};
+  Entry e{start.node, start.cell, start_level, start_span.t0, start_span.t1};
   bool descend = true;
   for (;;) {
     if (!descend) {
@@ -553,18 +674,7 @@ std::optional<RayHit> SvoObject::Traverse(const Ray& ray, bool any_hit) const {
       descend = true;
     }
   }
-  if (!found) return std::nullopt;
-  if (!any_hit) {
-    // What ShadingAt reads at the hit (its normal record and BRDF entry, each a cache miss),
-    // fetched while the renderer finishes the ray; the geometry record is in cache from the
-    // slab test.
-    if (const std::byte* n = m.file.NormalRecord(best.node)) __builtin_prefetch(n);
-    const std::byte* g = m.GeometryRecord(best.node);
-    best.brdf_index = g ? format::LoadU16(g + format::geometry_offset::kBrdfIndex) : 0;
-    if (m.brdf && best.brdf_index < m.brdf_count)
-      __builtin_prefetch(m.brdf + format::kBrdfEntrySize * best.brdf_index);
-  }
-  return best;
+  return finish();
 }
 
 bool SvoObject::has_inner_attributes() const {

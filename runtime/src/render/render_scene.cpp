@@ -193,9 +193,10 @@ Ray ObjectRay(RTCRayN* ray, unsigned n, unsigned i, const ConeContext* cone) {
   return r;
 }
 
+// One user primitive per subtree of the SVO (SvoObject::subtree_count).
 void SvoBounds(const RTCBoundsFunctionArguments* args) {
   const auto* svo = static_cast<const SvoObject*>(args->geometryUserPtr);
-  const Bounds b = svo->bounds();
+  const Bounds b = svo->subtree_bounds(args->primID);
   args->bounds_o->lower_x = b.min[0], args->bounds_o->lower_y = b.min[1];
   args->bounds_o->lower_z = b.min[2];
   args->bounds_o->upper_x = b.max[0], args->bounds_o->upper_y = b.max[1];
@@ -209,7 +210,7 @@ void SvoIntersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    const auto h = svo->Intersect(ObjectRay(ray, args->N, i, cone));
+    const auto h = svo->IntersectSubtree(args->primID, ObjectRay(ray, args->N, i, cone));
     if (!h) continue;
     RTCRayN_tfar(ray, args->N, i) = h->t;
     StoreSvoHit(hit, args->N, i, *h, args->geomID, args->context->instID[0]);
@@ -222,7 +223,7 @@ void SvoOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* cone = reinterpret_cast<const ConeContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    if (svo->Occluded(ObjectRay(args->ray, args->N, i, cone)))
+    if (svo->OccludedSubtree(args->primID, ObjectRay(args->ray, args->N, i, cone)))
       RTCRayN_tfar(args->ray, args->N, i) = -std::numeric_limits<float>::infinity();
   }
 }
@@ -495,7 +496,7 @@ void RenderScene::AddSvo(std::shared_ptr<const SvoObject> svo, const Transform& 
   inst.to_world = to_world;
   inst.scale = std::cbrt(std::abs(to_world.Determinant()));
   RTCGeometry user = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(user, 1);
+  rtcSetGeometryUserPrimitiveCount(user, static_cast<unsigned>(inst.svo->subtree_count()));
   rtcSetGeometryUserData(user, const_cast<SvoObject*>(inst.svo.get()));
   rtcSetGeometryBoundsFunction(user, SvoBounds, nullptr);
   rtcSetGeometryIntersectFunction(user, SvoIntersect);

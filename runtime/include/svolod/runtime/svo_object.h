@@ -89,6 +89,18 @@ class SvoObject {
   void Intersect(std::span<const Ray> rays, std::span<std::optional<RayHit>> out) const;
   void Occluded(std::span<const Ray> rays, std::span<bool> out) const;
 
+  // The object as subtrees, for a BVH over them (RenderScene's Embree user primitives): the
+  // nodes of one level, at most a few hundred, each box clipped to bounds(). The BVH, not the
+  // octree's top levels, then turns away the rays that pass the object, and those that pass a
+  // subtree. The nearest of IntersectSubtree's hits over the subtrees a ray crosses is
+  // Intersect's hit (up to the last bit of t where the descent's spans and a subtree's box
+  // round differently): a ray whose footprint stops above the subtrees' level tests that
+  // ancestor's slab, as the descent from the root does. Occluded likewise.
+  std::size_t subtree_count() const;
+  Bounds subtree_bounds(std::size_t subtree) const;
+  std::optional<RayHit> IntersectSubtree(std::size_t subtree, const Ray& ray) const;
+  bool OccludedSubtree(std::size_t subtree, const Ray& ray) const;
+
   // What shading needs at a hit node: the filtered Disney parameters (format/SPEC.md, BRDF; the
   // three unstored ones take their defaults) and the normal distribution's parameters.
   struct Shading {
@@ -104,7 +116,9 @@ class SvoObject {
  private:
   struct Impl;
   explicit SvoObject(std::unique_ptr<Impl> impl);
-  std::optional<RayHit> Traverse(const Ray& ray, bool any_hit) const;
+  static constexpr std::size_t kWholeTree = SIZE_MAX;
+  std::optional<RayHit> Traverse(const Ray& ray, bool any_hit,
+                                 std::size_t subtree = kWholeTree) const;
   std::unique_ptr<Impl> impl_;
 };
 
