@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "support/cli.h"
 #include "support/figures.h"
@@ -17,9 +18,14 @@ namespace {
 // The case holds its criterion. Its figures become the test's properties; its failure mode,
 // criterion and detail go with a failure.
 void ExpectHolds(const StabilityCase& c) {
-  for (const StabilityFigure& f : c.figures) test_support::RecordFigure(f.name, f.value);
+  std::string figures;  // in the failure's message too: a failure seen once must say its values
+  for (const StabilityFigure& f : c.figures) {
+    test_support::RecordFigure(f.name, f.value);
+    figures += " " + f.name + "=" + std::to_string(f.value);
+  }
   if (!c.detail.empty()) ::testing::Test::RecordProperty("detail", c.detail);
-  EXPECT_TRUE(c.passed) << c.failure_mode << " (" << c.criterion << "): " << c.detail;
+  EXPECT_TRUE(c.passed) << c.failure_mode << " (" << c.criterion << "): " << c.detail
+                        << "; figures:" << figures;
 }
 
 TEST(NormalDivergence, KnownAnswers) {
