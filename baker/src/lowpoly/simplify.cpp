@@ -42,30 +42,43 @@ bool Stalled(std::size_t index_count, std::size_t target_indices) {
   return index_count > target_indices + target_indices / 20;
 }
 
-// meshopt_simplify to target_triangles. Where locked borders stall it (a mesh of small open
-// pieces, leaves, is all border), again with the borders free to slide along themselves; where
-// that stalls too, meshopt_simplifySloppy. Each fallback starts from the last result, so it moves
-// only what the stricter one could not reach, and the counts stay fine-grained in the target
-// instead of jumping to sloppy's grid. Returns the kept indices; error is relative (to the mesh
-// extent).
+// meshopt_simplify towards target_triangles within relative_error (of the mesh extent): borders
+// locked, then, where that stalled above the target (a mesh of small open pieces, leaves, is all
+// border), again with the borders free to slide along themselves, starting from the first
+// result. Returns the kept indices; error gets the larger pass's error, relative.
+std::vector<std::uint32_t> SimplifyPasses(const std::vector<std::uint32_t>& indices,
+                                          const std::vector<Vec3f>& positions,
+                                          std::size_t target_triangles, bool lock_border,
+                                          float relative_error, float* error) {
+  const std::size_t target_indices = 3 * target_triangles;
+  *error = 0;
+  std::vector<std::uint32_t> out = indices;
+  for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
+    if (out.size() <= target_indices) break;  // meshoptimizer asserts a target above its input
+    std::vector<std::uint32_t> simpler(out.size());
+    float pass_error = 0;
+    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), &positions[0].x,
+                                    positions.size(), sizeof(Vec3f), target_indices, relative_error,
+                                    options, &pass_error));
+    *error = std::max(*error, pass_error);
+    out = std::move(simpler);
+    if (!Stalled(out.size(), target_indices) || options == 0) break;
+  }
+  return out;
+}
+
+// SimplifyPasses to target_triangles at any error; where that stalls too, meshopt_simplifySloppy
+// from its result, so that it moves only what the stricter passes could not reach, and the
+// counts stay fine-grained in the target instead of jumping to sloppy's grid. Returns the kept
+// indices; error is relative (to the mesh extent).
 std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& indices,
                                            const std::vector<Vec3f>& positions,
                                            std::size_t target_triangles, bool lock_border,
                                            float* error, bool* sloppy) {
   const std::size_t target_indices = 3 * target_triangles;
-  *error = 0;
   *sloppy = false;
-  std::vector<std::uint32_t> out = indices;
-  for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
-    std::vector<std::uint32_t> simpler(out.size());
-    float pass_error = 0;
-    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), &positions[0].x,
-                                    positions.size(), sizeof(Vec3f), target_indices,
-                                    /*target_error=*/1.0f, options, &pass_error));
-    *error = std::max(*error, pass_error);
-    out = std::move(simpler);
-    if (!Stalled(out.size(), target_indices) || options == 0) break;
-  }
+  std::vector<std::uint32_t> out =
+      SimplifyPasses(indices, positions, target_triangles, lock_border, 1.0f, error);
   if (!Stalled(out.size(), target_indices)) return out;
   std::vector<std::uint32_t> coarser(out.size());
   float sloppy_error = 0;
@@ -77,29 +90,6 @@ std::vector<std::uint32_t> SimplifyIndices(const std::vector<std::uint32_t>& ind
   *error = std::max(*error, sloppy_error);
   *sloppy = true;
   return coarser;
-}
-
-// meshopt_simplify as far as `relative_error` allows: borders locked first, then free to slide
-// along themselves for what that left (the same two passes as SimplifyIndices, so a mesh of open
-// pieces simplifies as far as the baseline's), each within the bound.
-std::vector<std::uint32_t> SimplifyIndicesWithin(const std::vector<std::uint32_t>& indices,
-                                                 const std::vector<Vec3f>& positions,
-                                                 std::size_t target_triangles, bool lock_border,
-                                                 float relative_error, float* error) {
-  *error = 0;
-  std::vector<std::uint32_t> out = indices;
-  for (const unsigned options : {lock_border ? unsigned{meshopt_SimplifyLockBorder} : 0u, 0u}) {
-    if (out.size() <= 3 * target_triangles) break;  // meshoptimizer asserts a target below
-    std::vector<std::uint32_t> simpler(out.size());
-    float pass_error = 0;
-    simpler.resize(meshopt_simplify(simpler.data(), out.data(), out.size(), &positions[0].x,
-                                    positions.size(), sizeof(Vec3f), 3 * target_triangles,
-                                    relative_error, options, &pass_error));
-    *error = std::max(*error, pass_error);
-    out = std::move(simpler);
-    if (options == 0) break;
-  }
-  return out;
 }
 
 // Faces meeting at a vertex at more than this angle shade apart (a box's edge); within it, as one
@@ -191,8 +181,8 @@ TriangleMesh SimplifyMesh(const TriangleMesh& mesh, const SimplifyOptions& optio
     const std::vector<std::uint32_t> kept =
         target * 3 >= indices.size() ? indices
         : options.target_error > 0
-            ? SimplifyIndicesWithin(indices, welded, target, options.lock_border,
-                                    options.target_error / std::max(scale, 1e-30f), &error)
+            ? SimplifyPasses(indices, welded, target, options.lock_border,
+                             options.target_error / std::max(scale, 1e-30f), &error)
             : SimplifyIndices(indices, welded, target, options.lock_border, &error, &sloppy);
     r.relative_error = std::max(r.relative_error, error);
     r.sloppy_materials += sloppy;
