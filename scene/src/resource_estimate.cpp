@@ -124,12 +124,12 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
   std::vector<std::uint64_t> bake_bytes;
   std::uint64_t lowpoly_triangles = 0;
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+    if (refused[g]) continue;  // counted as triangles already, the most a low-poly of it takes
     const GroupBake& group = plan.groups[g];
     const std::filesystem::path file = cache_dir / (group.key + ".svo");
     std::error_code error;
-    const auto cached = std::filesystem::file_size(file, error);
-    std::uint64_t svo_bytes = cached;
-    if (!refused[g] && error) {
+    std::uint64_t svo_bytes = std::filesystem::file_size(file, error);
+    if (error) {
       const GroupBakeEstimate bake = EstimateGroupBake(scene, plan, g);
       svo_bytes = bake.file_bytes;
       bake_bytes.push_back(bake.bytes);
@@ -137,14 +137,14 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
     }
     // The hybrid selection's choice as PrepareScene makes it, where the low-poly is cached;
     // where it is not, the largest low-poly it could choose (one within the SVO's bytes and the
-    // memory fraction). A refused group has triangles counted already, and no low-poly instead.
+    // memory fraction).
     GroupCandidates c;
-    if (!refused[g]) c.svo_bytes = svo_bytes;
+    c.svo_bytes = svo_bytes;
     c.triangle_bytes = group.triangles_replaced * kTriangleBytes;
     c.max_svo_fraction = options.max_svo_fraction;
     c.forced = group.forced;
     std::uint64_t low = 0;
-    if (!group.lowpoly_key.empty() && !refused[g]) {
+    if (!group.lowpoly_key.empty()) {
       const auto info = PeekLowpoly(cache_dir / (group.lowpoly_key + ".lowpoly"));
       low = info ? info->triangles
                  : static_cast<std::uint64_t>(
@@ -155,7 +155,7 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
     }
     if (ChooseGroupKind(c) == GroupKind::kLowpoly)
       lowpoly_triangles += low;
-    else if (!refused[g])
+    else
       e.svo_bytes += svo_bytes;
   }
   e.triangles += lowpoly_triangles;
