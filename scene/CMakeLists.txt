@@ -7,6 +7,7 @@ find_package(OpenImageIOFixed REQUIRED)
 add_library(svolod_scene
   src/bake_cache.cpp
   src/bake_cache_clean.cpp
+  src/cage_handle.cpp
   src/group_bake.cpp
   src/lod_selection.cpp
   src/lowpoly_group.cpp

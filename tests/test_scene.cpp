@@ -23,6 +23,7 @@
 #include "svolod/scene/bake_cache.h"
 #include "svolod/scene/group_bake.h"
 #include "svolod/scene/prepare.h"
+#include "svolod/scene/resource_estimate.h"
 #include "svolod/scene/scene.h"
 
 namespace {
@@ -88,7 +89,7 @@ TEST(SceneJson, ReadsHierarchyTransformsMaterialsAndOverrides) {
   EXPECT_EQ(s.camera->width, 64);
   EXPECT_EQ(s.roots.size(), 4u);
   EXPECT_EQ(s.nodes.size(), 8u);
-  EXPECT_FLOAT_EQ(s.meshes[1].cage->materials.at(0).params.base_color[0], 0.9f);
+  EXPECT_FLOAT_EQ(s.meshes[1].cage.Get()->materials.at(0).params.base_color[0], 0.9f);
   EXPECT_TRUE(s.meshes[2].emissive());
   EXPECT_FALSE(s.meshes[0].emissive());
   const std::vector<scene::Instance> inst = scene::FlattenInstances(s);
@@ -172,7 +173,7 @@ TEST(SceneGltf, KeepsTheHierarchyAndInstancesOfTheEngine) {
   EXPECT_EQ(inst.size(), 67u);
   std::uint64_t triangles = 0;
   for (const auto& i : inst)
-    triangles += s.meshes[static_cast<std::size_t>(i.mesh)].cage->face_count();
+    triangles += s.meshes[static_cast<std::size_t>(i.mesh)].cage.Get()->face_count();
   // The manifest counts glTF's triangles; the importer drops those with a repeated vertex.
   EXPECT_LE(triangles, 121496u);
   EXPECT_GT(triangles, 121496u * 9 / 10) << triangles;
@@ -190,7 +191,7 @@ TEST(SceneGltf, MapsMetallicRoughnessMaterials) {
   EXPECT_EQ(scene::FlattenInstances(s).size(), 3u);  // the two wheels share one mesh
   bool textured = false;
   for (const auto& m : s.meshes)
-    for (const auto& mat : m.cage->materials) {
+    for (const auto& mat : m.cage.Get()->materials) {
       EXPECT_FLOAT_EQ(mat.params.specular, 0.5f);  // glTF's F0 of 4%
       textured =
           textured || mat.textures.base_color.find("CesiumMilkTruck.png") != std::string::npos;
@@ -284,6 +285,76 @@ TEST(ScenePrepare, BakesGroupsOnceAndRebakesOnlyWhatChanged) {
   const scene::PreparedScene all = scene::PrepareScene(s, truth);
   EXPECT_TRUE(all.groups.empty());
   EXPECT_EQ(all.triangles, first.triangles + first.triangles_replaced);
+}
+
+// Cages loaded on demand: the load keeps none, the selection, keys and memory prediction need
+// none, PrepareScene imports only what bakes or renders as triangles and drops it again, and the
+// result is the held load's. A file changed after the load fails its import, naming the file.
+TEST(ScenePrepare, CagesLoadedOnDemandGiveTheSameRenderAndAreDroppedAfter) {
+  Street street;
+  const auto cache = street.dir.path() / "cache";
+  const scene::Scene held = scene::LoadScene(street.scene_file);
+  scene::SceneLoadOptions load;
+  load.cages = scene::SceneLoadOptions::Cages::kOnDemand;
+  const scene::Scene lazy = scene::LoadScene(street.scene_file, load);
+  ASSERT_EQ(lazy.meshes.size(), held.meshes.size());
+  for (std::size_t m = 0; m < lazy.meshes.size(); ++m) {
+    const scene::MeshAsset& a = lazy.meshes[m];
+    const scene::MeshAsset& b = held.meshes[m];
+    EXPECT_TRUE(a.cage.on_demand());
+    EXPECT_FALSE(a.cage.resident()) << a.name;
+    EXPECT_TRUE(b.cage.resident());
+    EXPECT_EQ(a.cage_hash, b.cage_hash);
+    EXPECT_EQ(a.cage_hash.size(), 32u);
+    EXPECT_EQ(a.face_counts.faces, 6u);
+    EXPECT_EQ(a.face_counts.corners, 24u);
+    EXPECT_EQ(a.cage_bytes, scene::CageBytes(*b.cage.Get()));
+    EXPECT_GT(a.cage_bytes, 8u * 12u);
+  }
+  EXPECT_NE(lazy.meshes[0].cage_hash, lazy.meshes[1].cage_hash);  // b.obj differs
+
+  // The prediction counts the cages it must import: all three (bakes and triangles) while the
+  // cache is cold, and none of the baked meshes' once it is warm.
+  const scene::PrepareOptions options = StreetOptions(lazy, cache);
+  const scene::RenderMemoryEstimate cold =
+      scene::EstimateRenderMemory(lazy, scene::PlanGroupBakes(lazy, options), options);
+  EXPECT_EQ(cold.cage_bytes,
+            lazy.meshes[0].cage_bytes + lazy.meshes[1].cage_bytes + lazy.meshes[2].cage_bytes);
+  EXPECT_EQ(
+      scene::EstimateRenderMemory(held, scene::PlanGroupBakes(held, options), options).cage_bytes,
+      0u);
+
+  const scene::PreparedScene from_held = scene::PrepareScene(held, options);
+  const scene::PreparedScene from_lazy = scene::PrepareScene(lazy, options);
+  ASSERT_EQ(from_lazy.groups.size(), from_held.groups.size());
+  EXPECT_EQ(from_lazy.cache_hits, from_held.groups.size());  // the same keys
+  EXPECT_EQ(from_lazy.triangles, from_held.triangles);
+  EXPECT_EQ(from_lazy.triangles_replaced, from_held.triangles_replaced);
+  for (std::size_t g = 0; g < from_held.groups.size(); ++g)
+    EXPECT_EQ(from_lazy.groups[g].key, from_held.groups[g].key);
+  for (const scene::MeshAsset& a : lazy.meshes) EXPECT_FALSE(a.cage.resident()) << a.name;
+  for (const scene::MeshAsset& b : held.meshes) EXPECT_TRUE(b.cage.resident()) << b.name;
+  // Warm: only the near box and the lamp (mesh a's file, as triangles) are imported.
+  const scene::RenderMemoryEstimate warm =
+      scene::EstimateRenderMemory(lazy, scene::PlanGroupBakes(lazy, options), options);
+  EXPECT_EQ(warm.cage_bytes, lazy.meshes[0].cage_bytes + lazy.meshes[2].cage_bytes);
+
+  // Imported again, the cage is the held load's; its file changed after the load, an import
+  // fails and says so.
+  EXPECT_EQ(lazy.meshes[1].cage.Get()->positions, held.meshes[1].cage.Get()->positions);
+  EXPECT_TRUE(lazy.meshes[1].cage.resident());
+  lazy.meshes[1].cage.Release();
+  EXPECT_FALSE(lazy.meshes[1].cage.resident());
+  held.meshes[1].cage.Release();  // held for good
+  EXPECT_TRUE(held.meshes[1].cage.resident());
+  WriteText(street.dir.path() / "b.obj", CubeObj(0.5f));
+  try {
+    lazy.meshes[1].cage.Get();
+    ADD_FAILURE() << "a changed file was imported";
+  } catch (const baker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.obj"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("changed"), std::string::npos) << e.what();
+  }
 }
 
 // max_svo_fraction: a group whose SVO takes more than that fraction of its triangles' memory

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "release_freed_memory.h"
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/memory_budget.h"

@@ -1,11 +1,14 @@
 #include "svolod/baker/memory_budget.h"
 
-#include "release_freed_memory.h"
-
 #include <sys/resource.h>
 #include <unistd.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -13,13 +16,23 @@
 
 namespace svolod::baker {
 
+namespace {
+
 std::atomic<int> keep_freed_memory{0};
+
+}  // namespace
 
 KeepFreedMemory::KeepFreedMemory() {
   ++keep_freed_memory;
 }
 KeepFreedMemory::~KeepFreedMemory() {
   --keep_freed_memory;
+}
+
+void ReleaseFreedMemory() {
+#if defined(__GLIBC__)
+  if (keep_freed_memory.load(std::memory_order_relaxed) == 0) malloc_trim(0);
+#endif
 }
 
 namespace {

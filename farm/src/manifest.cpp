@@ -32,9 +32,10 @@ std::vector<std::string> JobInputs(const scene::Scene& scene, const std::vector<
     if (!path.empty()) files.insert(Absolute(path).string());
   };
   for (int m : meshes) {
-    const baker::PolyMesh& cage = *scene.meshes[static_cast<std::size_t>(m)].cage;
-    add(cage.source);
-    for (const baker::Material& material : cage.materials) {
+    const std::shared_ptr<const baker::PolyMesh> cage =
+        scene.meshes[static_cast<std::size_t>(m)].cage.Get();
+    add(cage->source);
+    for (const baker::Material& material : cage->materials) {
       const baker::MaterialTextures& t = material.textures;
       for (const std::string* path :
            {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness, &t.normal,

@@ -85,37 +85,6 @@ void AppendTransformed(baker::TriangleMesh& dst, const baker::TriangleMesh& src,
   dst.materials.insert(dst.materials.end(), src.materials.begin(), src.materials.end());
 }
 
-void HashCage(ContentHasher& h, const MeshAsset& asset) {
-  const baker::PolyMesh& c = *asset.cage;
-  const auto vec = [&](const auto& v) {
-    h.Integer(v.size());
-    if (!v.empty()) h.Bytes(v.data(), v.size() * sizeof(v[0]));
-  };
-  vec(c.positions);
-  vec(c.face_sizes);
-  vec(c.face_vertices);
-  vec(c.uvs);
-  vec(c.face_uvs);
-  vec(c.face_materials);
-  h.Integer(c.creases.size());
-  for (const auto& k : c.creases) h.Integer(k.v0), h.Integer(k.v1), h.Number(k.sharpness);
-  h.Integer(c.corners.size());
-  for (const auto& k : c.corners) h.Integer(k.v), h.Number(k.sharpness);
-  h.Integer(c.materials.size());
-  for (const baker::Material& m : c.materials) {
-    for (const format::DisneyScalar& s : format::kDisneyScalars)
-      h.Number(format::Scalar(m.params, s));
-    for (float x : {m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
-      h.Number(x);
-    h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
-    const baker::MaterialTextures& t = m.textures;
-    for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
-                                    &t.normal, &t.displacement, &t.alpha})
-      h.Text(path->empty() ? "" : FileContentHash(*path));
-    h.Integer(t.alpha_from_first_channel);
-  }
-}
-
 // Per node, the instances in its subtree.
 std::vector<std::size_t> SubtreeInstances(const Scene& scene,
                                           const std::vector<Instance>& instances) {
@@ -163,8 +132,9 @@ baker::TriangleMesh TessellateAsset(const MeshAsset& asset, int level,
   o.max_level = std::max(level, 0);
   o.allow_nonmanifold = true;  // a scene renders what is there; the warning says so
   baker::TessellateReport report;
-  baker::TriangleMesh mesh = baker::Tessellate(*asset.cage, o, &textures, &report);
-  if (warning && !report.warning.empty()) *warning = asset.cage->source + ": " + report.warning;
+  const std::shared_ptr<const baker::PolyMesh> cage = asset.cage.Get();
+  baker::TriangleMesh mesh = baker::Tessellate(*cage, o, &textures, &report);
+  if (warning && !report.warning.empty()) *warning = cage->source + ": " + report.warning;
   return mesh;
 }
 
@@ -185,7 +155,7 @@ std::string GroupKey(const Scene& scene, const std::vector<Instance>& instances,
     const Instance& inst = instances[static_cast<std::size_t>(group_items[k])];
     const auto [it, first] = seen.try_emplace(inst.mesh, seen.size());
     h.Integer(it->second);
-    if (first) HashCage(h, scene.meshes[static_cast<std::size_t>(inst.mesh)]);
+    if (first) h.Text(scene.meshes[static_cast<std::size_t>(inst.mesh)].cage_hash);
     h.Integer(static_cast<std::uint64_t>(levels[k]));
     h.Bytes(&inst.to_world.m[0][0], sizeof inst.to_world.m);
   }
@@ -231,8 +201,8 @@ BakePlan PlanGroupBakes(const Scene& scene, const PrepareOptions& options) {
       const int level = std::min(BakeLevel(asset, inst, group), triangle_level);
       g.levels.push_back(level);
       g.triangle_levels.push_back(triangle_level);
-      g.triangles_baked += baker::TessellatedTriangleCount(*asset.cage, level);
-      g.triangles_replaced += baker::TessellatedTriangleCount(*asset.cage, triangle_level);
+      g.triangles_baked += baker::TessellatedTriangleCount(asset.face_counts, level);
+      g.triangles_replaced += baker::TessellatedTriangleCount(asset.face_counts, triangle_level);
     }
     g.bake = options.bake;
     g.bake.vres = group.bake_vres;

@@ -157,7 +157,7 @@ std::vector<baker::Material> GroupMaterials(const Scene& scene,
   for (const int item : group.items) {
     const MeshAsset& asset =
         scene.meshes[static_cast<std::size_t>(instances[static_cast<std::size_t>(item)].mesh)];
-    materials.insert(materials.end(), asset.cage->materials.begin(), asset.cage->materials.end());
+    materials.insert(materials.end(), asset.materials.begin(), asset.materials.end());
   }
   return materials;
 }

@@ -479,6 +479,9 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   AddSvos(out);
   out.render->Commit();
   out.build_s = Since(start);
+  // The render scene holds its own copies: cages imported on demand go again.
+  for (const MeshAsset& asset : scene.meshes) asset.cage.Release();
+  baker::ReleaseFreedMemory();
   return out;
 }
 

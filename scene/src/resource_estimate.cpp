@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "scene_internal.h"
 #include "svolod/baker/tessellate.h"
@@ -60,6 +61,13 @@ double CageArea(const baker::PolyMesh& cage) {
   return area;
 }
 
+std::uint64_t CageBytes(const baker::PolyMesh& cage) {
+  const auto bytes = [](const auto& v) { return std::uint64_t{v.capacity()} * sizeof(v[0]); };
+  return bytes(cage.positions) + bytes(cage.face_sizes) + bytes(cage.face_vertices) +
+         bytes(cage.uvs) + bytes(cage.face_uvs) + bytes(cage.face_materials) + bytes(cage.creases) +
+         bytes(cage.corners);
+}
+
 double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres) {
   const double all = static_cast<double>(vres) * vres * vres;
   if (!(voxel > 0) || !std::isfinite(area)) return all;
@@ -107,14 +115,16 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
   // Triangles as PrepareScene adds them: a (mesh, level) that two or more instances use is
   // tessellated once and instanced, unless it emits.
   std::map<std::pair<int, int>, std::size_t> uses;
+  std::set<int> cages_used;
   for (int item : triangle_items) {
     const Instance& inst = plan.instances[static_cast<std::size_t>(item)];
     ++uses[{inst.mesh,
             TriangleLevel(scene.meshes[static_cast<std::size_t>(inst.mesh)], inst, view)}];
+    cages_used.insert(inst.mesh);
   }
   for (const auto& [slot, n] : uses) {
     const MeshAsset& asset = scene.meshes[static_cast<std::size_t>(slot.first)];
-    const std::uint64_t t = baker::TessellatedTriangleCount(*asset.cage, slot.second);
+    const std::uint64_t t = baker::TessellatedTriangleCount(asset.face_counts, slot.second);
     e.triangles += (n >= 2 && !asset.emissive()) ? t : t * n;
   }
   e.triangle_bytes = static_cast<std::uint64_t>(
@@ -129,7 +139,8 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
     const std::filesystem::path file = cache_dir / (group.key + ".svo");
     std::error_code error;
     std::uint64_t svo_bytes = std::filesystem::file_size(file, error);
-    if (error) {
+    const bool bakes = static_cast<bool>(error);
+    if (bakes) {
       const GroupBakeEstimate bake = EstimateGroupBake(scene, plan, g);
       svo_bytes = bake.file_bytes;
       bake_bytes.push_back(bake.bytes);
@@ -144,8 +155,10 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
     c.max_svo_fraction = options.max_svo_fraction;
     c.forced = group.forced;
     std::uint64_t low = 0;
+    bool makes_lowpoly = false;
     if (!group.lowpoly_key.empty()) {
       const auto info = PeekLowpoly(cache_dir / (group.lowpoly_key + ".lowpoly"));
+      makes_lowpoly = !info;
       low = info ? info->triangles
                  : static_cast<std::uint64_t>(
                        std::min(static_cast<double>(svo_bytes),
@@ -157,6 +170,14 @@ RenderMemoryEstimate EstimateRenderMemory(const Scene& scene, const BakePlan& pl
       lowpoly_triangles += low;
     else
       e.svo_bytes += svo_bytes;
+    if (bakes || makes_lowpoly)
+      for (int item : group.items)
+        cages_used.insert(plan.instances[static_cast<std::size_t>(item)].mesh);
+  }
+  for (int m : cages_used) {
+    const CageHandle& cage = scene.meshes[static_cast<std::size_t>(m)].cage;
+    if (cage.on_demand() && !cage.resident())
+      e.cage_bytes += scene.meshes[static_cast<std::size_t>(m)].cage_bytes;
   }
   e.triangles += lowpoly_triangles;
   e.triangle_bytes +=

@@ -7,8 +7,11 @@
 
 #include "scene_internal.h"
 #include "svolod/baker/error.h"
+#include "svolod/baker/import.h"
 #include "svolod/baker/tessellate.h"
 #include "svolod/format/limits.h"
+#include "svolod/format/spec.h"
+#include "svolod/scene/bake_cache.h"
 #include "svolod/scene/resource_estimate.h"
 
 namespace svolod::scene {
@@ -58,6 +61,38 @@ Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& optio
   throw baker::InputError(path.string() + ": not a scene file (expected .json, .gltf or .glb)");
 }
 
+std::string CageContentHash(const baker::PolyMesh& c) {
+  ContentHasher h;
+  const auto vec = [&](const auto& v) {
+    h.Integer(v.size());
+    if (!v.empty()) h.Bytes(v.data(), v.size() * sizeof(v[0]));
+  };
+  vec(c.positions);
+  vec(c.face_sizes);
+  vec(c.face_vertices);
+  vec(c.uvs);
+  vec(c.face_uvs);
+  vec(c.face_materials);
+  h.Integer(c.creases.size());
+  for (const auto& k : c.creases) h.Integer(k.v0), h.Integer(k.v1), h.Number(k.sharpness);
+  h.Integer(c.corners.size());
+  for (const auto& k : c.corners) h.Integer(k.v), h.Number(k.sharpness);
+  h.Integer(c.materials.size());
+  for (const baker::Material& m : c.materials) {
+    for (const format::DisneyScalar& s : format::kDisneyScalars)
+      h.Number(format::Scalar(m.params, s));
+    for (float x : {m.displacement.scale, m.displacement.bias, m.alpha, m.alpha_cutoff})
+      h.Number(x);
+    h.Integer(static_cast<std::uint64_t>(m.alpha_mode));
+    const baker::MaterialTextures& t = m.textures;
+    for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
+                                    &t.normal, &t.displacement, &t.alpha})
+      h.Text(path->empty() ? "" : FileContentHash(*path));
+    h.Integer(t.alpha_from_first_channel);
+  }
+  return h.Hex();
+}
+
 MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOverrides& o) {
   MeshAsset asset;
   asset.name = name;
@@ -105,8 +140,23 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
   }
   asset.median_edge_length = baker::MedianEdgeLength(cage);
   asset.cage_area = CageArea(cage);
-  asset.cage = std::make_shared<const baker::PolyMesh>(std::move(cage));
+  asset.materials = cage.materials;
+  asset.cage_hash = CageContentHash(cage);
+  asset.face_counts = baker::CountCageFaces(cage);
+  asset.cage_bytes = CageBytes(cage);
+  asset.cage = CageHandle(std::move(cage));
   return asset;
+}
+
+CageHandle OnDemandCage(const std::filesystem::path& file, const std::string& name,
+                        const MeshOverrides& o, const std::string& cage_hash) {
+  return CageHandle([=]() {
+    MeshAsset again = MakeAsset(name, baker::ImportMesh(file), o);
+    if (again.cage_hash != cage_hash)
+      throw baker::InputError(file.string() + ": mesh '" + name +
+                              "': the file changed after the scene was loaded; render again");
+    return again.cage.Get();
+  });
 }
 
 Transform TranslateRotateScale(Vec3f t, const std::vector<double>& rotate, Vec3f s) {

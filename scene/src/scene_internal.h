@@ -31,8 +31,17 @@ struct MeshOverrides {
 };
 
 // Applies the overrides to the cage (materials, displacement), checks that its textures exist,
-// and computes the asset's bounds and emission table.
+// and computes what the asset keeps of it (bounds, emission, hash, counts). The cage is held.
 MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOverrides& o);
+
+// The cage of `file` as MakeAsset makes it with these overrides, imported when asked for. An
+// import whose content hash is not `cage_hash`, the load's, throws InputError: the file changed.
+CageHandle OnDemandCage(const std::filesystem::path& file, const std::string& name,
+                        const MeshOverrides& o, const std::string& cage_hash);
+
+// What the bake cache keys a cage by: its arrays, its materials' parameters and the contents of
+// the texture files they read (XXH3-128, hex).
+std::string CageContentHash(const baker::PolyMesh& cage);
 
 // T * R * S with R a rotation of angle_degrees = rotate[3] about the axis rotate[0..2].
 Transform TranslateRotateScale(Vec3f t, const std::vector<double>& rotate, Vec3f s);

@@ -11,6 +11,7 @@
 #include "svolod/baker/error.h"
 #include "svolod/baker/import.h"
 #include "svolod/baker/json_input.h"
+#include "svolod/baker/memory_budget.h"
 
 namespace svolod::scene {
 
@@ -227,12 +228,12 @@ class SceneJsonReader {
     if (options_.import_mesh && !options_.import_mesh(scene.meshes.size())) {
       MeshAsset skipped;
       skipped.name = name;
-      skipped.cage = std::make_shared<const baker::PolyMesh>();
       mesh_index_.emplace(name, scene.meshes.size());
       scene.meshes.push_back(std::move(skipped));
       return;
     }
-    baker::PolyMesh cage = baker::ImportMesh(File(j["path"], where + ".path"));
+    const std::filesystem::path file = File(j["path"], where + ".path");
+    baker::PolyMesh cage = baker::ImportMesh(file);
     MeshOverrides o;
     if (j.contains("subdiv")) {
       if (j["subdiv"] == "auto")
@@ -269,7 +270,9 @@ class SceneJsonReader {
     }
     mesh_index_.emplace(name, scene.meshes.size());
     scene.warnings.insert(scene.warnings.end(), cage.warnings.begin(), cage.warnings.end());
-    scene.meshes.push_back(MakeAsset(name, std::move(cage), o));
+    MeshAsset& asset = scene.meshes.emplace_back(MakeAsset(name, std::move(cage), o));
+    if (options_.cages == SceneLoadOptions::Cages::kOnDemand)
+      asset.cage = OnDemandCage(file, name, o, asset.cage_hash);
   }
 
   int ReadNode(const json& j, const std::string& where, Scene& scene, int depth) {
@@ -341,7 +344,9 @@ class SceneJsonReader {
 }  // namespace
 
 Scene LoadJsonScene(const std::filesystem::path& path, const SceneLoadOptions& options) {
-  return SceneJsonReader(path, options).Run();
+  Scene scene = SceneJsonReader(path, options).Run();
+  if (options.cages == SceneLoadOptions::Cages::kOnDemand) baker::ReleaseFreedMemory();
+  return scene;
 }
 
 }  // namespace svolod::scene

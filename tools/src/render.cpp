@@ -161,11 +161,17 @@ json CheckMemory(const scene::Scene& s, const scene::BakePlan& plan,
   const std::uint64_t process = baker::CurrentRssBytes();
   const scene::RenderMemoryEstimate e = scene::EstimateRenderMemory(s, plan, prepare, process);
   const std::uint64_t needs = e.resident_bytes() + image_bytes;
-  const json predicted = {{"resident_bytes", needs},    {"process_bytes", process},
-                          {"triangles", e.triangles},   {"triangle_bytes", e.triangle_bytes},
-                          {"bake_bytes", e.bake_bytes}, {"bakes", e.bakes},
-                          {"svo_bytes", e.svo_bytes},   {"image_bytes", image_bytes},
-                          {"budget_bytes", budget},     {"budget", budget_source}};
+  const json predicted = {{"resident_bytes", needs},
+                          {"process_bytes", process},
+                          {"cage_bytes", e.cage_bytes},
+                          {"triangles", e.triangles},
+                          {"triangle_bytes", e.triangle_bytes},
+                          {"bake_bytes", e.bake_bytes},
+                          {"bakes", e.bakes},
+                          {"svo_bytes", e.svo_bytes},
+                          {"image_bytes", image_bytes},
+                          {"budget_bytes", budget},
+                          {"budget", budget_source}};
   if (needs <= budget) return predicted;
   const std::optional<double> lambda =
       scene::SmallestFittingLambda(s, prepare, budget, image_bytes, process);
@@ -174,11 +180,12 @@ json CheckMemory(const scene::Scene& s, const scene::BakePlan& plan,
   std::snprintf(fits_text, sizeof fits_text, "%.3g", lambda.value_or(0));
   throw baker::InputError(
       input + ": at lambda " + lambda_text + " this render needs about " +
-      baker::FormatBytes(needs) + " (the scene loaded " + baker::FormatBytes(process) + ", " +
-      std::to_string(e.triangles) + " triangles " + baker::FormatBytes(e.triangle_bytes) + ", " +
-      std::to_string(e.bakes) + " bakes " + baker::FormatBytes(e.bake_bytes) + "; SVO files " +
-      baker::FormatBytes(e.svo_bytes) + " more, mapped on demand) and " + budget_source +
-      " allows " + baker::FormatBytes(budget) +
+      baker::FormatBytes(needs) + " (the scene loaded " + baker::FormatBytes(process) +
+      (e.cage_bytes ? ", its cages imported again " + baker::FormatBytes(e.cage_bytes) : "") +
+      ", " + std::to_string(e.triangles) + " triangles " + baker::FormatBytes(e.triangle_bytes) +
+      ", " + std::to_string(e.bakes) + " bakes " + baker::FormatBytes(e.bake_bytes) +
+      "; SVO files " + baker::FormatBytes(e.svo_bytes) + " more, mapped on demand) and " +
+      budget_source + " allows " + baker::FormatBytes(budget) +
       (lambda ? std::string("; --lambda ") + fits_text + " fits"
               : std::string("; no lambda fits (what stays triangles at any lambda is too large)")));
 }
@@ -215,7 +222,13 @@ json GroupsJson(const scene::PreparedScene& p) {
 // A scene file: load, pick the camera, select and bake the LOD groups, build the RenderScene.
 Loaded LoadSceneInput(const Options& o, runtime::RenderSettings& settings, runtime::Camera& camera,
                       ProgressBar& bar) {
-  scene::Scene s = scene::LoadScene(o.inputs[0]);
+  // At lambda 0 every cage renders as triangles; otherwise most go into SVOs, cached after the
+  // first render, and their cages need not stay in memory.
+  const bool all_triangles = o.view.lambda && *o.view.lambda == 0;
+  scene::SceneLoadOptions load;
+  load.cages = all_triangles ? scene::SceneLoadOptions::Cages::kHeld
+                             : scene::SceneLoadOptions::Cages::kOnDemand;
+  scene::Scene s = scene::LoadScene(o.inputs[0], load);
   Loaded out;
   const SceneView view = ResolveSceneView(o.view, s, o.inputs[0]);
   const scene::PrepareOptions& prepare = view.prepare;

@@ -1,6 +1,6 @@
 #include "embree_scene.h"
 
-#include "../release_freed_memory.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/format/split_mix.h"
 
 #include <algorithm>

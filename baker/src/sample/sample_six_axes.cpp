@@ -13,8 +13,8 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "../release_freed_memory.h"
 #include "embree_scene.h"
+#include "svolod/baker/memory_budget.h"
 #include "svolod/baker/mesh_components.h"
 #include "svolod/baker/sample.h"
 #include "svolod/baker/texture_cache.h"

@@ -48,15 +48,23 @@ void DropUnusedVertices(TriangleMesh& mesh) {
 
 }  // namespace
 
-static std::uint64_t PredictTriangles(const PolyMesh& cage, bool loop, int level) {
-  if (loop) return std::uint64_t{cage.face_count()} << (2 * level);
-  if (level == 0) return cage.face_vertices.size() - 2 * std::uint64_t{cage.face_count()};
+static std::uint64_t PredictTriangles(const CageFaceCounts& cage, bool loop, int level) {
+  if (loop) return cage.faces << (2 * level);
+  if (level == 0) return cage.corners - 2 * cage.faces;
   // Level 1 turns an n-gon into n quads, each later level quadruples them, two triangles each.
-  return std::uint64_t{cage.face_vertices.size()} << (2 * (level - 1) + 1);
+  return cage.corners << (2 * (level - 1) + 1);
+}
+
+CageFaceCounts CountCageFaces(const PolyMesh& cage) {
+  return {cage.face_count(), cage.face_vertices.size(), cage.all_triangles()};
+}
+
+std::uint64_t TessellatedTriangleCount(const CageFaceCounts& counts, int level) {
+  return PredictTriangles(counts, counts.all_triangles, std::max(level, 0));
 }
 
 std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level) {
-  return PredictTriangles(cage, cage.all_triangles(), std::max(level, 0));
+  return TessellatedTriangleCount(CountCageFaces(cage), level);
 }
 
 TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
@@ -130,7 +138,7 @@ TriangleMesh Tessellate(const PolyMesh& cage, const TessellateOptions& options,
     rep.untessellated = true;
     rep.scheme = "none";
   } else {
-    const std::uint64_t predicted = PredictTriangles(cage, r.loop, level);
+    const std::uint64_t predicted = PredictTriangles(CountCageFaces(cage), r.loop, level);
     if (predicted > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
       throw InputError(cage.source + ": subdivision level " + std::to_string(level) +
                        " would make " + std::to_string(predicted) + " triangles, too many");

@@ -42,4 +42,12 @@ class KeepFreedMemory {
   KeepFreedMemory& operator=(const KeepFreedMemory&) = delete;
 };
 
+// The heap's free pages back to the system (glibc's malloc_trim), unless a KeepFreedMemory lives.
+// Between the stages of a bake, and between the BVH parts of one sampling stage: each stage's TBB
+// threads allocate from their own malloc arenas, and glibc keeps what a stage frees resident in
+// them, so without this the peak of a bake was the sum of its stages' peaks rather than the
+// largest, and a sampling stage in BVH parts grew by a part's BVH with each part. And after a
+// scene drops cages it loaded on demand.
+void ReleaseFreedMemory();
+
 }  // namespace svolod::baker

@@ -81,6 +81,14 @@ int SubdivLevelForEdge(double median_edge_length, float target_edge_length, int 
 // replaces, and for refusing sizes before the work.
 std::uint64_t TessellatedTriangleCount(const PolyMesh& cage, int level);
 
+// What TessellatedTriangleCount reads of a cage, for a scene that keeps these and not the cage.
+struct CageFaceCounts {
+  std::uint64_t faces = 0, corners = 0;  // face_sizes.size(), face_vertices.size()
+  bool all_triangles = false;
+};
+CageFaceCounts CountCageFaces(const PolyMesh& cage);
+std::uint64_t TessellatedTriangleCount(const CageFaceCounts& counts, int level);
+
 // Subdivides the cage uniformly and displaces it:
 // - Catmull-Clark, or Loop when every face is a triangle; boundaries VTX_BOUNDARY_EDGE_ONLY (the
 //   default gives open meshes no surface); the cage's creases and corners as sharpness; UVs as

@@ -37,19 +37,27 @@ double EstimateLeafVoxels(double area, double voxel, std::uint32_t vres);
 // same, and tessellation does not change it.
 double CageArea(const baker::PolyMesh& cage);
 
+// The bytes a cage's arrays hold: what importing it on demand adds to the process.
+std::uint64_t CageBytes(const baker::PolyMesh& cage);
+
 struct RenderMemoryEstimate {
   std::uint64_t triangles = 0;       // tessellated for rendering; an instanced mesh counts once
   std::uint64_t triangle_bytes = 0;  // theirs while the scene is built: the tessellation, the
                                      // runtime's copies and Embree's BVH
   std::uint64_t bake_bytes = 0;      // the bakes not in the cache, as many at once as cores
   std::uint64_t svo_bytes = 0;       // the groups' files: their sizes when cached, else estimated
+  // The cages loaded on demand (CageHandle) and not held now that the bakes and the triangles
+  // need: PrepareScene imports them and holds them until the render scene is built.
+  std::uint64_t cage_bytes = 0;
   std::size_t groups = 0, bakes = 0;
   // The process before tessellation: kProcessBytes, or what a caller measured with the scene
   // loaded (its cages, their textures' cache).
   std::uint64_t process_bytes = kProcessBytes;
   // What must fit in memory. The SVO files are mapped and read on demand, so their pages come and
   // go under a memory limit: a render whose files exceed it still completes.
-  std::uint64_t resident_bytes() const { return process_bytes + triangle_bytes + bake_bytes; }
+  std::uint64_t resident_bytes() const {
+    return process_bytes + cage_bytes + triangle_bytes + bake_bytes;
+  }
 };
 
 // From the selection PrepareScene makes for these options (`plan`, PlanGroupBakes) and the cache

@@ -12,23 +12,31 @@
 #include <vector>
 
 #include "svolod/baker/mesh.h"
+#include "svolod/baker/tessellate.h"
 #include "svolod/runtime/math.h"
 #include "svolod/runtime/path_tracer.h"
 #include "svolod/runtime/render_scene.h"
+#include "svolod/scene/cage_handle.h"
 #include "svolod/scene/lod_selection.h"
 #include "svolod/scene/resolution.h"
 
 namespace svolod::scene {
 
 // A mesh asset: the imported cage with its materials resolved (scene materials applied,
-// displacement set), and how to subdivide it.
+// displacement set), how to subdivide it, and what the selection and the cache keys read of the
+// cage, so that a cage loaded on demand is not imported for them.
 struct MeshAsset {
   std::string name;
-  std::shared_ptr<const baker::PolyMesh> cage;
+  CageHandle cage;
   int subdiv = -1;     // -1: auto (view-dependent as triangles, voxel-dependent when baked)
   int max_subdiv = 6;  // cap of auto
-  // Linear emitted radiance per cage material (same order as cage->materials).
+  // The cage's materials, and the linear emitted radiance of each.
+  std::vector<baker::Material> materials;
   std::vector<Vec3f> emission;
+  // CageContentHash: what the bake cache keys a group by.
+  std::string cage_hash;
+  baker::CageFaceCounts face_counts;
+  std::uint64_t cage_bytes = 0;  // CageBytes: what importing the cage again holds
   // Object-space bounds of anything tessellation and displacement can make of the cage.
   Box3d bounds;
   // baker::MedianEdgeLength of the cage, once: every instance's level is chosen by it.
@@ -106,6 +114,10 @@ struct SceneLoadOptions {
   // not imported keeps its name and gets an empty cage and empty bounds, and its file is not
   // opened. glTF scenes, one file for all their meshes, always import everything.
   std::function<bool(std::size_t mesh)> import_mesh;
+  // kOnDemand: each JSON scene's cage is imported, measured and dropped, and imported again when
+  // asked for (CageHandle); PrepareScene drops those it used once the render scene is built. A
+  // file changed since the load then fails with InputError. glTF cages are always held.
+  enum class Cages { kHeld, kOnDemand } cages = Cages::kHeld;
 };
 
 // Reads a scene. Throws baker::InputError("<file>: <JSON path or asset>: <problem>") on anything
