@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <unordered_map>
 
@@ -266,7 +267,12 @@ PolyMesh ImportWithOpenMesh(const std::filesystem::path& path) {
   if (!read) {
     OpenMesh::IO::Options options =
         OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceTexCoord;
-    // OpenMesh picks its reader by extension, case-sensitively; ours is lower-cased.
+    // OpenMesh picks its reader by extension, case-sensitively; ours is lower-cased. Its readers
+    // are process-wide singletons that keep the file being read in members (the OBJ reader its
+    // path and materials), and omerr is global: one read at a time, as a scene's cages imported
+    // on demand (CageHandle) are imported from the render's threads.
+    static std::mutex openmesh_mutex;
+    const std::lock_guard<std::mutex> lock(openmesh_mutex);
     const QuietOpenMesh quiet;
     read = OpenMesh::IO::IOManager().read(path.string(), importer, options);
   }
