@@ -167,6 +167,46 @@ TEST(BuildSvo, MaterialsAverageAndInnerLevelsAggregate) {
   }
 }
 
+// A node of a diffuse wall and a dark mirror (a recessed window's frame) reflects what their
+// mixture does: the mean of their diffuse albedos base_color (1 - metallic) and of their F0s
+// lerp(0.08 specular, base_color, metallic). Averaging base_color and metallic themselves gives
+// a diffuse albedo of 0.19 and an F0 of 0.21 here.
+TEST(BuildSvo, MetalAndDielectricAverageTheirAlbedoAndF0) {
+  std::vector<Material> m(2);
+  m[0].params.base_color = {0.72f, 0.64f, 0.50f};
+  m[0].params.roughness = 0.75f;
+  m[1].params.base_color = {0.04f, 0.05f, 0.06f};
+  m[1].params.metallic = 1;
+  m[1].params.roughness = 0.06f;
+  const BuiltSvo svo =
+      BuildSvo(PlaneSamples(64, 2), m, nullptr, PlaneOptions(format::Distribution::kVmf));
+  // A node whose samples are the fraction w of wall: roughness (plain mean) tells w, and the
+  // diffuse albedo and F0 must be those of that mixture. One metallic cannot match three channels
+  // of F0 as it matches three of diffuse albedo: the F0's luminance is matched, each channel
+  // within 0.012 (the two F0s differ by up to 0.02 in a channel).
+  const auto expect_mixture = [&](const format::DisneyParams& p) {
+    const float w = (p.roughness - 0.06f) / (0.75f - 0.06f);
+    EXPECT_GT(w, -0.01f);
+    EXPECT_LT(w, 1.01f);
+    const float weights[3] = {0.2126f, 0.7152f, 0.0722f};
+    float f0_luminance = 0, mean_luminance = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const float diffuse = p.base_color[c] * (1 - p.metallic);
+      const float f0 = 0.08f * p.specular * (1 - p.metallic) + p.base_color[c] * p.metallic;
+      const float mean_f0 = w * 0.04f + (1 - w) * m[1].params.base_color[c];
+      EXPECT_NEAR(diffuse, w * m[0].params.base_color[c], 0.01f) << c;
+      EXPECT_NEAR(f0, mean_f0, 0.012f) << c;
+      f0_luminance += weights[c] * f0;
+      mean_luminance += weights[c] * mean_f0;
+    }
+    EXPECT_NEAR(f0_luminance, mean_luminance, 0.002f);
+  };
+  const format::DisneyParams& root = svo.brdf[svo.inner_geometry[0].brdf_index];
+  EXPECT_NEAR(root.roughness, 0.5f * (0.75f + 0.06f), 0.01f);  // half of each
+  expect_mixture(root);
+  for (const auto& g : svo.geometry) expect_mixture(svo.brdf[g.brdf_index]);
+}
+
 TEST(BuildSvo, NoContoursSpanTheVoxel) {
   SvoBuildOptions o = PlaneOptions(format::Distribution::kVmf);
   o.contours = false;

@@ -28,19 +28,79 @@ constexpr std::uint32_t kSupportFlag = 1u << 31;  // marks a key as a neighbour'
 constexpr std::uint32_t kSerialSubtreeLevels = 3;
 constexpr std::size_t kSlabChunk = std::size_t{1} << 16;  // keys of one task of a node's slab
 
+// A mixture of BRDFs reflects the mean of its members' diffuse albedo, base_color (1 - metallic),
+// and of their normal-incidence specular reflectance, F0 = lerp(0.08 specular, base_color,
+// metallic) (Burley 2012; runtime/shading/disney_brdf.cpp), since both enter the Disney BRDF
+// linearly. So a node sums those two colours, and its mean (base_color, metallic) is solved back
+// from their means (DisneyFromAlbedoAndF0). Summing base_color and metallic themselves gave a voxel
+// of wall and dark mirror (a recessed window's frame) half the wall's diffuse albedo and 4.7
+// times the F0 of the mixture. The other scalars are plain means.
+constexpr std::size_t kDiffuse = 0;  // 3 sums: base_color (1 - metallic)
+constexpr std::size_t kF0 = 3;       // 3 sums: lerp(0.08 specular, base_color, metallic)
+constexpr std::size_t kOthers = 6;   // then the stored scalars but base_color and metallic
+constexpr std::size_t kOtherScalars = 6;
+constexpr std::size_t kSums = kOthers + kOtherScalars;
+constexpr float kDielectricF0PerSpecular = 0.08f;
+
+bool IsAlbedoOrMetallic(std::size_t stored) {
+  const std::string_view name = format::kDisneyScalars[format::kStoredScalars[stored]].name;
+  return name.starts_with("base_color") || name == "metallic";
+}
+static_assert(kParams == kOtherScalars + 4, "base_color (3) and metallic are solved from sums");
+
+// The (base_color, metallic) whose diffuse albedo and F0 are `diffuse` and `f0` for a dielectric
+// F0 of 0.08 specular, in luminance: with a = F0_dielectric, d and f the luminances, metallic m
+// solves a (1 - m)^2 + d m - f (1 - m) = 0 (base = d / (1 - m) in a (1 - m) + base m = f), the
+// root in [0, 1]. Each channel's base_color then comes from the better conditioned of its two
+// equations.
+void DisneyFromAlbedoAndF0(const float (&diffuse)[3], const float (&f0)[3], DisneyParams& p) {
+  const auto luminance = [](const float(&c)[3]) {
+    return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+  };
+  const double a = kDielectricF0PerSpecular * p.specular, d = luminance(diffuse), f = luminance(f0);
+  double m = 0;
+  if (f > a) {
+    const double b = d + f - 2 * a, c = a - f;
+    m = a > 1e-9 ? (-b + std::sqrt(std::max(0.0, b * b - 4 * a * c))) / (2 * a)
+                 : (d + f > 0 ? f / (d + f) : 0);
+  }
+  m = std::clamp(m, 0.0, 1.0);
+  p.metallic = static_cast<float>(m);
+  for (int k = 0; k < 3; ++k) {
+    const double base = m < 0.5 ? diffuse[k] / (1 - m) : (f0[k] - a * (1 - m)) / m;
+    p.base_color[static_cast<std::size_t>(k)] = static_cast<float>(std::clamp(base, 0.0, 1.0));
+  }
+}
+
 // Sums in float: a node's are built as a tree (a voxel's few samples, then eight children per
 // level), so rounding grows with the depth, not the count; half the memory of doubles, and
 // these are the filter's largest array after the samples.
 void AddParams(const DisneyParams& p, float* sum) {
+  const float dielectric = kDielectricF0PerSpecular * p.specular;
+  for (int k = 0; k < 3; ++k) {
+    const float base = p.base_color[static_cast<std::size_t>(k)];
+    sum[kDiffuse + k] += base * (1 - p.metallic);
+    sum[kF0 + k] += dielectric + (base - dielectric) * p.metallic;
+  }
+  std::size_t other = kOthers;
   for (std::size_t k = 0; k < kParams; ++k)
-    sum[k] += format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]);
+    if (!IsAlbedoOrMetallic(k))
+      sum[other++] += format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]);
 }
 
 format::DisneyParams MeanParams(const float* sum, double count) {
   format::DisneyParams p;
+  std::size_t other = kOthers;
   for (std::size_t k = 0; k < kParams; ++k)
-    format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]) =
-        static_cast<float>(sum[k] / count);
+    if (!IsAlbedoOrMetallic(k))
+      format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]) =
+          static_cast<float>(sum[other++] / count);
+  float diffuse[3], f0[3];
+  for (int k = 0; k < 3; ++k) {
+    diffuse[k] = static_cast<float>(sum[kDiffuse + k] / count);
+    f0[k] = static_cast<float>(sum[kF0 + k] / count);
+  }
+  DisneyFromAlbedoAndF0(diffuse, f0, p);
   return p;
 }
 
@@ -50,12 +110,12 @@ format::DisneyParams MeanParams(const float* sum, double count) {
 struct NodeStats {
   double n_geom[3] = {0, 0, 0};
   NormalMoments n_shade;
-  float params[kParams] = {};
+  float params[kSums] = {};
   double count() const { return n_shade.count; }
   void Add(const NodeStats& o) {
     for (int a = 0; a < 3; ++a) n_geom[a] += o.n_geom[a];
     n_shade.Add(o.n_shade);
-    for (std::size_t k = 0; k < kParams; ++k) params[k] += o.params[k];
+    for (std::size_t k = 0; k < kSums; ++k) params[k] += o.params[k];
   }
 };
 
