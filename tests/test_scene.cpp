@@ -157,6 +157,24 @@ TEST(SceneJson, RefusesBadScenesNamingTheFileAndThePath) {
   EXPECT_THROW(scene::LoadScene(street.dir.path() / "bad.json"), baker::InputError);
 }
 
+// Meshes are imported in parallel, yet a scene with several broken meshes always reports the
+// first in file order, as a sequential load would.
+TEST(SceneJson, OfSeveralBrokenMeshesTheFirstIsReported) {
+  Street street;
+  WriteText(street.dir.path() / "a.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
+  WriteText(street.dir.path() / "b.obj", "v 0 0 0\nf 1 5 6\n");
+  for (int round = 0; round < 8; ++round) {
+    try {
+      scene::LoadScene(street.scene_file);
+      ADD_FAILURE() << "a broken mesh was accepted";
+    } catch (const baker::InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("a.obj"), std::string::npos) << what;
+      EXPECT_EQ(what.find("b.obj"), std::string::npos) << what;
+    }
+  }
+}
+
 std::filesystem::path SharedData(const char* relative) {
   return std::filesystem::path(SVOLOD_SHARED_DATA) / relative;
 }

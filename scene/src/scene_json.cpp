@@ -1,7 +1,9 @@
 // svolod's JSON scene files (scene/SCHEMA.md): strict reading, every refusal naming the file and
 // the JSON path of the offending value.
+#include <oneapi/tbb/parallel_for.h>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -48,8 +50,10 @@ class SceneJsonReader {
     if (root.contains("materials")) ReadMaterials(Array(root["materials"], "materials"));
     if (root.contains("meshes")) {
       const json& meshes = Array(root["meshes"], "meshes");
+      std::vector<MeshEntry> entries;
       for (std::size_t i = 0; i < meshes.size(); ++i)
-        ReadMesh(meshes[i], "meshes[" + std::to_string(i) + "]", scene);
+        entries.push_back(ReadMesh(meshes[i], "meshes[" + std::to_string(i) + "]", i));
+      ImportMeshes(entries, scene);
     }
     if (!root.contains("nodes")) Fail("nodes", "missing (the scene's root nodes)");
     const json& nodes = Array(root["nodes"], "nodes");
@@ -218,23 +222,27 @@ class SceneJsonReader {
     return it->second;
   }
 
-  void ReadMesh(const json& j, const std::string& where, Scene& scene) {
+  // A mesh entry as read: imported with the others once all are read (ImportMeshes).
+  struct MeshEntry {
+    std::string name;
+    std::filesystem::path file;  // empty: not imported (SceneLoadOptions::import_mesh)
+    MeshOverrides o;
+    std::map<std::string, std::string> material_paths;  // "materials" keys: their JSON paths
+  };
+
+  MeshEntry ReadMesh(const json& j, const std::string& where, std::size_t index) {
     Object(j, where);
     CheckKeys(j, {"name", "path", "subdiv", "max_subdiv", "displace", "material", "materials"},
               where);
     if (!j.contains("name") || !j.contains("path")) Fail(where, "needs \"name\" and \"path\"");
-    const std::string name = String(j["name"], where + ".name");
-    if (mesh_index_.count(name)) Fail(where + ".name", "a second mesh named '" + name + "'");
-    if (options_.import_mesh && !options_.import_mesh(scene.meshes.size())) {
-      MeshAsset skipped;
-      skipped.name = name;
-      mesh_index_.emplace(name, scene.meshes.size());
-      scene.meshes.push_back(std::move(skipped));
-      return;
-    }
-    const std::filesystem::path file = File(j["path"], where + ".path");
-    baker::PolyMesh cage = baker::ImportMesh(file);
-    MeshOverrides o;
+    MeshEntry entry;
+    entry.name = String(j["name"], where + ".name");
+    if (mesh_index_.count(entry.name))
+      Fail(where + ".name", "a second mesh named '" + entry.name + "'");
+    mesh_index_.emplace(entry.name, index);
+    if (options_.import_mesh && !options_.import_mesh(index)) return entry;
+    entry.file = File(j["path"], where + ".path");
+    MeshOverrides& o = entry.o;
     if (j.contains("subdiv")) {
       if (j["subdiv"] == "auto")
         o.subdiv = -1;
@@ -260,19 +268,49 @@ class SceneJsonReader {
       const json& table = Object(j["materials"], where + ".materials");
       for (const auto& item : table.items()) {
         const std::string at = where + ".materials." + item.key();
-        const auto found =
-            std::find_if(cage.materials.begin(), cage.materials.end(),
-                         [&](const baker::Material& m) { return m.name == item.key(); });
-        if (found == cage.materials.end())
-          Fail(at, "the mesh has no material named '" + item.key() + "'");
         o.by_name.emplace(item.key(), Material(item.value(), at));
+        entry.material_paths.emplace(item.key(), at);
       }
     }
-    mesh_index_.emplace(name, scene.meshes.size());
-    scene.warnings.insert(scene.warnings.end(), cage.warnings.begin(), cage.warnings.end());
-    MeshAsset& asset = scene.meshes.emplace_back(MakeAsset(name, std::move(cage), o));
+    return entry;
+  }
+
+  // The entry's cage, imported, its overrides applied (MakeAsset); held, or dropped and imported
+  // again on demand (SceneLoadOptions::cages).
+  MeshAsset ImportMesh(const MeshEntry& entry, std::vector<std::string>& warnings) const {
+    baker::PolyMesh cage = baker::ImportMesh(entry.file);
+    warnings = cage.warnings;
+    for (const auto& [material, at] : entry.material_paths)
+      if (std::none_of(cage.materials.begin(), cage.materials.end(),
+                       [&](const baker::Material& m) { return m.name == material; }))
+        Fail(at, "the mesh has no material named '" + material + "'");
+    MeshAsset asset = MakeAsset(entry.name, std::move(cage), entry.o);
     if (options_.cages == SceneLoadOptions::Cages::kOnDemand)
-      asset.cage = OnDemandCage(file, name, o, asset.cage_hash);
+      asset.cage = OnDemandCage(entry.file, entry.name, entry.o, asset.cage_hash);
+    return asset;
+  }
+
+  // Every mesh imported, on every core: a city of thousands of mesh files spent most of its
+  // load parsing them one after another. A failure is the first entry's in file order, whatever
+  // the threads did, and the importers' warnings keep that order too.
+  void ImportMeshes(const std::vector<MeshEntry>& entries, Scene& scene) const {
+    scene.meshes.resize(entries.size());
+    std::vector<std::exception_ptr> failures(entries.size());
+    std::vector<std::vector<std::string>> warnings(entries.size());
+    oneapi::tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t m) {
+      MeshAsset& asset = scene.meshes[m];
+      asset.name = entries[m].name;
+      if (entries[m].file.empty()) return;
+      try {
+        asset = ImportMesh(entries[m], warnings[m]);
+      } catch (...) {
+        failures[m] = std::current_exception();
+      }
+    });
+    for (const std::exception_ptr& failure : failures)
+      if (failure) std::rethrow_exception(failure);
+    for (const std::vector<std::string>& w : warnings)
+      scene.warnings.insert(scene.warnings.end(), w.begin(), w.end());
   }
 
   int ReadNode(const json& j, const std::string& where, Scene& scene, int depth) {
