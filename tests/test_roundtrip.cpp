@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 
@@ -183,6 +184,21 @@ TEST(FileRoundTrip, ManyBlocksThroughMmapAndNoTemporaryLeftBehind) {
   WriteSvo(path, MakeRandomOctree({}).contents());
   EXPECT_NO_THROW(f.Verify());
   EXPECT_EQ(SvoFile::Open(path).header().vres, 32u);
+}
+
+// A hint (Durability::kHint: no fsync) is written whole and atomically all the same: it replaces
+// the old content and leaves no temporary.
+TEST(FileRoundTrip, HintsAreWrittenWholeAndReplaceTheOldContent) {
+  const test_support::TempDir dir;
+  const auto path = dir.path() / "k.verified";
+  WriteFileAtomically(path, std::string(5000, 'a'), Durability::kHint);
+  WriteFileAtomically(path, "svolod verified 1\n", Durability::kHint);
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "svolod verified 1\n");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator()),
+            1);
 }
 
 TEST(FileRoundTrip, WriteIntoMissingDirectoryIsAnIoError) {

@@ -240,6 +240,10 @@ TEST(ScenePrepare, BakesGroupsOnceAndRebakesOnlyWhatChanged) {
   std::uint64_t replaced = 0;
   for (const auto& g : first.groups) {
     EXPECT_TRUE(std::filesystem::exists(g.file)) << g.name;
+    // Verified as it was stored: its first hit need not read it whole.
+    EXPECT_TRUE(
+        std::filesystem::exists(std::filesystem::path(g.file).replace_extension(".verified")))
+        << g.name;
     EXPECT_LE(g.bake_vres, 256u);
     replaced += g.triangles_replaced;
   }

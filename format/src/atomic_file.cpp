@@ -105,7 +105,8 @@ void RemoveTemporariesOnSignals() {
 }
 
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes,
-                         const std::function<void()>& before_rename) {
+                         const std::function<void()>& before_rename, Durability durability) {
+  const bool durable = durability == Durability::kDurable;
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   const std::string prefix = "." + path.filename().string() + ".tmp." + HostName() + ".";
   RemoveStaleTemporariesOnce(dir);
@@ -136,7 +137,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::span<const std:
     }
     done += static_cast<std::size_t>(n);
   }
-  if (fsync(fd) != 0) fail("fsync failed");
+  if (durable && fsync(fd) != 0) fail("fsync failed");
   if (close(fd) != 0) {
     const int err = errno;
     unlink(tmpl.c_str());
@@ -148,6 +149,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::span<const std:
     unlink(tmpl.c_str());
     Throw(path, "cannot rename the temporary file into place", err);
   }
+  if (!durable) return;
   // Make the rename itself durable.
   const int dfd = open(dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (dfd >= 0) {
@@ -156,8 +158,10 @@ void WriteFileAtomically(const std::filesystem::path& path, std::span<const std:
   }
 }
 
-void WriteFileAtomically(const std::filesystem::path& path, std::string_view text) {
-  WriteFileAtomically(path, {reinterpret_cast<const std::byte*>(text.data()), text.size()});
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view text,
+                         Durability durability) {
+  WriteFileAtomically(path, {reinterpret_cast<const std::byte*>(text.data()), text.size()}, {},
+                      durability);
 }
 
 }  // namespace svolod::format

@@ -81,7 +81,7 @@ std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
     }
     file.Verify();
     try {
-      format::WriteFileAtomically(record, identity);
+      format::WriteFileAtomically(record, identity, format::Durability::kHint);
     } catch (const format::IoError&) {
       // A read-only cache still serves verified hits; they are verified again next time.
     }
@@ -96,7 +96,20 @@ std::optional<std::filesystem::path> BakeCache::Find(const std::string& key,
 std::filesystem::path BakeCache::Store(const std::string& key, std::span<const std::byte> bytes,
                                        const std::function<void()>& before_rename) const {
   const std::filesystem::path path = PathFor(key);
+  // Verified from the bytes in memory before they are stored, and recorded as Find records a
+  // hit: a bake never enters the cache corrupt, and its first hit reads the record instead of
+  // every byte from disk again (the huge preset's first warm render spent 21 s verifying its
+  // 56,882 fresh entries).
+  const format::SvoFile file = format::SvoFile::FromBytes(bytes, path.string());
+  file.Verify();
   format::WriteFileAtomically(path, bytes, before_rename);
+  std::filesystem::path record = path;
+  record.replace_extension(".verified");
+  try {
+    format::WriteFileAtomically(record, VerifiedIdentity(path, file), format::Durability::kHint);
+  } catch (const format::IoError&) {
+    // Unrecorded, the first hit verifies it again.
+  }
   return path;
 }
 

@@ -16,10 +16,17 @@ namespace svolod::format {
 // this host that no longer run (killed by SIGKILL) are removed by a process's first write there.
 // `before_rename`, when given, runs once the temporary holds every byte and before it is renamed
 // into place: the window a crash-safety test kills a writer in.
+// kDurable fsyncs the file before the rename and the directory after it, so that a crash leaves
+// the old content or the new, whole. kHint does neither, for records that only save work (a bake
+// cache's verification records): one lost or emptied by a crash is a mismatch, and the work is
+// done again; the two fsyncs took 0.27 ms of every group a scene bakes.
+enum class Durability { kDurable, kHint };
 void WriteFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes,
-                         const std::function<void()>& before_rename = {});
+                         const std::function<void()>& before_rename = {},
+                         Durability durability = Durability::kDurable);
 // The same for text (JSON, CSV, OBJ, scripts).
-void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view text,
+                         Durability durability = Durability::kDurable);
 
 // Removes the temporaries of WriteFileAtomically in `dir` whose writer, a process of this host,
 // no longer runs (SIGKILL leaves them); returns how many (that would be removed, with dry_run).

@@ -42,8 +42,9 @@ class BakeCache {
   // and a render does not try it again. `cache clean` leaves these few bytes alone.
   std::optional<std::string> FindRefusal(const std::string& key) const;
   void StoreRefusal(const std::string& key, const std::string& message) const;
-  // Writes atomically (format::WriteFileAtomically, whose before_rename it passes on); returns the
-  // path.
+  // Verifies the bytes (format::SvoFile::Verify, throwing what it throws), writes them atomically
+  // (format::WriteFileAtomically, whose before_rename it passes on) and records the verification
+  // as Find does; returns the path.
   std::filesystem::path Store(const std::string& key, std::span<const std::byte> bytes,
                               const std::function<void()>& before_rename = {}) const;
 
