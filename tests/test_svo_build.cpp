@@ -207,6 +207,27 @@ TEST(BuildSvo, MetalAndDielectricAverageTheirAlbedoAndF0) {
   for (const auto& g : svo.geometry) expect_mixture(svo.brdf[g.brdf_index]);
 }
 
+// A node of one material keeps it, where its albedo and F0 also fit another (base_color,
+// metallic): a dark metal (albedo 0, F0 below the dielectric's 0.04) and a dark dielectric
+// (albedo below 0.04) are each the root of the solve their samples' mean metallic is nearest.
+TEST(BuildSvo, OneMaterialKeepsItsBaseColourAndMetallic) {
+  for (const float metallic : {1.0f, 0.0f}) {
+    std::vector<Material> m(2);
+    for (Material& x : m) {
+      x.params.base_color = {0.02f, 0.025f, 0.03f};
+      x.params.metallic = metallic;
+    }
+    const BuiltSvo svo =
+        BuildSvo(PlaneSamples(32, 3), m, nullptr, PlaneOptions(format::Distribution::kVmf));
+    for (const auto& g : svo.geometry) {
+      const format::DisneyParams& p = svo.brdf[g.brdf_index];
+      EXPECT_NEAR(p.metallic, metallic, 0.01f);
+      for (std::size_t c = 0; c < 3; ++c)
+        EXPECT_NEAR(p.base_color[c], m[0].params.base_color[c], 0.002f) << metallic;
+    }
+  }
+}
+
 TEST(BuildSvo, NoContoursSpanTheVoxel) {
   SvoBuildOptions o = PlaneOptions(format::Distribution::kVmf);
   o.contours = false;

@@ -1,5 +1,7 @@
 #include "svolod/scene/cage_handle.h"
 
+#include <oneapi/tbb/task_arena.h>
+
 #include <mutex>
 
 namespace svolod::scene {
@@ -22,7 +24,11 @@ CageHandle::CageHandle(Import import) : state_(std::make_shared<State>()) {
 
 std::shared_ptr<const baker::PolyMesh> CageHandle::Get() const {
   const std::lock_guard<std::mutex> lock(state_->mutex);
-  if (!state_->cage) state_->cage = state_->import();
+  // Isolated: the import runs TBB loops of its own (MakeAsset's median edge), and a thread
+  // waiting in one may otherwise take an outer task that asks for this cage, or one whose mutex
+  // another such thread holds, while it holds this mutex: a deadlock.
+  if (!state_->cage)
+    oneapi::tbb::this_task_arena::isolate([&] { state_->cage = state_->import(); });
   return state_->cage;
 }
 

@@ -435,6 +435,14 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   PreparedScene out;
   out.warnings = scene.warnings;
   auto start = Clock::now();
+  // The render scene holds its own copies: cages imported on demand go again, on every exit.
+  struct ReleaseCages {
+    const Scene& scene;
+    ~ReleaseCages() {
+      for (const MeshAsset& asset : scene.meshes) asset.cage.Release();
+      baker::ReleaseFreedMemory();
+    }
+  } release_cages{scene};
 
   // Flatten, select (Section 4) and address each group.
   std::optional<BakePlan> own_plan;
@@ -479,9 +487,6 @@ PreparedScene PrepareScene(const Scene& scene, const PrepareOptions& options,
   AddSvos(out);
   out.render->Commit();
   out.build_s = Since(start);
-  // The render scene holds its own copies: cages imported on demand go again.
-  for (const MeshAsset& asset : scene.meshes) asset.cage.Release();
-  baker::ReleaseFreedMemory();
   return out;
 }
 

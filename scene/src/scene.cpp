@@ -123,7 +123,7 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
   for (const baker::Material& m : cage.materials) {
     const baker::MaterialTextures& t = m.textures;
     for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
-                                    &t.normal, &t.displacement})
+                                    &t.normal, &t.displacement, &t.alpha})
       if (!path->empty() && !std::filesystem::is_regular_file(*path))
         throw baker::InputError(cage.source + ": mesh '" + name + "': material '" + m.name +
                                 "': texture '" + *path + "': no such file");

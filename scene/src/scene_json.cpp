@@ -291,8 +291,9 @@ class SceneJsonReader {
   }
 
   // Every mesh imported, on every core: a city of thousands of mesh files spent most of its
-  // load parsing them one after another. A failure is the first entry's in file order, whatever
-  // the threads did, and the importers' warnings keep that order too.
+  // load parsing them one after another. Every entry's JSON is checked before any import; of the
+  // imports that fail, the first in file order is reported, whatever the threads did, and the
+  // importers' warnings keep that order too.
   void ImportMeshes(const std::vector<MeshEntry>& entries, Scene& scene) const {
     scene.meshes.resize(entries.size());
     std::vector<std::exception_ptr> failures(entries.size());

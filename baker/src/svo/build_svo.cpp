@@ -34,40 +34,60 @@ constexpr std::size_t kSlabChunk = std::size_t{1} << 16;  // keys of one task of
 // linearly. So a node sums those two colours, and its mean (base_color, metallic) is solved back
 // from their means (DisneyFromAlbedoAndF0). Summing base_color and metallic themselves gave a voxel
 // of wall and dark mirror (a recessed window's frame) half the wall's diffuse albedo and 4.7
-// times the F0 of the mixture. The other scalars are plain means.
-constexpr std::size_t kDiffuse = 0;  // 3 sums: base_color (1 - metallic)
-constexpr std::size_t kF0 = 3;       // 3 sums: lerp(0.08 specular, base_color, metallic)
-constexpr std::size_t kOthers = 6;   // then the stored scalars but base_color and metallic
+// times the F0 of the mixture. The other scalars are plain means; the mean metallic only picks
+// between two solutions.
+constexpr std::size_t kDiffuse = 0;   // 3 sums: base_color (1 - metallic)
+constexpr std::size_t kF0 = 3;        // 3 sums: lerp(0.08 specular, base_color, metallic)
+constexpr std::size_t kMetallic = 6;  // 1 sum: metallic
+constexpr std::size_t kOthers = 7;    // then the stored scalars but base_color and metallic
 constexpr std::size_t kOtherScalars = 6;
 constexpr std::size_t kSums = kOthers + kOtherScalars;
 constexpr float kDielectricF0PerSpecular = 0.08f;
 
-bool IsAlbedoOrMetallic(std::size_t stored) {
-  const std::string_view name = format::kDisneyScalars[format::kStoredScalars[stored]].name;
-  return name.starts_with("base_color") || name == "metallic";
-}
+// Per stored scalar (format::kStoredScalars), whether it is base_color's or metallic.
+constexpr std::array<bool, kParams> kAlbedoOrMetallic = [] {
+  std::array<bool, kParams> t{};
+  for (std::size_t k = 0; k < kParams; ++k) {
+    const std::string_view name = format::kDisneyScalars[format::kStoredScalars[k]].name;
+    t[k] = name.starts_with("base_color") || name == "metallic";
+  }
+  return t;
+}();
 static_assert(kParams == kOtherScalars + 4, "base_color (3) and metallic are solved from sums");
 
 // The (base_color, metallic) whose diffuse albedo and F0 are `diffuse` and `f0` for a dielectric
-// F0 of 0.08 specular, in luminance: with a = F0_dielectric, d and f the luminances, metallic m
-// solves a (1 - m)^2 + d m - f (1 - m) = 0 (base = d / (1 - m) in a (1 - m) + base m = f), the
-// root in [0, 1]. Each channel's base_color then comes from the better conditioned of its two
-// equations.
-void DisneyFromAlbedoAndF0(const float (&diffuse)[3], const float (&f0)[3], DisneyParams& p) {
+// F0 of a = 0.08 specular. In luminance (d, f), metallic m solves a (1 - m)^2 + d m - f (1 - m)
+// = 0 (base = d / (1 - m) in a (1 - m) + base m = f). Both roots can hold: a dark dielectric
+// (d < a, f = a) is also half a metal of twice its colour, a dark metal (d = 0, f < a) also a
+// dielectric, so the root in [0, 1] nearest the samples' mean metallic is taken, and that mean
+// itself where there is none. Each channel's base_color is then the least-squares solution of
+// its two equations, (1 - m) d + m (f0 - a (1 - m)) over (1 - m)^2 + m^2: d at m = 0, f0 at 1.
+void DisneyFromAlbedoAndF0(const float (&diffuse)[3], const float (&f0)[3], double mean_metallic,
+                           DisneyParams& p) {
   const auto luminance = [](const float(&c)[3]) {
-    return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
   };
-  const double a = kDielectricF0PerSpecular * p.specular, d = luminance(diffuse), f = luminance(f0);
-  double m = 0;
-  if (f > a) {
-    const double b = d + f - 2 * a, c = a - f;
-    m = a > 1e-9 ? (-b + std::sqrt(std::max(0.0, b * b - 4 * a * c))) / (2 * a)
-                 : (d + f > 0 ? f / (d + f) : 0);
+  const double a = kDielectricF0PerSpecular * static_cast<double>(p.specular);
+  const double d = luminance(diffuse), f = luminance(f0);
+  const double b = d + f - 2 * a, c = a - f;
+  double roots[2] = {-1, -1};
+  if (a > 1e-9) {
+    const double disc = b * b - 4 * a * c;
+    if (disc >= 0)
+      roots[0] = (-b + std::sqrt(disc)) / (2 * a), roots[1] = (-b - std::sqrt(disc)) / (2 * a);
+  } else if (b != 0) {
+    roots[0] = -c / b;  // no dielectric specular: m = f / (d + f)
   }
-  m = std::clamp(m, 0.0, 1.0);
+  constexpr double kSlack = 1e-6;
+  double m = std::clamp(mean_metallic, 0.0, 1.0);
+  double nearest = 2;
+  for (const double r : roots)
+    if (r >= -kSlack && r <= 1 + kSlack && std::abs(r - mean_metallic) < nearest)
+      nearest = std::abs(r - mean_metallic), m = std::clamp(r, 0.0, 1.0);
   p.metallic = static_cast<float>(m);
   for (int k = 0; k < 3; ++k) {
-    const double base = m < 0.5 ? diffuse[k] / (1 - m) : (f0[k] - a * (1 - m)) / m;
+    const double base =
+        ((1 - m) * diffuse[k] + m * (f0[k] - a * (1 - m))) / ((1 - m) * (1 - m) + m * m);
     p.base_color[static_cast<std::size_t>(k)] = static_cast<float>(std::clamp(base, 0.0, 1.0));
   }
 }
@@ -82,9 +102,10 @@ void AddParams(const DisneyParams& p, float* sum) {
     sum[kDiffuse + k] += base * (1 - p.metallic);
     sum[kF0 + k] += dielectric + (base - dielectric) * p.metallic;
   }
+  sum[kMetallic] += p.metallic;
   std::size_t other = kOthers;
   for (std::size_t k = 0; k < kParams; ++k)
-    if (!IsAlbedoOrMetallic(k))
+    if (!kAlbedoOrMetallic[k])
       sum[other++] += format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]);
 }
 
@@ -92,7 +113,7 @@ format::DisneyParams MeanParams(const float* sum, double count) {
   format::DisneyParams p;
   std::size_t other = kOthers;
   for (std::size_t k = 0; k < kParams; ++k)
-    if (!IsAlbedoOrMetallic(k))
+    if (!kAlbedoOrMetallic[k])
       format::Scalar(p, format::kDisneyScalars[format::kStoredScalars[k]]) =
           static_cast<float>(sum[other++] / count);
   float diffuse[3], f0[3];
@@ -100,7 +121,7 @@ format::DisneyParams MeanParams(const float* sum, double count) {
     diffuse[k] = static_cast<float>(sum[kDiffuse + k] / count);
     f0[k] = static_cast<float>(sum[kF0 + k] / count);
   }
-  DisneyFromAlbedoAndF0(diffuse, f0, p);
+  DisneyFromAlbedoAndF0(diffuse, f0, sum[kMetallic] / count, p);
   return p;
 }
 

@@ -83,7 +83,7 @@ std::vector<std::byte> BakeTriangleMesh(
 // tessellation, sampling or filtering change their output, so that content-addressed caches
 // (scene/bake_cache.h) miss instead of serving bakes of the old code. What each revision
 // changed is listed in the README ("Bake revisions").
-inline constexpr int kBakeRevision = 11;
+inline constexpr int kBakeRevision = 12;
 
 // The bake parameters and source hashes recorded in the file's METADATA section (and used by
 // content-addressed caches): the same inputs and options give the same string.
