@@ -24,9 +24,9 @@ CageHandle::CageHandle(Import import) : state_(std::make_shared<State>()) {
 
 std::shared_ptr<const baker::PolyMesh> CageHandle::Get() const {
   const std::lock_guard<std::mutex> lock(state_->mutex);
-  // Isolated: the import runs TBB loops of its own (MakeAsset's median edge), and a thread
-  // waiting in one may otherwise take an outer task that asks for this cage, or one whose mutex
-  // another such thread holds, while it holds this mutex: a deadlock.
+  // Isolated: an import that runs TBB loops of its own (none of svolod's importers does today; a
+  // caller's Import may) would let a thread waiting in one take an outer task that asks for this
+  // cage, or one whose mutex another such thread holds, while it holds this mutex: a deadlock.
   if (!state_->cage)
     oneapi::tbb::this_task_arena::isolate([&] { state_->cage = state_->import(); });
   return state_->cage;

@@ -93,25 +93,23 @@ std::string CageContentHash(const baker::PolyMesh& c) {
   return h.Hex();
 }
 
-MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOverrides& o) {
-  MeshAsset asset;
-  asset.name = name;
-  asset.subdiv = o.subdiv;
-  asset.max_subdiv = o.max_subdiv;
+baker::PolyMesh ApplyOverrides(const std::string& name, baker::PolyMesh cage,
+                               const MeshOverrides& o, std::vector<Vec3f>* emission) {
   // The importers' emission (glTF emissiveFactor, MTL Ke); the scene's materials override it.
+  std::vector<Vec3f> e;
   for (const baker::Material& m : cage.materials)
-    asset.emission.push_back({m.emission[0], m.emission[1], m.emission[2]});
+    e.push_back({m.emission[0], m.emission[1], m.emission[2]});
   if (o.all_faces) {
     cage.materials = {o.all_faces->material};
     cage.face_materials.clear();
-    asset.emission = {o.all_faces->emission};
+    e = {o.all_faces->emission};
   }
   for (std::size_t i = 0; i < cage.materials.size(); ++i) {
     const auto it = o.by_name.find(cage.materials[i].name);
     if (it == o.by_name.end()) continue;
     cage.materials[i] = it->second.material;
     cage.materials[i].name = it->first;  // face_materials keep pointing at the slot
-    asset.emission[i] = it->second.emission;
+    e[i] = it->second.emission;
   }
   if (!o.displace_map.empty())
     for (baker::Material& m : cage.materials) {
@@ -119,7 +117,6 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
       m.displacement = {o.displace_scale, o.displace_bias};
     }
   // Fail at load, naming the asset, rather than minutes later in a bake.
-  float pad = 0;
   for (const baker::Material& m : cage.materials) {
     const baker::MaterialTextures& t = m.textures;
     for (const std::string* path : {&t.base_color, &t.roughness, &t.metallic, &t.metallic_roughness,
@@ -127,11 +124,23 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
       if (!path->empty() && !std::filesystem::is_regular_file(*path))
         throw baker::InputError(cage.source + ": mesh '" + name + "': material '" + m.name +
                                 "': texture '" + *path + "': no such file");
-    // Heights are read in [0, 1]: the offset scale * h + bias lies between these two.
-    if (!t.displacement.empty())
+  }
+  if (emission) *emission = std::move(e);
+  return cage;
+}
+
+MeshAsset MakeAsset(const std::string& name, baker::PolyMesh imported, const MeshOverrides& o) {
+  MeshAsset asset;
+  asset.name = name;
+  asset.subdiv = o.subdiv;
+  asset.max_subdiv = o.max_subdiv;
+  baker::PolyMesh cage = ApplyOverrides(name, std::move(imported), o, &asset.emission);
+  // Heights are read in [0, 1]: the offset scale * h + bias lies between these two.
+  float pad = 0;
+  for (const baker::Material& m : cage.materials)
+    if (!m.textures.displacement.empty())
       pad = std::max({pad, std::abs(m.displacement.bias),
                       std::abs(m.displacement.scale + m.displacement.bias)});
-  }
   // The limit surface lies in the cage's convex hull, so its box bounds the tessellation.
   const Box3f b = baker::ComputeBounds(cage.positions);
   for (int a = 0; a < 3; ++a) {
@@ -150,12 +159,14 @@ MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOve
 
 CageHandle OnDemandCage(const std::filesystem::path& file, const std::string& name,
                         const MeshOverrides& o, const std::string& cage_hash) {
+  // Only the overrides and the hash: the asset's measures (median edge, area, bounds) are the
+  // load's.
   return CageHandle([=]() {
-    MeshAsset again = MakeAsset(name, baker::ImportMesh(file), o);
-    if (again.cage_hash != cage_hash)
+    baker::PolyMesh cage = ApplyOverrides(name, baker::ImportMesh(file), o, nullptr);
+    if (CageContentHash(cage) != cage_hash)
       throw baker::InputError(file.string() + ": mesh '" + name +
                               "': the file changed after the scene was loaded; render again");
-    return again.cage.Get();
+    return std::make_shared<const baker::PolyMesh>(std::move(cage));
   });
 }
 

@@ -30,8 +30,12 @@ struct MeshOverrides {
   std::map<std::string, MaterialEntry> by_name;  // "materials"
 };
 
-// Applies the overrides to the cage (materials, displacement), checks that its textures exist,
-// and computes what the asset keeps of it (bounds, emission, hash, counts). The cage is held.
+// The cage with the overrides applied (materials, displacement) and its textures checked; the
+// emission table per material into `emission` when given.
+baker::PolyMesh ApplyOverrides(const std::string& name, baker::PolyMesh cage,
+                               const MeshOverrides& o, std::vector<Vec3f>* emission);
+
+// ApplyOverrides, then what the asset keeps of the cage (bounds, hash, counts). The cage is held.
 MeshAsset MakeAsset(const std::string& name, baker::PolyMesh cage, const MeshOverrides& o);
 
 // The cage of `file` as MakeAsset makes it with these overrides, imported when asked for. An
